@@ -1,0 +1,4 @@
+file(GLOB HEMOSCALE_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(hemoscale_core STATIC ${HEMOSCALE_CORE_SOURCES})
+target_include_directories(hemoscale_core PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(hemoscale_core PUBLIC hemoscale_deps)

@@ -1,0 +1,127 @@
+// hemoscale — core/module.hpp
+/// \file
+/// \brief The module interface every physics and coupling module implements.
+///
+/// A module owns its data (Kokkos views), declares the named fields it provides and needs, and
+/// takes part in some of the step's phases. It never includes another module: data crosses
+/// only through named fields in the FieldRegistry, and the order of a step is written only in
+/// coupling/scheduler.cpp. Exchanges happen on fields (a node force density, a velocity field)
+/// and on links (the link bounce-back of moving membranes, see core/links.hpp).
+#pragma once
+#include "parameters.hpp"
+#include "units.hpp"
+
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace hemoscale {
+
+class Context;
+class OutputWriter;
+class Report;
+
+/// The phases of one step, in the order the scheduler runs them.
+enum class Phase : int {
+    Forces = 0,   ///< internal and contact forces (membranes, Morse, external loads)
+    Spread,       ///< forces of solids onto fluid nodes (coupling modules)
+    Fluid,        ///< collide and stream, including link bounce-back off moving surfaces
+    Interpolate,  ///< fluid velocity onto vertices and particles (coupling modules)
+    Integrate,    ///< move vertices and particles (sub-stepped where a module asks)
+    Count
+};
+const char* phase_name(Phase p);
+
+/// What a step is. Times in seconds; sub-steps split dt evenly.
+struct StepInfo {
+    long step = 0;        ///< steps completed before this one
+    double time = 0.0;    ///< simulated time at the start of this step (s)
+    double dt = 0.0;      ///< the full step (s)
+    int substep = 0;      ///< 0 .. substeps-1 within Integrate
+    int substeps = 1;
+};
+
+/// A named field or entity. Names are "<module instance>.<what>", e.g. "fluid.velocity".
+/// A need may name "*.<what>" to take every provider of <what> (e.g. all link sources).
+struct FieldDecl {
+    std::string name;
+    std::string description;
+    bool optional = false;
+};
+
+class Module {
+public:
+    explicit Module(std::string name) : name_(std::move(name)) {}
+    virtual ~Module() = default;
+    Module(const Module&) = delete;
+    Module& operator=(const Module&) = delete;
+
+    const std::string& name() const { return name_; }  ///< instance name from the deck
+    virtual std::string type() const = 0;              ///< registry key, e.g. "fluid_lbm"
+
+    virtual std::vector<FieldDecl> provides() const { return {}; }
+    virtual std::vector<FieldDecl> needs() const { return {}; }
+    virtual std::vector<Phase> phases() const = 0;
+
+    /// Propose the time step (s) and reference density (kg/m^3) when this module sets the time
+    /// scale (the fluid does: dt follows from dx, tau and the viscosity). 0 = no proposal.
+    virtual double propose_dt() const { return 0.0; }
+    virtual double propose_rho_ref() const { return 0.0; }
+
+    /// Allocate, publish provided fields, look up needed ones (all providers are set up first).
+    virtual void setup(Context& ctx) = 0;
+    virtual void run(Phase phase, const StepInfo& step) = 0;
+    /// Sub-steps this module takes in Integrate per step (stability bounds), fixed after setup.
+    virtual int substeps() const { return 1; }
+
+    /// Derived numbers for `hemoscale info` and the output attributes.
+    virtual void report(Report& /*r*/) const {}
+    /// Scalars for the run's time series (name, value in SI, unit); called on output steps.
+    virtual void diagnostics(std::vector<std::pair<std::string, double>>& /*values*/,
+                             std::vector<std::string>& /*units*/) {}
+    /// Write this module's output for the current output time (collective).
+    virtual void write_output(OutputWriter& /*out*/, const StepInfo& /*step*/) {}
+    /// Bytes of memory this module holds (for `info`); an estimate before setup is fine.
+    virtual double memory_bytes() const { return 0.0; }
+    /// Work units done per step (fluid: node updates), for MLUPS in the progress line.
+    virtual double work_per_step() const { return 0.0; }
+
+private:
+    std::string name_;
+};
+
+/// Derived numbers of a scene, printed by `info` and written as output attributes.
+class Report {
+public:
+    struct Item {
+        std::string module, name;
+        double value;
+        std::string unit, note;
+    };
+    void add(const std::string& module, const std::string& name, double value, const std::string& unit = "",
+             const std::string& note = "")
+    {
+        items_.push_back({module, name, value, unit, note});
+    }
+    void text(const std::string& module, const std::string& name, const std::string& value)
+    {
+        texts_.push_back({module, name, value});
+    }
+    const std::vector<Item>& items() const { return items_; }
+    struct Text {
+        std::string module, name, value;
+    };
+    const std::vector<Text>& texts() const { return texts_; }
+    const Item* find(const std::string& module, const std::string& name) const
+    {
+        for (const auto& i : items_)
+            if (i.module == module && i.name == name) return &i;
+        return nullptr;
+    }
+
+private:
+    std::vector<Item> items_;
+    std::vector<Text> texts_;
+};
+
+} // namespace hemoscale

@@ -1,0 +1,2 @@
+# Physics modules: one folder per registry key, each its own library with a register_<key>() function.
+add_subdirectory(fluid_lbm)
