@@ -1,0 +1,379 @@
+// hemoscale — coupling/simulation.cpp
+#include "simulation.hpp"
+
+#include "core/environment.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/output.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <sstream>
+
+namespace hemoscale {
+
+namespace {
+
+ParameterSchema scene_schema()
+{
+    ParameterSchema s("scene", "Names the scene.");
+    s.string("name", "Scene name: names the output folder out/<name> unless output.dir is set.").default_value("scene");
+    s.string("description", "Free text, copied into the output's attributes.");
+    return s;
+}
+
+ParameterSchema physics_schema()
+{
+    ParameterSchema s("physics", "Scene-wide physical settings.");
+    s.quantity("temperature", dim::temperature, "K", "Temperature of the suspension (paper: body temperature).")
+        .default_value("310 K")
+        .min(0.0, false, "an absolute temperature must be positive");
+    return s;
+}
+
+ParameterSchema time_schema()
+{
+    ParameterSchema s("time", "How long to simulate: exactly one of duration, strain or steps.");
+    s.quantity("duration", dim::time, "s", "Simulated time.").group("length").min(0.0, false, "must be positive");
+    s.real("strain", "Simulated time in units of the inverse wall shear rate, t * gamma_w (paper: 2000).")
+        .group("length")
+        .min(0.0, false, "must be positive");
+    s.integer("steps", "Number of time steps.").group("length").min(1, true, "at least one step");
+    s.require_one_of("length");
+    s.quantity("dt", dim::time, "s", "Time step for scenes without a fluid (the fluid sets dt otherwise).")
+        .min(0.0, false, "must be positive");
+    return s;
+}
+
+ParameterSchema output_schema()
+{
+    ParameterSchema s("output", "What is written, where and how often.");
+    s.string("dir", "Output folder (default out/<scene.name>); `run --out` overrides it.");
+    s.integer("snapshots", "Field snapshots over the run, evenly spaced, the last at the end (0: none).")
+        .default_value("5")
+        .min(0, true, "cannot be negative")
+        .max(100000, true, "more snapshots than that fill disks; write fewer");
+    s.integer("series", "Points of the scalar time series over the run (0: none).")
+        .default_value("100")
+        .min(0, true, "cannot be negative")
+        .max(10000000, true, "too many points");
+    return s;
+}
+
+std::string fmt_time(double s)
+{
+    char b[64];
+    if (!std::isfinite(s) || s < 0) return "?";
+    if (s < 60) std::snprintf(b, sizeof b, "%.0fs", s);
+    else if (s < 3600) std::snprintf(b, sizeof b, "%dm%02ds", int(s / 60), int(s) % 60);
+    else std::snprintf(b, sizeof b, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
+    return b;
+}
+
+std::string json_escape(const std::string& s)
+{
+    std::string o;
+    for (char c : s) {
+        if (c == '"' || c == '\\') o += '\\';
+        if (c == '\n') { o += "\\n"; continue; }
+        o += c;
+    }
+    return o;
+}
+
+} // namespace
+
+std::vector<std::string> Simulation::sections() { return {"scene", "domain", "physics", "time", "modules", "output"}; }
+
+std::vector<ParameterSchema> Simulation::scene_schemas()
+{
+    return {scene_schema(), Domain::schema(), physics_schema(), time_schema(), output_schema()};
+}
+
+Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunOptions options)
+    : deck_(deck), comm_(comm), options_(std::move(options))
+{
+    static const ParameterSchema ssc = scene_schema(), dsc = Domain::schema(), psc = physics_schema(),
+                                 tsc = time_schema(), osc = output_schema();
+    const Parameters scene = deck.validate("scene", ssc);
+    name_ = scene.string("name");
+    description_ = scene.has("description") ? scene.string("description") : "";
+    domain_ = Domain(deck.validate("domain", dsc));
+    const Parameters phys = deck.validate("physics", psc);
+    physics_.temperature = phys.real("temperature");
+    const Parameters time = deck.validate("time", tsc);
+    const Parameters out = deck.validate("output", osc);
+
+    if (!deck.has("modules") || deck.keys("modules").empty())
+        throw DeckError(deck.where("modules"), "modules",
+                        "the deck builds no module; add e.g. modules: {fluid: {type: fluid_lbm}}" + registry.known());
+    deck.consume("modules");
+    for (const auto& mname : deck.keys("modules")) {
+        const std::string path = "modules." + mname;
+        const std::string type = deck.scalar(path + ".type");
+        if (type.empty())
+            throw DeckError(deck.where(path), path + ".type",
+                            "every module needs a type" + registry.known());
+        if (!registry.has(type))
+            throw DeckError(deck.where(path + ".type"), path + ".type",
+                            "unknown module type '" + type + "'" + registry.suggestion(type) + registry.known());
+        const auto& entry = registry.at(type);
+        static std::vector<std::unique_ptr<ParameterSchema>> schemas; // Parameters keep a pointer
+        schemas.push_back(std::make_unique<ParameterSchema>(entry.schema()));
+        const Parameters p = deck.validate(path, *schemas.back(), {"type"});
+        scheduler_.add(entry.factory(mname, p, domain_));
+    }
+    deck.check_consumed(sections());
+
+    // Time scale: proposed by a module (the fluid) or given as time.dt.
+    double dt = 0.0, rho_ref = 0.0;
+    std::string dt_owner;
+    for (const auto& m : scheduler_.modules()) {
+        if (m->propose_dt() <= 0.0) continue;
+        if (dt > 0.0 && std::abs(m->propose_dt() - dt) > 1e-12 * dt)
+            throw Error("modules '" + dt_owner + "' and '" + m->name() + "' propose different time steps (" +
+                        log::fmt(dt) + " s and " + log::fmt(m->propose_dt()) + " s); keep one fluid module");
+        dt = m->propose_dt();
+        rho_ref = m->propose_rho_ref();
+        dt_owner = m->name();
+    }
+    if (time.given("dt")) {
+        if (dt > 0.0)
+            time.fail("dt", "the fluid module '" + dt_owner + "' sets the time step (" + log::fmt(dt) +
+                                " s from dx, tau and the viscosity); remove time.dt");
+        dt = time.real("dt");
+    }
+    if (dt <= 0.0)
+        throw DeckError(deck.where("time"), "time.dt", "no module sets the time step; give time.dt");
+    if (rho_ref <= 0.0) rho_ref = 1000.0;
+    units_ = UnitSystem(domain_.dx(), dt, rho_ref);
+
+    if (time.given("steps")) {
+        total_steps_ = time.integer("steps");
+    } else {
+        double t = 0.0;
+        if (time.given("duration")) {
+            t = time.real("duration");
+        } else {
+            const Report r = report();
+            double rate = 0.0;
+            for (const auto& it : r.items())
+                if (it.name == "wall_shear_rate" && it.value > 0) rate = it.value;
+            if (rate <= 0.0)
+                time.fail("strain", "needs a wall shear rate, and no module of this scene has one "
+                                    "(set modules.<fluid>.drive.wall_shear_rate, or use time.duration)");
+            t = time.real("strain") / rate;
+        }
+        const double n = std::ceil(t / dt - 1e-9);
+        if (n > 1e12)
+            time.fail(time.given("duration") ? "duration" : "strain",
+                      log::fmt("needs ", n, " steps of dt = ", dt, " s; shorten the run or coarsen dx"));
+        total_steps_ = std::max(1L, static_cast<long>(n));
+    }
+    if (options_.steps > 0) total_steps_ = options_.steps;
+    duration_ = total_steps_ * dt;
+    out_dir_ = !options_.out_dir.empty() ? options_.out_dir
+                                         : (out.has("dir") ? out.string("dir") : "out/" + name_);
+    const long snaps = out.integer("snapshots"), pts = out.integer("series");
+    write_fields_ = snaps > 0;
+    output_every_ = snaps > 0 ? std::max(1L, total_steps_ / snaps) : 0;
+    series_every_ = pts > 0 ? std::max(1L, total_steps_ / pts) : 0;
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::setup()
+{
+    ctx_ = std::make_unique<Context>(domain_, units_, physics_, fields_, comm_);
+    scheduler_.setup(*ctx_);
+    log::info(scheduler_.schedule());
+    std::error_code ec;
+    if (log::rank() == 0) std::filesystem::create_directories(out_dir_, ec);
+    MPI_Barrier(comm_);
+    if (ec) throw Error("cannot create the output folder '" + out_dir_ + "': " + ec.message());
+    if (log::rank() == 0) deck_.write_resolved(out_dir_ + "/resolved.yaml");
+    writer_ = std::make_unique<OutputWriter>(comm_, out_dir_, "fields");
+    writer_->set_run_attribute("deck", deck_.resolved_yaml());
+    writer_->set_run_attribute("scene", name_);
+    const Report rep = report();
+    for (const auto& it : rep.items()) writer_->set_run_attribute(it.module + "." + it.name, it.value);
+    std::vector<std::pair<std::string, double>> v;
+    std::vector<std::string> u;
+    for (const auto& m : scheduler_.modules()) m->diagnostics(v, u);
+    std::vector<std::string> cols{"step", "time"}, units{"1", "s"};
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        cols.push_back(v[i].first);
+        units.push_back(u[i]);
+    }
+    if (series_every_ > 0) series_ = std::make_unique<TimeSeries>(comm_, out_dir_ + "/series", cols, units);
+}
+
+void Simulation::write_output()
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    StepInfo s{step_, step_ * units_.dt(), units_.dt(), 0, 1};
+    writer_->begin(step_, s.time);
+    for (const auto& m : scheduler_.modules()) m->write_output(*writer_, s);
+    writer_->end();
+    scheduler_.add_timing("output", "fields", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Simulation::write_series()
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::pair<std::string, double>> v;
+    std::vector<std::string> u;
+    for (const auto& m : scheduler_.modules()) m->diagnostics(v, u);
+    std::vector<double> row{double(step_), step_ * units_.dt()};
+    for (const auto& [n, x] : v) {
+        if (!std::isfinite(x))
+            throw Error("the simulation diverged: " + n + " is " + log::fmt(x) + " at step " + std::to_string(step_) +
+                        " (t = " + log::fmt(step_ * units_.dt()) +
+                        " s); lower the lattice Mach number (smaller tau or Reynolds target) or check the forces");
+        row.push_back(x);
+    }
+    if (series_) series_->append(row);
+    scheduler_.add_timing("output", "series", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+}
+
+void Simulation::advance(long n)
+{
+    for (long i = 0; i < n; ++i) {
+        scheduler_.step({step_, step_ * units_.dt(), units_.dt(), 0, 1});
+        ++step_;
+    }
+}
+
+long Simulation::run()
+{
+    using clock = std::chrono::steady_clock;
+    double work = 0.0;
+    for (const auto& m : scheduler_.modules()) work += m->work_per_step();
+    const bool tty = log::is_terminal();
+    log::info(log::fmt("running ", total_steps_, " steps of dt = ", units_.dt(), " s (", duration_,
+                       " s simulated) -> ", out_dir_));
+    if (write_fields_) write_output();
+    if (series_) write_series();
+    const auto t0 = clock::now();
+    auto last = t0;
+    const long start = step_;
+    long next_log_pct = 10;
+    while (step_ < total_steps_) {
+        scheduler_.step({step_, step_ * units_.dt(), units_.dt(), 0, 1});
+        ++step_;
+        const bool last_step = step_ == total_steps_;
+        if (series_ && (step_ % series_every_ == 0 || last_step)) write_series();
+        if (write_fields_ && (step_ % output_every_ == 0 || last_step)) write_output();
+        if (!options_.progress) continue;
+        const auto now = clock::now();
+        const double since = std::chrono::duration<double>(now - last).count();
+        const long pct = 100 * step_ / total_steps_;
+        if ((tty && since > 0.5) || (!tty && (pct >= next_log_pct || last_step)) || (!tty && since > 60)) {
+            const double el = std::chrono::duration<double>(now - t0).count();
+            const double sps = (step_ - start) / std::max(el, 1e-9);
+            char line[256];
+            std::snprintf(line, sizeof line, "step %ld/%ld (%3ld%%)  t = %.4g s  %.1f steps/s  %.1f MLUPS  ETA %s",
+                          step_, total_steps_, pct, step_ * units_.dt(), sps, sps * work * 1e-6,
+                          fmt_time((total_steps_ - step_) / std::max(sps, 1e-9)).c_str());
+            if (tty && log::rank() == 0) {
+                std::cout << "\r" << line << "   " << std::flush;
+            } else {
+                log::info(line);
+            }
+            last = now;
+            while (next_log_pct <= pct) next_log_pct += 10;
+        }
+    }
+    if (tty && options_.progress && log::rank() == 0) std::cout << std::endl;
+    if (series_) series_->flush();
+    const double el = std::chrono::duration<double>(clock::now() - t0).count();
+    log::info(log::fmt("done: ", step_ - start, " steps in ", el, " s (",
+                       (step_ - start) * work / std::max(el, 1e-9) * 1e-6, " MLUPS)"));
+    log::info(scheduler_.timing_table(step_ - start));
+    log::info("results in " + out_dir_ + ": fields.xmf (open in ParaView), fields_*.h5, series.csv, resolved.yaml");
+    return step_ - start;
+}
+
+Report Simulation::report() const
+{
+    Report r;
+    r.add("scene", "dx", units_.dx(), "m", "lattice spacing");
+    r.add("scene", "dt", units_.dt(), "s", "time step");
+    r.add("scene", "steps", double(total_steps_), "", "steps of the run");
+    r.add("scene", "duration", total_steps_ * units_.dt(), "s", "simulated time");
+    r.add("scene", "temperature", physics_.temperature, "K");
+    r.add("scene", "kT", physics_.kT(), "J");
+    for (const auto& m : scheduler_.modules()) m->report(r);
+    return r;
+}
+
+std::string Simulation::info(bool json) const
+{
+    const Report r = report();
+    const auto n = domain_.nodes();
+    double mem = 0.0, work = 0.0;
+    for (const auto& m : scheduler_.modules()) {
+        mem += m->memory_bytes();
+        work += m->work_per_step();
+    }
+    int ranks = 1;
+    MPI_Comm_size(comm_, &ranks);
+    // Wall-time estimate from a nominal fluid throughput; `hemoscale bench fluid` measures it here.
+    const double nominal_mlups = 40.0 * std::min(Environment::threads(), 2);
+    const double est = work > 0 ? total_steps_ * work / (nominal_mlups * 1e6) : 0.0;
+    std::ostringstream o;
+    o.precision(6);
+    if (json) {
+        o << "{\n  \"scene\": \"" << json_escape(name_) << "\",\n  \"domain\": {\"shape\": \"" << domain_.shape_name()
+          << "\", \"nodes\": [" << n[0] << ", " << n[1] << ", " << n[2] << "], \"dx\": " << domain_.dx() << "},\n"
+          << "  \"modules\": [";
+        for (std::size_t i = 0; i < scheduler_.modules().size(); ++i) {
+            const auto& m = scheduler_.modules()[i];
+            o << (i ? ", " : "") << "{\"name\": \"" << m->name() << "\", \"type\": \"" << m->type() << "\"}";
+        }
+        o << "],\n  \"derived\": {";
+        bool first = true;
+        for (const auto& it : r.items()) {
+            o << (first ? "\n" : ",\n") << "    \"" << it.module << "." << it.name << "\": {\"value\": " << it.value
+              << ", \"unit\": \"" << it.unit << "\"}";
+            first = false;
+        }
+        for (const auto& t : r.texts()) o << ",\n    \"" << t.module << "." << t.name << "\": \"" << t.value << "\"";
+        o << "\n  },\n  \"memory_bytes\": " << mem << ",\n  \"estimated_wall_time_s\": " << est
+          << ",\n  \"kokkos\": {\"backend\": \"" << Environment::backend() << "\", \"version\": \""
+          << Environment::kokkos_version() << "\", \"threads\": " << Environment::threads() << "},\n  \"mpi_ranks\": "
+          << ranks << "\n}\n";
+        return o.str();
+    }
+    o << "scene '" << name_ << "'" << (description_.empty() ? "" : ": " + description_) << "\n";
+    o << "domain: " << domain_.shape_name() << ", lattice " << n[0] << " x " << n[1] << " x " << n[2] << " nodes ("
+      << domain_.node_count() << "), dx = " << domain_.dx() * 1e6 << " um\n";
+    o << "modules:";
+    for (const auto& m : scheduler_.modules()) o << " " << m->name() << " [" << m->type() << "]";
+    o << "\nderived numbers:\n";
+    std::string mod;
+    for (const auto& it : r.items()) {
+        char line[256];
+        std::snprintf(line, sizeof line, "  %-10s %-22s %14.6g %-8s %s\n", it.module.c_str(), it.name.c_str(), it.value,
+                      it.unit.c_str(), it.note.c_str());
+        o << line;
+    }
+    for (const auto& t : r.texts()) o << "  " << t.module << " " << t.name << ": " << t.value << "\n";
+    char line[256];
+    std::snprintf(line, sizeof line, "memory: %.1f MiB\n", mem / (1 << 20));
+    o << line;
+    std::snprintf(line, sizeof line,
+                  "estimated wall time: %s for %ld steps (at a nominal %.0f MLUPS; measure with `hemoscale bench fluid`)\n",
+                  fmt_time(est).c_str(), total_steps_, nominal_mlups);
+    o << line;
+    o << "Kokkos " << Environment::kokkos_version() << ", backend " << Environment::backend() << ", "
+      << Environment::threads() << " threads; MPI ranks: " << ranks << "\n";
+    return o.str();
+}
+
+} // namespace hemoscale

@@ -1,0 +1,80 @@
+// hemoscale — coupling/simulation.hpp
+/// \file
+/// \brief A scene built from a deck: validated sections, modules from the registry, the unit
+/// system, the scheduler, and the run loop with output triggers and progress.
+#pragma once
+#include "scheduler.hpp"
+
+#include "core/context.hpp"
+#include "core/deck.hpp"
+#include "core/domain.hpp"
+#include "core/module.hpp"
+#include "core/registry.hpp"
+
+#include <mpi.h>
+
+#include <memory>
+#include <string>
+
+namespace hemoscale {
+
+class OutputWriter;
+class TimeSeries;
+
+struct RunOptions {
+    std::string out_dir;    ///< overrides output.dir
+    long steps = -1;        ///< overrides the step count from time.*
+    bool progress = true;   ///< progress line / log lines
+};
+
+class Simulation {
+public:
+    /// Validates every section and builds the modules (nothing large is allocated yet).
+    Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunOptions options = {});
+    ~Simulation();
+
+    /// Allocate and set up the modules; print the schedule.
+    void setup();
+    /// Run all steps; output and diagnostics on their trigger steps. Returns steps done.
+    long run();
+    /// Advance n steps without output or progress (tests).
+    void advance(long n);
+
+    Scheduler& scheduler() { return scheduler_; }
+    const Domain& domain() const { return domain_; }
+    const UnitSystem& units() const { return units_; }
+    const Physics& physics() const { return physics_; }
+    long total_steps() const { return total_steps_; }
+    long steps_done() const { return step_; }
+    const std::string& out_dir() const { return out_dir_; }
+    const std::string& name() const { return name_; }
+    /// Derived numbers of the scene and of every module.
+    Report report() const;
+    /// `hemoscale info` as text or JSON.
+    std::string info(bool json) const;
+    /// Names of the top-level deck sections the simulation reads.
+    static std::vector<std::string> sections();
+    /// Schemas of the scene sections (scene, physics, time, output), for docs/input-deck.md.
+    static std::vector<ParameterSchema> scene_schemas();
+
+private:
+    void write_output();
+    void write_series();
+    Deck& deck_;
+    MPI_Comm comm_;
+    RunOptions options_;
+    std::string name_, description_, out_dir_;
+    Domain domain_;
+    Physics physics_;
+    UnitSystem units_;
+    FieldRegistry fields_;
+    Scheduler scheduler_;
+    std::unique_ptr<Context> ctx_;
+    std::unique_ptr<OutputWriter> writer_;
+    std::unique_ptr<TimeSeries> series_;
+    long total_steps_ = 0, step_ = 0, output_every_ = 0, series_every_ = 0;
+    bool write_fields_ = true;
+    double duration_ = 0.0;
+};
+
+} // namespace hemoscale

@@ -1,0 +1,102 @@
+// hemoscale — drivers/bench.cpp
+#include "bench.hpp"
+
+#include "core/domain.hpp"
+#include "core/environment.hpp"
+#include "core/error.hpp"
+#include "modules/fluid_lbm/lattice.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <vector>
+
+namespace hemoscale {
+
+namespace {
+
+using clk = std::chrono::steady_clock;
+
+/// STREAM triad a = b + s c over 3 x 2^26 doubles; bytes counted the STREAM way (24 per element).
+double triad_bandwidth(int repeats)
+{
+    const long n = 1L << 26;
+    Kokkos::View<double*> a("bench::a", n), b("bench::b", n), c("bench::c", n);
+    Kokkos::parallel_for("bench::init", n, KOKKOS_LAMBDA(const long i) {
+        a(i) = 0.0;
+        b(i) = 1.0;
+        c(i) = 2.0;
+    });
+    Kokkos::fence();
+    double best = 0.0;
+    for (int r = 0; r < repeats; ++r) {
+        const auto t0 = clk::now();
+        Kokkos::parallel_for("bench::triad", n, KOKKOS_LAMBDA(const long i) { a(i) = b(i) + 3.0 * c(i); });
+        Kokkos::fence();
+        const double s = std::chrono::duration<double>(clk::now() - t0).count();
+        best = std::max(best, 24.0 * n / s);
+    }
+    return best;
+}
+
+struct Result {
+    double best, median, worst;
+};
+
+Result fluid_mlups(const Domain& d, int repeats, int steps)
+{
+    fluid_lbm::AALattice lat(d, 1.0);
+    const Kokkos::View<double*> none;
+    const fluid_lbm::Collision c{1.0 / 0.8, 1.0 - 0.5 / 0.8};
+    lat.step(c, {1e-6, 0, 0}, none);
+    lat.step(c, {1e-6, 0, 0}, none);
+    Kokkos::fence();
+    std::vector<double> v;
+    for (int r = 0; r < repeats; ++r) {
+        const auto t0 = clk::now();
+        for (int s = 0; s < steps; ++s) lat.step(c, {1e-6, 0, 0}, none);
+        Kokkos::fence();
+        const double t = std::chrono::duration<double>(clk::now() - t0).count();
+        v.push_back(double(lat.fluid_nodes()) * steps / t * 1e-6);
+    }
+    std::sort(v.begin(), v.end());
+    return {v.back(), v[v.size() / 2], v.front()};
+}
+
+} // namespace
+
+int run_bench(const BenchOptions& o, MPI_Comm)
+{
+    if (o.what != "fluid") throw Error("unknown benchmark '" + o.what + "' (known: fluid)");
+    if (o.steps < 2 || o.steps % 2) throw Error("--steps must be even and >= 2 (the AA pattern pairs steps)");
+    if (o.repeats < 1) throw Error("--repeats must be >= 1");
+    const double bw = triad_bandwidth(o.repeats);
+    const double roof = bw / 304.0 * 1e-6; // MLUPS at 304 B per node update
+    const Domain box = Domain::make(Shape::Box, 1.0, o.box, o.box, o.box);
+    const Domain tube = Domain::make(Shape::Tube, 0.5e-6, 64e-6, 20e-6, 20e-6);
+    const Result rb = fluid_mlups(box, o.repeats, o.steps);
+    const Result rt = fluid_mlups(tube, o.repeats, o.steps);
+    const int th = Environment::threads();
+    if (o.json) {
+        std::printf("{\"threads\": %d, \"triad_GBps\": %.3f, \"roofline_MLUPS_304B\": %.2f,\n"
+                    " \"box\": {\"nodes\": %ld, \"MLUPS\": [%.2f, %.2f, %.2f], \"roofline_fraction\": %.3f},\n"
+                    " \"tube\": {\"fluid_nodes\": %ld, \"MLUPS\": [%.2f, %.2f, %.2f], \"roofline_fraction\": %.3f, "
+                    "\"tube_over_box\": %.3f}}\n",
+                    th, bw * 1e-9, roof, box.node_count(), rb.best, rb.median, rb.worst, rb.best / roof,
+                    long(tube.fluid_volume() / std::pow(0.5e-6, 3)), rt.best, rt.median, rt.worst, rt.best / roof,
+                    rt.best / rb.best);
+    } else {
+        std::printf("threads: %d (Kokkos %s)\n", th, Environment::backend().c_str());
+        std::printf("triad bandwidth: %.1f GB/s -> roofline %.1f MLUPS at 304 B/node update\n", bw * 1e-9, roof);
+        std::printf("box %ld^3 periodic:  best %.1f  median %.1f  worst %.1f MLUPS  (%.2f of roofline)\n", o.box,
+                    rb.best, rb.median, rb.worst, rb.best / roof);
+        std::printf("tube 20 um x 64 um:  best %.1f  median %.1f  worst %.1f MLUPS  (%.2f of roofline, %.2f of box)\n",
+                    rt.best, rt.median, rt.worst, rt.best / roof, rt.best / rb.best);
+    }
+    return 0;
+}
+
+} // namespace hemoscale

@@ -1,0 +1,8 @@
+// hemoscale — drivers/register_all.cpp
+#include "register_all.hpp"
+
+#include "modules/fluid_lbm/fluid_lbm.hpp"
+
+namespace hemoscale {
+void register_all(Registry& r) { register_fluid_lbm(r); }
+} // namespace hemoscale

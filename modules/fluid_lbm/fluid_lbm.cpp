@@ -1,0 +1,290 @@
+// hemoscale — modules/fluid_lbm/fluid_lbm.cpp
+#include "fluid_lbm.hpp"
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/output.hpp"
+#include "core/registry.hpp"
+
+#include <cmath>
+
+namespace hemoscale {
+
+void register_fluid_lbm(Registry& r)
+{
+    r.add("fluid_lbm", {"fluid", "D3Q19 lattice-Boltzmann fluid (BGK, Guo forcing, half-way bounce-back walls)",
+                        &fluid_lbm::FluidLBM::schema,
+                        [](const std::string& name, const Parameters& p, const Domain& d) {
+                            return std::make_unique<fluid_lbm::FluidLBM>(name, p, d);
+                        }});
+}
+
+} // namespace hemoscale
+
+namespace hemoscale::fluid_lbm {
+
+ParameterSchema FluidLBM::schema()
+{
+    ParameterSchema s("fluid_lbm", "D3Q19 lattice-Boltzmann plasma (eqn:lb1, eqn:lb2) with Guo forcing.");
+    s.choice("collision", {"bgk"}, "Collision operator: bgk (single relaxation time, the paper's).")
+        .default_value("bgk");
+    s.real("tau", "Relaxation time in lattice units; with dx it sets the time step dt = (tau - 1/2)/3 dx^2 / nu.")
+        .default_value("1.0")
+        .min(0.5, false, "the lattice viscosity nu = (tau - 1/2)/3 must be positive");
+    s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Dynamic viscosity of the plasma (paper: 1.2 cP).")
+        .default_value("1.2 cP")
+        .min(0.0, false, "a viscosity must be positive");
+    s.quantity("density", dim::density, "kg/m^3", "Mass density of the plasma.")
+        .default_value("1025 kg/m^3")
+        .min(0.0, false, "a density must be positive");
+    s.choice("reynolds_mode", {"relaxed", "physical"},
+             "relaxed: raise Re to `reynolds` when the physical Re is lower (the fluid is simulated denser, "
+             "viscous stresses unchanged: fewer steps); physical: the physical density and Re.")
+        .default_value("relaxed");
+    s.real("reynolds", "Target Reynolds number rho u_max d / mu for reynolds_mode: relaxed (docs/units.md).")
+        .default_value("0.5")
+        .min(0.0, false, "a Reynolds number must be positive")
+        .max(10.0, true, "above Re = 10 inertia changes the cell-scale flow the solver is meant for");
+    s.quantity("drive.wall_shear_rate", dim::rate, "1/s",
+               "Drive by a body force giving this wall shear rate in steady Poiseuille flow (tube or channel).")
+        .group("drive")
+        .min(0.0, true, "a shear rate is not negative; reverse the flow by a negative pressure_gradient");
+    s.quantity("drive.pressure_gradient", dim::pressure_gradient, "Pa/m",
+               "Drive by a uniform body force density equal to this pressure drop per length, along +x.")
+        .group("drive");
+    return s;
+}
+
+FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& domain)
+    : Module(name), domain_(domain), params_(p)
+{
+    tau_ = p.real("tau");
+    mu_ = p.real("viscosity");
+    rho_phys_ = p.real("density");
+    dx_ = domain.dx();
+    reynolds_mode_ = p.string("reynolds_mode");
+
+    // Drive and the scene's characteristic velocity (u_max of Poiseuille flow) and length.
+    const double L = domain.width();
+    if (p.given("drive.wall_shear_rate") || p.given("drive.pressure_gradient")) {
+        if (domain.shape() == Shape::Box)
+            p.fail(p.given("drive.wall_shear_rate") ? "drive.wall_shear_rate" : "drive.pressure_gradient",
+                   "a periodic box has no walls, so a body force accelerates the fluid without bound; "
+                   "use shape: tube or channel, or remove the drive");
+        // Steady Poiseuille: tube u = G (R^2 - r^2)/(4 mu), wall shear G R/(2 mu);
+        // channel u = G (h^2/4 - y^2)/(2 mu), wall shear G h/(2 mu). Either way gamma_w = G L/(4 mu) * 2.
+        if (p.given("drive.wall_shear_rate")) {
+            shear_rate_ = p.real("drive.wall_shear_rate");
+            gradient_ = 2.0 * mu_ * shear_rate_ / (0.5 * L) * (domain.shape() == Shape::Tube ? 1.0 : 0.5);
+        } else {
+            gradient_ = p.real("drive.pressure_gradient");
+            shear_rate_ = std::abs(gradient_) * (0.5 * L) / (2.0 * mu_) * (domain.shape() == Shape::Tube ? 1.0 : 2.0);
+        }
+        u_char_ = shear_rate_ * L / 4.0; // u_max for both shapes
+    }
+    re_phys_ = rho_phys_ * u_char_ * L / mu_;
+    rho_sim_ = rho_phys_;
+    if (reynolds_mode_ == "relaxed" && u_char_ > 0.0 && re_phys_ < p.real("reynolds"))
+        rho_sim_ = rho_phys_ * p.real("reynolds") / re_phys_;
+    re_ = rho_sim_ * u_char_ * L / mu_;
+    const double nu_sim = mu_ / rho_sim_;
+    dt_ = (tau_ - 0.5) / 3.0 * dx_ * dx_ / nu_sim;
+    mach_ = std::sqrt(3.0) * u_char_ * dt_ / dx_;
+    const std::string tkey = p.given("reynolds") ? "reynolds" : "tau";
+    if (mach_ > 0.3)
+        p.fail(tkey, log::fmt("the lattice Mach number Ma = sqrt(3) u_max dt/dx = ", mach_,
+                              " exceeds 0.3 (u_max = ", u_char_, " m/s, dt = ", dt_,
+                              " s): compressibility errors grow as Ma^2; lower tau or the Reynolds target, or refine dx"));
+    if (mach_ > 0.1)
+        log::warn(log::fmt(p.where(tkey).str(), ": lattice Mach number ", mach_,
+                           " is above 0.1; compressibility errors (~Ma^2) may reach a few percent"));
+    fluid_nodes_estimate_ = 0;
+    for (long k = 0; k < domain.nodes()[2]; ++k)
+        for (long j = 0; j < domain.nodes()[1]; ++j)
+            if (!domain.solid(0, j, k)) fluid_nodes_estimate_ += domain.nodes()[0];
+}
+
+FluidLBM::~FluidLBM() = default;
+
+std::vector<FieldDecl> FluidLBM::provides() const
+{
+    return {{name() + ".velocity", "fluid velocity on lattice nodes (FluidFields, lattice units)"},
+            {name() + ".density", "fluid density on lattice nodes (FluidFields, lattice units)"}};
+}
+
+std::vector<FieldDecl> FluidLBM::needs() const
+{
+    return {{"*.node_force", "force densities from coupled modules, gathered before collision", true}};
+}
+
+void FluidLBM::setup(Context& ctx)
+{
+    units_ = ctx.units();
+    if (std::abs(units_.dt() - dt_) > 1e-12 * dt_)
+        throw Error("module '" + name() + "': the scene's time step differs from the fluid's (dt = " +
+                    log::fmt(dt_) + " s); the fluid sets the time scale");
+    body_force_ = {units_.to_lattice(gradient_, dim::pressure_gradient), 0.0, 0.0};
+    lattice_ = std::make_unique<AALattice>(domain_, 1.0);
+    const auto n = domain_.nodes();
+    const long nodes = n[0] * n[1] * n[2];
+    fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n};
+    ctx.fields().publish(name() + ".velocity", fields_, name());
+    ctx.fields().publish(name() + ".density", fields_, name());
+    for (const auto& src : ctx.fields().matching("node_force"))
+        force_sources_.push_back(ctx.fields().get<NodeForce>(src));
+    if (!force_sources_.empty()) node_force_ = Kokkos::View<double*>("fluid_lbm::node_force", 3 * nodes);
+    update_macroscopic();
+}
+
+void FluidLBM::gather_forces()
+{
+    if (force_sources_.empty()) return;
+    // Sum of the providers in a fixed (name) order: a gather, no atomics.
+    Kokkos::deep_copy(node_force_, force_sources_[0].f);
+    for (std::size_t s = 1; s < force_sources_.size(); ++s) {
+        auto dst = node_force_;
+        auto src = force_sources_[s].f;
+        Kokkos::parallel_for(
+            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, dst.extent(0)),
+            KOKKOS_LAMBDA(const long i) { dst(i) += src(i); });
+    }
+}
+
+void FluidLBM::run(Phase phase, const StepInfo&)
+{
+    if (phase != Phase::Fluid) return;
+    gather_forces();
+    lattice_->step({1.0 / tau_, 1.0 - 0.5 / tau_}, body_force_, node_force_);
+    if (macro_every_step_) update_macroscopic();
+}
+
+void FluidLBM::update_macroscopic()
+{
+    if (macro_step_ == lattice_->steps()) return;
+    lattice_->macroscopic(body_force_, node_force_, fields_.rho, fields_.u);
+    macro_step_ = lattice_->steps();
+}
+
+double FluidLBM::analytic_flow_rate() const
+{
+    if (gradient_ == 0.0) return 0.0;
+    if (domain_.shape() == Shape::Tube) {
+        const double R = domain_.tube_radius();
+        return pi * gradient_ * R * R * R * R / (8.0 * mu_);
+    }
+    if (domain_.shape() == Shape::Channel) {
+        const double h = domain_.channel_height();
+        return gradient_ * h * h * h / (12.0 * mu_) * domain_.nodes()[2] * dx_;
+    }
+    return 0.0;
+}
+
+double FluidLBM::flow_rate()
+{
+    update_macroscopic();
+    // Fixed-order sum (x fastest): independent of the thread count.
+    const auto n = domain_.nodes();
+    double s = 0.0;
+    const long nodes = n[0] * n[1] * n[2];
+    for (long c = 0; c < nodes; ++c) s += fields_.u(3 * c);
+    const double ux_mean_volume = s * dx_ * dx_ * dx_ / domain_.length(); // sum u dV / L, lattice velocity
+    return ux_mean_volume * dx_ / units_.dt();
+}
+
+void FluidLBM::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
+{
+    update_macroscopic();
+    const auto n = domain_.nodes();
+    const long nodes = n[0] * n[1] * n[2];
+    double mass = 0.0, umax = 0.0, ke = 0.0, ux = 0.0;
+    for (long c = 0; c < nodes; ++c) {
+        const double r = fields_.rho(c);
+        if (r == 0.0) continue;
+        mass += r;
+        const double a = fields_.u(3 * c), b = fields_.u(3 * c + 1), d = fields_.u(3 * c + 2);
+        const double u2 = a * a + b * b + d * d;
+        ux += a;
+        ke += 0.5 * r * u2;
+        umax = std::max(umax, std::sqrt(u2));
+    }
+    const double vel = dx_ / units_.dt();
+    const double q = ux * dx_ * dx_ * dx_ / domain_.length() * vel;
+    values.push_back({name() + ".flow_rate", q});
+    units.push_back("m^3/s");
+    values.push_back({name() + ".flow_rate_analytic", analytic_flow_rate()});
+    units.push_back("m^3/s");
+    values.push_back({name() + ".mass", mass * units_.mass_unit()});
+    units.push_back("kg");
+    values.push_back({name() + ".kinetic_energy", ke * units_.to_si(1.0, dim::energy)});
+    units.push_back("J");
+    values.push_back({name() + ".max_velocity", umax * vel});
+    units.push_back("m/s");
+    values.push_back({name() + ".max_mach", umax * std::sqrt(3.0)});
+    units.push_back("1");
+}
+
+void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
+{
+    update_macroscopic();
+    const auto n = domain_.nodes();
+    const long nodes = n[0] * n[1] * n[2];
+    GridSlab slab{{n[0], n[1], n[2]}, {0, 0, 0}, {n[0], n[1], n[2]}};
+    const auto o = domain_.origin();
+    GridGeometry g{{o[0] * 1e6, o[1] * 1e6, o[2] * 1e6}, dx_ * 1e6};
+    std::vector<double> buf(3 * nodes);
+    const double rho_unit = units_.rho_ref(), vel = dx_ / units_.dt();
+    for (long c = 0; c < nodes; ++c) buf[c] = fields_.rho(c) * rho_unit;
+    out.grid_field("density", buf.data(), slab, 1, "kg/m^3", g);
+    for (long c = 0; c < 3 * nodes; ++c) buf[c] = fields_.u(c) * vel;
+    out.grid_field("velocity", buf.data(), slab, 3, "m/s", g);
+    const double fscale = units_.scale(dim::pressure_gradient);
+    for (long c = 0; c < nodes; ++c)
+        for (int d = 0; d < 3; ++d) {
+            const bool fluid = fields_.rho(c) != 0.0;
+            double f = fluid ? body_force_[d] : 0.0;
+            if (fluid && node_force_.extent(0)) f += node_force_(d * nodes + c);
+            buf[3 * c + d] = f * fscale;
+        }
+    out.grid_field("force", buf.data(), slab, 3, "N/m^3", g);
+    std::vector<unsigned char> mask(nodes);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j)
+            for (long i = 0; i < n[0]; ++i) mask[i + n[0] * (j + n[1] * k)] = lattice_->solid(i, j, k) ? 1 : 0;
+    out.grid_mask("solid", mask.data(), slab, g);
+}
+
+void FluidLBM::report(Report& r) const
+{
+    const std::string m = name();
+    r.text(m, "collision", params_.string("collision"));
+    r.text(m, "reynolds_mode", reynolds_mode_);
+    r.add(m, "tau", tau_, "", "relaxation time");
+    r.add(m, "nu_lattice", (tau_ - 0.5) / 3.0, "", "lattice kinematic viscosity (tau - 1/2)/3");
+    r.add(m, "dt", dt_, "s", "time step");
+    r.add(m, "dx", dx_, "m", "lattice spacing");
+    r.add(m, "viscosity", mu_, "Pa s", "dynamic viscosity");
+    r.add(m, "density_physical", rho_phys_, "kg/m^3");
+    r.add(m, "density_simulated", rho_sim_, "kg/m^3", "raised by the Reynolds relaxation");
+    r.add(m, "reynolds_physical", re_phys_, "", "rho u_max d / mu at the physical density");
+    r.add(m, "reynolds", re_, "", "simulated");
+    r.add(m, "wall_shear_rate", shear_rate_, "1/s");
+    r.add(m, "pressure_gradient", gradient_, "Pa/m", "body force density driving the flow");
+    r.add(m, "u_max", u_char_, "m/s", "Poiseuille centre-line velocity");
+    r.add(m, "u_max_lattice", u_char_ * dt_ / dx_, "", "u_max dt/dx");
+    r.add(m, "mach", mach_, "", "sqrt(3) u_max dt/dx");
+    r.add(m, "body_force_lattice", gradient_ * dt_ * dt_ / (rho_sim_ * dx_), "", "G dt^2/(rho dx)");
+    if (shear_rate_ > 0) r.add(m, "steps_per_shear_time", 1.0 / (shear_rate_ * dt_), "", "steps per 1/gamma_w");
+    r.add(m, "fluid_nodes", double(fluid_nodes_estimate_), "", "lattice nodes in the fluid");
+    r.add(m, "viscous_time", std::pow(0.5 * domain_.width(), 2) * rho_sim_ / mu_, "s",
+          "R^2/nu: time to develop the flow");
+}
+
+double FluidLBM::memory_bytes() const
+{
+    const auto n = domain_.nodes();
+    const double padded = double(n[0] + 2) * (n[1] + 2) * (n[2] + 2);
+    const double nodes = double(n[0]) * n[1] * n[2];
+    return padded * (Q * 8.0 + 1.0) + nodes * 8.0 * (4.0 + (force_sources_.empty() ? 0.0 : 3.0));
+}
+
+} // namespace hemoscale::fluid_lbm

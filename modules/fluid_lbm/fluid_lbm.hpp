@@ -1,0 +1,88 @@
+// hemoscale — modules/fluid_lbm/fluid_lbm.hpp
+/// \file
+/// \brief The lattice-Boltzmann plasma (eqn:lb1, eqn:lb2) behind the module interface.
+///
+/// Provides `<name>.velocity` and `<name>.density` (FluidFields, lattice units, refreshed after
+/// each step when a consumer needs them, otherwise on output steps); takes every `*.node_force`
+/// field (NodeForce, lattice force density) and gathers them in name order before collision.
+#pragma once
+#include "lattice.hpp"
+
+#include "core/context.hpp"
+#include "core/module.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <memory>
+
+namespace hemoscale {
+class Registry;
+void register_fluid_lbm(Registry& r);
+} // namespace hemoscale
+
+namespace hemoscale::fluid_lbm {
+
+/// Fluid fields published for other modules (lattice units; compact arrays, x fastest).
+struct FluidFields {
+    Kokkos::View<double*> rho; ///< [nz][ny][nx]
+    Kokkos::View<double*> u;   ///< [nz][ny][nx][3], half-force velocity
+    std::array<long, 3> n;
+};
+
+/// A node force density (lattice units) that a coupling module provides to the fluid: [3][nz][ny][nx].
+struct NodeForce {
+    Kokkos::View<double*> f;
+};
+
+class FluidLBM final : public Module {
+public:
+    static ParameterSchema schema();
+    FluidLBM(const std::string& name, const Parameters& p, const Domain& domain);
+    ~FluidLBM() override;
+
+    std::string type() const override { return "fluid_lbm"; }
+    std::vector<FieldDecl> provides() const override;
+    std::vector<FieldDecl> needs() const override;
+    std::vector<Phase> phases() const override { return {Phase::Fluid}; }
+    double propose_dt() const override { return dt_; }
+    double propose_rho_ref() const override { return rho_sim_; }
+    void setup(Context& ctx) override;
+    void run(Phase phase, const StepInfo& step) override;
+    void report(Report& r) const override;
+    void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
+    void write_output(OutputWriter& out, const StepInfo& step) override;
+    double memory_bytes() const override;
+    double work_per_step() const override { return double(fluid_nodes_estimate_); }
+
+    // For tests and verification: lattice-unit access.
+    AALattice& lattice() { return *lattice_; }
+    /// Refresh rho/u for the current state (lattice units).
+    void update_macroscopic();
+    const FluidFields& fields() const { return fields_; }
+    double tau() const { return tau_; }
+    std::array<double, 3> body_force_lattice() const { return body_force_; }
+    /// Analytic steady flow rate (m^3/s) of the drive in the exact geometry (Poiseuille), 0 if none.
+    double analytic_flow_rate() const;
+    /// Flow rate (m^3/s) through the cross-section, from the current fields.
+    double flow_rate();
+
+private:
+    void gather_forces();
+
+    const Domain domain_;
+    Parameters params_;
+    double tau_, mu_, rho_phys_, rho_sim_, dt_, dx_;
+    double re_phys_ = 0, re_ = 0, u_char_ = 0, shear_rate_ = 0, gradient_ = 0, mach_ = 0;
+    std::string reynolds_mode_;
+    std::array<double, 3> body_force_{0, 0, 0}; ///< lattice force density
+    long fluid_nodes_estimate_ = 0;
+    std::unique_ptr<AALattice> lattice_;
+    FluidFields fields_;
+    Kokkos::View<double*> node_force_;           ///< gathered, lattice units; empty without providers
+    std::vector<NodeForce> force_sources_;
+    bool macro_every_step_ = false;
+    long macro_step_ = -1;
+    UnitSystem units_;
+};
+
+} // namespace hemoscale::fluid_lbm

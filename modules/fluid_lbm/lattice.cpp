@@ -1,0 +1,365 @@
+// hemoscale — modules/fluid_lbm/lattice.cpp
+#include "lattice.hpp"
+
+#include "core/error.hpp"
+
+#include <sys/mman.h>
+
+#include <cstdlib>
+#include <cstring>
+
+namespace hemoscale::fluid_lbm {
+
+namespace {
+
+constexpr std::size_t huge_page = std::size_t(2) << 20;
+
+/// Reads, collides and writes the nodes of whole x-rows (eqn:lb1 with Guo forcing).
+/// Odd: the AA odd step (pull from neighbours, push to neighbours); else the local even step.
+/// Boundary: rows that touch solid nodes take the bounce-back branches; bulk rows never do.
+template <bool Odd, bool Boundary, bool Field>
+struct AAStep {
+    PopView f;
+    Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    Kokkos::View<const long* [2]> rows;
+    Kokkos::View<const double*> nf;
+    Kokkos::Array<long, Q> off;
+    long nx, P, nodes;
+    Collision c;
+    double bfx, bfy, bfz;
+
+    KOKKOS_INLINE_FUNCTION void operator()(const long r) const
+    {
+        const long base = rows(r, 0), cbase = rows(r, 1);
+        double* const __restrict fp = f.data();
+        const std::uint8_t* const __restrict m = mask.data();
+#pragma GCC ivdep
+        for (long i = 0; i < nx; ++i) {
+            const long x = base + i;
+            if constexpr (Boundary)
+                if (m[x]) continue;
+            double fl[Q];
+            for_each_q([&](auto qc) {
+                constexpr int q = decltype(qc)::value;
+                if constexpr (Odd && q != 0) {
+                    const long src = x - off[q];
+                    if (Boundary && m[src]) fl[q] = fp[q * P + x];  // half-way bounce-back
+                    else fl[q] = fp[opposite(q) * P + src];
+                } else {
+                    fl[q] = fp[q * P + x];
+                }
+            });
+            double fx = bfx, fy = bfy, fz = bfz;
+            if constexpr (Field) {
+                fx += nf(cbase + i);
+                fy += nf(nodes + cbase + i);
+                fz += nf(2 * nodes + cbase + i);
+            }
+            collide_bgk(fl, fx, fy, fz, c);
+            for_each_q([&](auto qc) {
+                constexpr int q = decltype(qc)::value;
+                if constexpr (Odd && q != 0) {
+                    const long dst = x + off[q];
+                    if (Boundary && m[dst]) fp[opposite(q) * P + x] = fl[q];  // half-way bounce-back
+                    else fp[q * P + dst] = fl[q];
+                } else {
+                    fp[opposite(q) * P + x] = fl[q];
+                }
+            });
+        }
+    }
+};
+
+/// Density and half-force velocity of whole rows, for the current parity.
+template <bool Odd>
+struct AAMoments {
+    PopView f;
+    Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    Kokkos::View<const long* [2]> rows;
+    Kokkos::View<const double*> nf;
+    Kokkos::Array<long, Q> off;
+    long nx, P, nodes;
+    bool field;
+    double bfx, bfy, bfz;
+    Kokkos::View<double*> rho, u;
+
+    KOKKOS_INLINE_FUNCTION void operator()(const long r) const
+    {
+        const long base = rows(r, 0), cbase = rows(r, 1);
+        for (long i = 0; i < nx; ++i) {
+            const long x = base + i, c = cbase + i;
+            if (mask(x)) {
+                rho(c) = 0.0;
+                u(3 * c) = u(3 * c + 1) = u(3 * c + 2) = 0.0;
+                continue;
+            }
+            double fl[Q];
+            for_each_q([&](auto qc) {
+                constexpr int q = decltype(qc)::value;
+                if constexpr (Odd && q != 0) {
+                    const long src = x - off[q];
+                    fl[q] = mask(src) ? f(q * P + x) : f(opposite(q) * P + src);
+                } else {
+                    fl[q] = f(q * P + x);
+                }
+            });
+            double fx = bfx, fy = bfy, fz = bfz;
+            if (field) {
+                fx += nf(c);
+                fy += nf(nodes + c);
+                fz += nf(2 * nodes + c);
+            }
+            double r0, ux, uy, uz;
+            moments(fl, fx, fy, fz, r0, ux, uy, uz);
+            rho(c) = r0;
+            u(3 * c) = ux;
+            u(3 * c + 1) = uy;
+            u(3 * c + 2) = uz;
+        }
+    }
+};
+
+} // namespace
+
+AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0) : n_(domain.nodes())
+{
+    px_ = n_[0] + 2;
+    py_ = n_[1] + 2;
+    pz_ = n_[2] + 2;
+    padded_ = px_ * py_ * pz_;
+    for (int q = 0; q < Q; ++q) offset_[q] = cx[q] + px_ * (cy[q] + py_ * cz[q]);
+
+    // 2 MiB-aligned, huge-page-advised population storage (38 streams strain the TLB).
+    mem_bytes_ = (sizeof(double) * Q * padded_ + huge_page - 1) / huge_page * huge_page;
+    mem_ = static_cast<double*>(std::aligned_alloc(huge_page, mem_bytes_));
+    if (!mem_)
+        throw Error("cannot allocate " + std::to_string(mem_bytes_ >> 20) +
+                    " MiB for the lattice populations; reduce the domain or increase dx");
+#ifdef MADV_HUGEPAGE
+    madvise(mem_, mem_bytes_, MADV_HUGEPAGE);
+#endif
+    f_ = PopView(mem_, Q * padded_);
+
+    // Mask over the padded grid: interior from the domain, ghosts from their periodic image or solid.
+    mask_h_ = Kokkos::View<std::uint8_t*, Kokkos::HostSpace>("fluid_lbm::mask", padded_);
+    const auto periodic = domain.periodic();
+    for (long k = 0; k < n_[2]; ++k)
+        for (long j = 0; j < n_[1]; ++j)
+            for (long i = 0; i < n_[0]; ++i) {
+                const bool s = domain.solid(i, j, k);
+                mask_h_(index(i, j, k)) = s ? 1 : 0;
+                if (!s) ++fluid_nodes_;
+            }
+    if (fluid_nodes_ == 0) throw Error("the domain has no fluid node; check the domain size against dx");
+    std::vector<std::array<long, 2>> pairs;
+    auto inside = [&](long i, long j, long k) {
+        return i >= 0 && i < n_[0] && j >= 0 && j < n_[1] && k >= 0 && k < n_[2];
+    };
+    for (long k = -1; k <= n_[2]; ++k)
+        for (long j = -1; j <= n_[1]; ++j)
+            for (long i = -1; i <= n_[0]; ++i) {
+                if (inside(i, j, k)) continue;
+                long c[3] = {i, j, k};
+                bool imaged = true;
+                for (int d = 0; d < 3; ++d)
+                    if (c[d] < 0 || c[d] >= n_[d]) {
+                        if (periodic[d]) c[d] = (c[d] + n_[d]) % n_[d];
+                        else imaged = false;
+                    }
+                const long g = index(i, j, k);
+                if (imaged) {
+                    const long p = index(c[0], c[1], c[2]);
+                    mask_h_(g) = mask_h_(p);
+                    if (!mask_h_(p)) pairs.push_back({g, p});
+                } else {
+                    mask_h_(g) = 1;
+                }
+            }
+    // Fold: slot q of ghost g was written by the interior fluid node g - e_q.
+    std::vector<std::array<long, 3>> triples;
+    for (const auto& [g, p] : pairs) {
+        const long gi = g % px_ - 1, gj = (g / px_) % py_ - 1, gk = g / (px_ * py_) - 1;
+        for (int q = 1; q < Q; ++q) {
+            const long si = gi - cx[q], sj = gj - cy[q], sk = gk - cz[q];
+            if (inside(si, sj, sk) && !mask_h_(index(si, sj, sk))) triples.push_back({g, p, q});
+        }
+    }
+    ghost_pairs_ = Kokkos::View<long* [2]>("fluid_lbm::ghost_pairs", pairs.size());
+    fold_triples_ = Kokkos::View<long* [3]>("fluid_lbm::fold_triples", triples.size());
+    for (std::size_t t = 0; t < pairs.size(); ++t) {
+        ghost_pairs_(t, 0) = pairs[t][0];
+        ghost_pairs_(t, 1) = pairs[t][1];
+    }
+    for (std::size_t t = 0; t < triples.size(); ++t)
+        for (int d = 0; d < 3; ++d) fold_triples_(t, d) = triples[t][d];
+
+    // Rows: bulk rows (every node fluid, no solid neighbour) take the branch-free path.
+    std::vector<std::array<long, 2>> bulk, boundary;
+    for (long k = 0; k < n_[2]; ++k)
+        for (long j = 0; j < n_[1]; ++j) {
+            bool any_fluid = false, clean = true;
+            for (long i = 0; i < n_[0]; ++i) {
+                const long x = index(i, j, k);
+                if (mask_h_(x)) { clean = false; continue; }
+                any_fluid = true;
+                for (int q = 1; q < Q; ++q)
+                    if (mask_h_(x + offset_[q])) clean = false;
+            }
+            if (!any_fluid) continue;
+            (clean ? bulk : boundary).push_back({index(0, j, k), n_[0] * (j + n_[1] * k)});
+        }
+    auto to_view = [](const std::vector<std::array<long, 2>>& v, const char* label) {
+        Kokkos::View<long* [2]> out(std::string(label), v.size());
+        for (std::size_t t = 0; t < v.size(); ++t) {
+            out(t, 0) = v[t][0];
+            out(t, 1) = v[t][1];
+        }
+        return out;
+    };
+    auto b = to_view(bulk, "fluid_lbm::bulk_rows");
+    auto s = to_view(boundary, "fluid_lbm::boundary_rows");
+    rows_bulk_ = b;
+    rows_boundary_ = s;
+    initialise(rho0, u0);
+}
+
+AALattice::~AALattice() { std::free(mem_); }
+
+double AALattice::bytes() const
+{
+    return double(mem_bytes_) + double(padded_) + 16.0 * double(rows_total()) + 16.0 * ghost_pairs_.extent(0) +
+           24.0 * fold_triples_.extent(0);
+}
+
+void AALattice::initialise(double rho, std::array<double, 3> u)
+{
+    auto f = f_;
+    auto mask = mask_h_;
+    const long P = padded_;
+    double feq[Q];
+    for (int q = 0; q < Q; ++q) feq[q] = equilibrium(q, rho, u[0], u[1], u[2]);
+    Kokkos::Array<double, Q> fe;
+    for (int q = 0; q < Q; ++q) fe[q] = feq[q];
+    // First touch with the compute loop's iteration order and schedule (rows, static).
+    const long nx = n_[0];
+    auto touch = [&](Kokkos::View<long* [2]> rows) {
+        Kokkos::parallel_for(
+            "fluid_lbm::AALattice::initialise", Kokkos::RangePolicy<ExecSpace>(0, rows.extent(0)),
+            KOKKOS_LAMBDA(const long r) {
+                const long base = rows(r, 0);
+                for (long i = 0; i < nx; ++i)
+                    for (int q = 0; q < Q; ++q) f(q * P + base + i) = mask(base + i) ? 0.0 : fe[q];
+            });
+    };
+    touch(rows_bulk_);
+    touch(rows_boundary_);
+    // Everything else (solid rows, ghosts): zero, then ghosts from their images.
+    for (long x = 0; x < P; ++x)
+        if (mask(x))
+            for (int q = 0; q < Q; ++q) f(q * P + x) = 0.0;
+    fill_ghosts();
+    Kokkos::fence();
+    steps_ = 0;
+}
+
+void AALattice::set_populations(long i, long j, long k, const double (&fin)[Q])
+{
+    if (steps_ % 2 != 0) throw Error("AALattice::set_populations needs the natural state (an even step count)");
+    const long x = index(i, j, k);
+    for (int q = 0; q < Q; ++q) f_(q * padded_ + x) = fin[q];
+}
+
+void AALattice::fill_ghosts()
+{
+    auto f = f_;
+    auto pairs = ghost_pairs_;
+    const long P = padded_;
+    Kokkos::parallel_for(
+        "fluid_lbm::AALattice::fill_ghosts", Kokkos::RangePolicy<ExecSpace>(0, pairs.extent(0)),
+        KOKKOS_LAMBDA(const long t) {
+            const long g = pairs(t, 0), p = pairs(t, 1);
+            for (int q = 0; q < Q; ++q) f(q * P + g) = f(q * P + p);
+        });
+}
+
+void AALattice::fold_ghosts()
+{
+    auto f = f_;
+    auto tr = fold_triples_;
+    const long P = padded_;
+    Kokkos::parallel_for(
+        "fluid_lbm::AALattice::fold_ghosts", Kokkos::RangePolicy<ExecSpace>(0, tr.extent(0)),
+        KOKKOS_LAMBDA(const long t) {
+            const long q = tr(t, 2);
+            f(q * P + tr(t, 1)) = f(q * P + tr(t, 0));
+        });
+}
+
+namespace {
+template <bool Odd, bool Boundary, bool Field>
+void launch(const char* label, const AAStep<Odd, Boundary, Field>& k, long rows)
+{
+    if (rows > 0) Kokkos::parallel_for(label, Kokkos::RangePolicy<ExecSpace>(0, rows), k);
+}
+template <bool Odd, bool Field>
+void launch_both(AAStep<Odd, false, Field> bulk, Kokkos::View<long* [2]> bulk_rows,
+                 Kokkos::View<long* [2]> boundary_rows)
+{
+    bulk.rows = bulk_rows;
+    launch(Odd ? "fluid_lbm::aa_odd_bulk" : "fluid_lbm::aa_even_bulk", bulk, bulk_rows.extent(0));
+    AAStep<Odd, true, Field> bnd{bulk.f, bulk.mask, boundary_rows, bulk.nf, bulk.off, bulk.nx, bulk.P,
+                                 bulk.nodes, bulk.c, bulk.bfx, bulk.bfy, bulk.bfz};
+    launch(Odd ? "fluid_lbm::aa_odd_boundary" : "fluid_lbm::aa_even_boundary", bnd, boundary_rows.extent(0));
+}
+} // namespace
+
+void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double*>& nf)
+{
+    const bool odd = steps_ % 2 != 0;
+    const bool field = nf.extent(0) > 0;
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long nodes = n_[0] * n_[1] * n_[2];
+    if (odd) fill_ghosts();
+    if (odd && field)
+        launch_both<true, true>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]}, rows_bulk_,
+                                rows_boundary_);
+    else if (odd)
+        launch_both<true, false>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
+                                 rows_bulk_, rows_boundary_);
+    else if (field)
+        launch_both<false, true>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
+                                 rows_bulk_, rows_boundary_);
+    else
+        launch_both<false, false>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
+                                  rows_bulk_, rows_boundary_);
+    if (odd) fold_ghosts();
+    ++steps_;
+}
+
+void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*>& nf, Kokkos::View<double*> rho,
+                            Kokkos::View<double*> u)
+{
+    const bool odd = steps_ % 2 != 0;
+    if (odd) fill_ghosts();
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long nodes = n_[0] * n_[1] * n_[2];
+    // Solid rows are not in the row lists: clear everything first.
+    Kokkos::deep_copy(rho, 0.0);
+    Kokkos::deep_copy(u, 0.0);
+    for (auto rows : {rows_bulk_, rows_boundary_}) {
+        if (rows.extent(0) == 0) continue;
+        if (odd)
+            Kokkos::parallel_for("fluid_lbm::moments", Kokkos::RangePolicy<ExecSpace>(0, rows.extent(0)),
+                                 AAMoments<true>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
+                                                 nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
+        else
+            Kokkos::parallel_for("fluid_lbm::moments", Kokkos::RangePolicy<ExecSpace>(0, rows.extent(0)),
+                                 AAMoments<false>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
+                                                  nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
+    }
+    Kokkos::fence();
+}
+
+} // namespace hemoscale::fluid_lbm

@@ -1,0 +1,88 @@
+// hemoscale — modules/fluid_lbm/lattice.hpp
+/// \file
+/// \brief D3Q19 populations stored in place with the AA pattern, on a grid padded by one ghost layer.
+///
+/// Storage: structure of arrays, f[q * padded + node], node = (i+1) + Px ((j+1) + Py (k+1)),
+/// in 2 MiB-aligned memory advised for transparent huge pages. One array only: the AA pattern
+/// (Bailey et al. 2009) streams in place, so no write-allocate traffic and half the memory.
+///   even step: at x, read slot i, collide, write f*_i to slot opp(i) at x (purely local);
+///   odd step:  at x, read f_i from slot opp(i) at x - e_i, collide, write to slot i at x + e_i.
+/// Half-way bounce-back is local in both: a population that would come from (go into) a solid
+/// node is read from (written to) the node's own opposite slot. Periodic images: before an odd
+/// step ghosts are filled from their images; after it, what was streamed into a ghost is folded
+/// back into its image. The state is "natural" (slot i holds f_i) after an even number of steps.
+///
+/// Work is split in whole x-rows (fixed lists of (j,k) rows, RangePolicy over rows): every node is
+/// computed by the same code path whatever the thread count, so fields are bitwise reproducible.
+#pragma once
+#include "d3q19.hpp"
+
+#include "core/domain.hpp"
+
+#include <Kokkos_Core.hpp>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace hemoscale::fluid_lbm {
+
+using ExecSpace = Kokkos::DefaultExecutionSpace;
+using Unmanaged = Kokkos::MemoryTraits<Kokkos::Unmanaged>;
+using PopView = Kokkos::View<double*, Kokkos::HostSpace, Unmanaged>;
+
+class AALattice {
+public:
+    /// `solid(i,j,k)` for the nodes of the domain (0 <= i < nx, ...).
+    AALattice(const Domain& domain, double rho0, std::array<double, 3> u0 = {0, 0, 0});
+    ~AALattice();
+    AALattice(const AALattice&) = delete;
+    AALattice& operator=(const AALattice&) = delete;
+
+    /// One step (even or odd by the step count) with a uniform body force and an optional node
+    /// force density field (lattice units, compact [3][nz][ny][nx] x fastest; empty = none).
+    void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double*>& node_force);
+    long steps() const { return steps_; }
+    void set_steps(long s) { steps_ = s; }
+
+    /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
+    /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
+    void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double*>& node_force,
+                     Kokkos::View<double*> rho, Kokkos::View<double*> u);
+    /// Set every fluid node to equilibrium at (rho, u) (natural state, steps = 0).
+    void initialise(double rho, std::array<double, 3> u);
+    /// Set node (i,j,k) to a given population set (natural state); for tests and restarts.
+    void set_populations(long i, long j, long k, const double (&f)[Q]);
+
+    std::array<long, 3> n() const { return n_; }
+    long padded() const { return padded_; }
+    long fluid_nodes() const { return fluid_nodes_; }
+    long rows_total() const { return long(rows_bulk_.extent(0) + rows_boundary_.extent(0)); }
+    long rows_bulk() const { return long(rows_bulk_.extent(0)); }
+    bool solid(long i, long j, long k) const { return mask_h_(index(i, j, k)) != 0; }
+    const Kokkos::View<std::uint8_t*, Kokkos::HostSpace>& mask() const { return mask_h_; }
+    /// Population storage (AA layout) for checkpoints and tests.
+    PopView populations() const { return f_; }
+    double bytes() const;
+
+    long index(long i, long j, long k) const { return (i + 1) + px_ * ((j + 1) + py_ * (k + 1)); }
+
+private:
+    void fill_ghosts();
+    void fold_ghosts();
+
+    std::array<long, 3> n_;
+    long px_, py_, pz_, padded_;
+    long fluid_nodes_ = 0;
+    double* mem_ = nullptr;
+    std::size_t mem_bytes_ = 0;
+    PopView f_;
+    Kokkos::View<std::uint8_t*, Kokkos::HostSpace> mask_h_;
+    Kokkos::View<long* [2]> rows_bulk_, rows_boundary_; ///< (padded index, compact index) of node (0, j, k)
+    Kokkos::View<long* [2]> ghost_pairs_;              ///< (ghost, image) for the fill
+    Kokkos::View<long* [3]> fold_triples_;             ///< (ghost, image, slot) for the fold
+    std::array<long, Q> offset_;                       ///< padded-index offset of e_q
+    long steps_ = 0;
+};
+
+} // namespace hemoscale::fluid_lbm
