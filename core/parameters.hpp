@@ -122,12 +122,16 @@ public:
 
     void set(const std::string& key, Entry e) { entries_[key] = std::move(e); }
     const std::map<std::string, Entry>& entries() const { return entries_; }
+    /// Where the section itself is (for "not set" errors of keys without a value).
+    void set_location(const Location& where) { location_ = where; }
+    const Location& location() const { return location_; }
 
 private:
     const Entry& entry(const std::string& key) const;
     std::string section_;
     const ParameterSchema* schema_ = nullptr;
     std::map<std::string, Entry> entries_;
+    Location location_;
 };
 
 /// Damerau-free Levenshtein distance (for "did you mean" suggestions).
