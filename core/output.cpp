@@ -1,0 +1,822 @@
+// hemoscale — core/output.cpp
+// HDF5 output (parallel, MPI-IO, collective hyperslab writes), XDMF companions, time series.
+//
+// Error policy: every HDF5 call is checked. A failure becomes a hemoscale::Error that names the
+// file and the step that failed, followed by HDF5's own reason (innermost message of its error
+// stack). Every public collective call ends with collective_check(): when any rank failed, all
+// ranks throw the same message (the lowest failing rank's), so no rank is left waiting in the
+// next collective call.
+#include "core/output.hpp"
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+
+#include <hdf5.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <variant>
+
+namespace hemoscale {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Small helpers
+// ---------------------------------------------------------------------------------------------
+
+/// Shortest of %.15g, %.16g, %.17g that reads back to the same double (lossless, readable).
+std::string num(double v)
+{
+    char buf[40];
+    for (int prec = 15; prec <= 17; ++prec) {
+        std::snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (prec == 17 || std::strtod(buf, nullptr) == v || std::isnan(v)) break;
+    }
+    return buf;
+}
+
+std::string xml_escape(const std::string& s)
+{
+    std::string r;
+    r.reserve(s.size());
+    for (char c : s) {
+        switch (c) {
+        case '&': r += "&amp;"; break;
+        case '<': r += "&lt;"; break;
+        case '>': r += "&gt;"; break;
+        case '"': r += "&quot;"; break;
+        case '\'': r += "&apos;"; break;
+        default: r += c;
+        }
+    }
+    return r;
+}
+
+std::string step_name(const std::string& prefix, long step)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "_%09ld", step);
+    return prefix + buf;
+}
+
+bool mpi_finalized()
+{
+    int fin = 0;
+    MPI_Finalized(&fin);
+    return fin != 0;
+}
+
+/// All ranks throw the same Error when any rank has a non-empty `local_error`; the message is the
+/// lowest failing rank's (prefixed with its rank when the communicator has more than one rank).
+void collective_check(MPI_Comm comm, const std::string& local_error)
+{
+    int rank = 0, size = 1;
+    MPI_Comm_rank(comm, &rank);
+    MPI_Comm_size(comm, &size);
+    int mine = local_error.empty() ? size : rank;
+    int first = size;
+    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
+    if (first == size) return;
+    std::string msg = local_error;
+    int len = static_cast<int>(msg.size());
+    MPI_Bcast(&len, 1, MPI_INT, first, comm);
+    msg.resize(static_cast<size_t>(len));
+    MPI_Bcast(msg.data(), len, MPI_CHAR, first, comm);
+    if (size > 1 && rank != first) msg += " (on rank " + std::to_string(first) + ")";
+    throw Error(msg);
+}
+
+/// Runs `f`, returning the message of the hemoscale::Error (or other exception) it threw.
+std::string attempt(const std::function<void()>& f)
+{
+    try {
+        f();
+    } catch (const Error& e) {
+        return e.what();
+    } catch (const std::exception& e) {
+        return std::string("internal error: ") + e.what();
+    }
+    return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+// HDF5 error handling and handles
+// ---------------------------------------------------------------------------------------------
+
+void h5_init()
+{
+    static std::once_flag once;
+    std::call_once(once, [] {
+        H5open();
+        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves
+    });
+}
+
+herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* client)
+{
+    auto* msgs = static_cast<std::vector<std::string>*>(client);
+    if (err && err->desc && *err->desc) msgs->push_back(err->desc);
+    return 0;
+}
+
+/// HDF5's reason for the last failure: the outermost and the innermost message of its stack.
+std::string h5_reason()
+{
+    std::vector<std::string> msgs;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &msgs);
+    H5Eclear2(H5E_DEFAULT);
+    if (msgs.empty()) return "HDF5 gave no reason";
+    if (msgs.size() == 1 || msgs.front() == msgs.back()) return msgs.front();
+    return msgs.front() + " (" + msgs.back() + ")";
+}
+
+[[noreturn]] void h5_fail(const std::string& what) { throw Error(what + ": " + h5_reason()); }
+
+hid_t check_id(hid_t id, const std::string& what)
+{
+    if (id < 0) h5_fail(what);
+    return id;
+}
+
+void check(herr_t status, const std::string& what)
+{
+    if (status < 0) h5_fail(what);
+}
+
+/// Owning HDF5 identifier; closed (unchecked) on destruction, checked by close().
+class H5Id {
+public:
+    using Closer = herr_t (*)(hid_t);
+    H5Id() = default;
+    H5Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+    ~H5Id() { reset(); }
+    H5Id(H5Id&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
+    H5Id& operator=(H5Id&& o) noexcept
+    {
+        if (this != &o) {
+            reset();
+            id_ = o.id_;
+            closer_ = o.closer_;
+            o.id_ = -1;
+        }
+        return *this;
+    }
+    H5Id(const H5Id&) = delete;
+    H5Id& operator=(const H5Id&) = delete;
+
+    hid_t get() const { return id_; }
+    bool valid() const { return id_ >= 0; }
+    void reset()
+    {
+        if (id_ >= 0 && closer_) {
+            closer_(id_);
+            H5Eclear2(H5E_DEFAULT);
+        }
+        id_ = -1;
+    }
+    /// Close and report failure (H5Fclose is where buffered data reach the disk).
+    void close(const std::string& what)
+    {
+        if (id_ < 0) return;
+        const hid_t id = id_;
+        id_ = -1;
+        check(closer_(id), what);
+    }
+
+private:
+    hid_t id_ = -1;
+    Closer closer_ = nullptr;
+};
+
+H5Id make_plist(hid_t cls, const std::string& what) { return H5Id(check_id(H5Pcreate(cls), what), H5Pclose); }
+
+void delete_attribute_if_exists(hid_t loc, const std::string& name, const std::string& where)
+{
+    const htri_t exists = H5Aexists(loc, name.c_str());
+    if (exists < 0) h5_fail(where + ": cannot query attribute '" + name + "'");
+    if (exists > 0) check(H5Adelete(loc, name.c_str()), where + ": cannot replace attribute '" + name + "'");
+}
+
+void write_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const void* value,
+                     const std::string& where)
+{
+    delete_attribute_if_exists(loc, name, where);
+    const std::string what = where + ": cannot write attribute '" + name + "'";
+    H5Id space(check_id(H5Screate(H5S_SCALAR), what), H5Sclose);
+    H5Id attr(check_id(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), what),
+              H5Aclose);
+    check(H5Awrite(attr.get(), mem_type, value), what);
+    attr.close(what);
+}
+
+void write_attribute(hid_t loc, const std::string& name, double v, const std::string& where)
+{
+    write_attribute(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, where);
+}
+
+void write_attribute(hid_t loc, const std::string& name, std::int64_t v, const std::string& where)
+{
+    write_attribute(loc, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, where);
+}
+
+/// Variable-length UTF-8 string: h5py reads it as str, and its size is not limited by the
+/// 64 KiB object header (the text lives in the global heap), so a whole deck fits.
+void write_attribute(hid_t loc, const std::string& name, const std::string& v, const std::string& where)
+{
+    const std::string what = where + ": cannot write attribute '" + name + "'";
+    H5Id type(check_id(H5Tcopy(H5T_C_S1), what), H5Tclose);
+    check(H5Tset_size(type.get(), H5T_VARIABLE), what);
+    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), what);
+    const char* p = v.c_str();
+    write_attribute(loc, name, type.get(), type.get(), &p, where);
+}
+
+/// Writes `text` to `path` through a temporary file and a rename, so a reader (ParaView polling
+/// the series) never sees a half-written file.
+void write_text_atomic(const fs::path& path, const std::string& text, const std::string& kind)
+{
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw Error("cannot write " + kind + " " + path.string() + ": " + std::strerror(errno));
+        out << text;
+        out.flush();
+        if (!out) throw Error("cannot write " + kind + " " + path.string() + ": write failed (disk full?)");
+    }
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error("cannot write " + kind + " " + path.string() + ": rename failed: " + ec.message());
+    }
+}
+
+/// Rank 0 creates `dir` and its parents; every rank throws when it failed.
+void make_directory(MPI_Comm comm, const fs::path& dir, const std::string& kind)
+{
+    int rank = 0;
+    MPI_Comm_rank(comm, &rank);
+    std::string err;
+    if (rank == 0 && !dir.empty()) {
+        std::error_code ec;
+        fs::create_directories(dir, ec);
+        if (ec)
+            err = "cannot create " + kind + " directory " + dir.string() + ": " + ec.message();
+        else if (!fs::is_directory(dir, ec))
+            err = "cannot create " + kind + " directory " + dir.string() + ": a file of that name exists";
+    }
+    collective_check(comm, err);
+}
+
+/// Names become HDF5 link names and XDMF attribute names: no '/', not empty, not "." .
+std::string check_name(const std::string& name, const std::string& what)
+{
+    if (name.empty()) return what + ": empty name";
+    if (name == "." || name.find('/') != std::string::npos)
+        return what + " '" + name + "': a name must not contain '/' or be '.'";
+    return {};
+}
+
+// ---------------------------------------------------------------------------------------------
+// XDMF text
+// ---------------------------------------------------------------------------------------------
+
+struct FieldInfo {
+    std::string name;
+    std::string units;
+    int ncomp = 1;
+    bool mask = false;
+};
+
+struct TimeEntry {
+    long step = 0;
+    double time = 0.0;
+    std::string h5_name; ///< file name relative to the writer's directory
+    std::string grid_name;
+    bool has_grid = false;
+    std::array<long, 3> global{0, 0, 0};
+    GridGeometry geometry;
+    std::vector<FieldInfo> fields;
+};
+
+const char* attribute_type(int ncomp)
+{
+    switch (ncomp) {
+    case 1: return "Scalar";
+    case 3: return "Vector";
+    case 6: return "Tensor6";
+    case 9: return "Tensor";
+    default: return "Matrix";
+    }
+}
+
+/// The <Grid> of one output time, indented by `indent` spaces.
+std::string xdmf_grid(const TimeEntry& t, int indent)
+{
+    const std::string i0(static_cast<size_t>(indent), ' ');
+    const std::string i1 = i0 + "  ", i2 = i1 + "  ";
+    const auto& g = t.global;
+    const std::string dims = std::to_string(g[2]) + " " + std::to_string(g[1]) + " " + std::to_string(g[0]);
+    const auto& o = t.geometry.origin_um;
+    const double h = t.geometry.spacing_um;
+    std::ostringstream s;
+    s << i0 << "<Grid Name=\"" << xml_escape(t.grid_name) << "\" GridType=\"Uniform\">\n";
+    s << i1 << "<Time Value=\"" << num(t.time) << "\"/>\n";
+    s << i1 << "<Topology TopologyType=\"3DCoRectMesh\" Dimensions=\"" << dims << "\"/>\n";
+    s << i1 << "<Geometry GeometryType=\"ORIGIN_DXDYDZ\">\n";
+    s << i2 << "<DataItem Name=\"Origin\" Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">"
+      << num(o[2]) << " " << num(o[1]) << " " << num(o[0]) << "</DataItem>\n";
+    s << i2 << "<DataItem Name=\"Spacing\" Dimensions=\"3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">"
+      << num(h) << " " << num(h) << " " << num(h) << "</DataItem>\n";
+    s << i1 << "</Geometry>\n";
+    for (const auto& f : t.fields) {
+        const std::string fdims = f.ncomp == 1 ? dims : dims + " " + std::to_string(f.ncomp);
+        s << i1 << "<Attribute Name=\"" << xml_escape(f.name) << "\" AttributeType=\""
+          << (f.mask ? "Scalar" : attribute_type(f.ncomp)) << "\" Center=\"Node\">\n";
+        if (!f.units.empty())
+            s << i2 << "<Information Name=\"units\" Value=\"" << xml_escape(f.units) << "\"/>\n";
+        s << i2 << "<DataItem Dimensions=\"" << fdims << "\" NumberType=\"" << (f.mask ? "UChar" : "Float")
+          << "\" Precision=\"" << (f.mask ? 1 : 8) << "\" Format=\"HDF\">" << xml_escape(t.h5_name) << ":/"
+          << xml_escape(f.name) << "</DataItem>\n";
+        s << i1 << "</Attribute>\n";
+    }
+    s << i0 << "</Grid>\n";
+    return s.str();
+}
+
+const char* xdmf_head = "<?xml version=\"1.0\" ?>\n"
+                        "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
+                        "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"3.0\">\n"
+                        "  <Domain>\n";
+const char* xdmf_tail = "  </Domain>\n"
+                        "</Xdmf>\n";
+
+} // namespace
+
+// =============================================================================================
+// OutputWriter
+// =============================================================================================
+
+struct OutputWriter::Impl {
+    MPI_Comm comm = MPI_COMM_NULL;
+    int rank = 0, size = 1;
+    std::string dir, prefix, series;
+    std::map<std::string, std::variant<double, std::string>> run_attributes;
+    std::vector<TimeEntry> times; ///< completed output times with a grid, by step
+    bool open = false;
+    TimeEntry current;
+    std::string current_path, last_path;
+    H5Id file;
+
+    std::string where() const { return "output file " + current_path; }
+
+    std::string not_open(const std::string& call) const
+    {
+        return open ? std::string()
+                    : "OutputWriter " + prefix + ": " + call + " called outside begin()/end()";
+    }
+
+    void write_grid(const std::string& name, const void* data, hid_t file_type, hid_t mem_type,
+                    const GridSlab& slab, int ncomp, const std::string& units, const GridGeometry& geometry,
+                    bool mask);
+    void write_xdmf();
+};
+
+OutputWriter::OutputWriter(MPI_Comm comm, std::string dir, std::string prefix) : impl_(std::make_unique<Impl>())
+{
+    h5_init();
+    auto& m = *impl_;
+    m.comm = comm;
+    MPI_Comm_rank(comm, &m.rank);
+    MPI_Comm_size(comm, &m.size);
+    m.dir = dir.empty() ? std::string(".") : std::move(dir);
+    m.prefix = std::move(prefix);
+    std::string err = check_name(m.prefix, "OutputWriter: file prefix");
+    collective_check(comm, err);
+    m.series = (fs::path(m.dir) / (m.prefix + ".xmf")).string();
+    make_directory(comm, m.dir, "output");
+}
+
+OutputWriter::~OutputWriter()
+{
+    if (!impl_ || !impl_->open || mpi_finalized()) return;
+    // An output time left open (exception between begin and end): close the file so the data
+    // written so far are readable; no XDMF, so the series does not list it.
+    impl_->file.reset();
+    impl_->open = false;
+}
+
+void OutputWriter::begin(long step, double time_si)
+{
+    auto& m = *impl_;
+    std::string err;
+    if (m.open)
+        err = "OutputWriter " + m.prefix + ": begin(" + std::to_string(step) + ") while output step " +
+              std::to_string(m.current.step) + " is open (call end() first)";
+    else if (step < 0)
+        err = "OutputWriter " + m.prefix + ": negative step " + std::to_string(step);
+    else if (!std::isfinite(time_si))
+        err = "OutputWriter " + m.prefix + ": time of step " + std::to_string(step) + " is not finite";
+    collective_check(m.comm, err);
+
+    long range[2] = {-step, step};
+    MPI_Allreduce(MPI_IN_PLACE, range, 2, MPI_LONG, MPI_MAX, m.comm);
+    if (-range[0] != range[1])
+        throw Error("OutputWriter " + m.prefix + ": ranks disagree on the output step (" +
+                    std::to_string(-range[0]) + " to " + std::to_string(range[1]) + ")");
+
+    TimeEntry t;
+    t.step = step;
+    t.time = time_si;
+    t.grid_name = step_name(m.prefix, step);
+    t.h5_name = t.grid_name + ".h5";
+    const std::string path = (fs::path(m.dir) / t.h5_name).string();
+
+    H5Id file;
+    err = attempt([&] {
+        const std::string what = "cannot create HDF5 file " + path;
+        H5Id fapl = make_plist(H5P_FILE_ACCESS, what);
+        check(H5Pset_fapl_mpio(fapl.get(), m.comm, MPI_INFO_NULL), what + ": cannot set MPI-IO driver");
+        // 1.8 file format: compact/dense attribute storage, so large attributes (the deck) fit.
+        check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), what);
+        check(H5Pset_all_coll_metadata_ops(fapl.get(), true), what);
+        check(H5Pset_coll_metadata_write(fapl.get(), true), what);
+        file = H5Id(check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), what), H5Fclose);
+        const std::string where = "output file " + path;
+        write_attribute(file.get(), "step", static_cast<std::int64_t>(step), where);
+        write_attribute(file.get(), "time", time_si, where);
+        for (const auto& [name, value] : m.run_attributes) {
+            if (const double* d = std::get_if<double>(&value))
+                write_attribute(file.get(), name, *d, where);
+            else
+                write_attribute(file.get(), name, std::get<std::string>(value), where);
+        }
+    });
+    if (!err.empty()) file.reset();
+    collective_check(m.comm, err);
+
+    m.file = std::move(file);
+    m.current = std::move(t);
+    m.current_path = path;
+    m.last_path = path;
+    m.open = true;
+}
+
+void OutputWriter::Impl::write_grid(const std::string& name, const void* data, hid_t file_type, hid_t mem_type,
+                                    const GridSlab& slab, int ncomp, const std::string& units,
+                                    const GridGeometry& geometry, bool mask)
+{
+    // --- validate (locally, then agree) ---------------------------------------------------
+    const std::string field = "output " + (open ? current.h5_name : prefix) + ": field '" + name + "'";
+    std::string err = not_open(mask ? "grid_mask" : "grid_field");
+    if (err.empty()) err = check_name(name, "output " + current.h5_name + ": field");
+    if (err.empty()) {
+        for (const auto& f : current.fields)
+            if (f.name == name) err = field + " written twice in one output time";
+    }
+    static const char axis[3] = {'x', 'y', 'z'};
+    for (int d = 0; d < 3 && err.empty(); ++d) {
+        const long g = slab.global[d], o = slab.offset[d], c = slab.count[d];
+        if (g <= 0)
+            err = field + ": global grid size in " + axis[d] + " is " + std::to_string(g) + " (must be > 0)";
+        else if (o < 0 || c < 0 || o + c > g)
+            err = field + ": slab offset " + std::to_string(o) + " + count " + std::to_string(c) +
+                  " is outside the global grid (" + std::to_string(g) + " nodes) in " + axis[d];
+    }
+    const long local_nodes = slab.count[0] * slab.count[1] * slab.count[2];
+    if (err.empty() && ncomp < 1) err = field + ": ncomp is " + std::to_string(ncomp) + " (must be >= 1)";
+    if (err.empty() && local_nodes > 0 && data == nullptr) err = field + ": null data pointer for a non-empty slab";
+    if (err.empty() && !(geometry.spacing_um > 0.0 && std::isfinite(geometry.spacing_um)))
+        err = field + ": grid spacing " + num(geometry.spacing_um) + " um is not positive";
+    if (err.empty()) {
+        for (double o : geometry.origin_um)
+            if (!std::isfinite(o)) err = field + ": grid origin is not finite";
+    }
+    if (err.empty() && current.has_grid) {
+        if (slab.global != current.global || geometry.origin_um != current.geometry.origin_um ||
+            geometry.spacing_um != current.geometry.spacing_um)
+            err = field + ": its grid (size or geometry) differs from the earlier fields of this output time; "
+                          "use one OutputWriter (prefix) per grid";
+    }
+    collective_check(comm, err);
+
+    // Every rank must describe the same dataset and the slabs must cover the grid exactly once.
+    const long name_hash = static_cast<long>(std::hash<std::string>{}(name) & 0x3fffffffffffffffUL);
+    long agree[10] = {slab.global[0], -slab.global[0], slab.global[1], -slab.global[1], slab.global[2],
+                      -slab.global[2], ncomp, -ncomp, name_hash, -name_hash};
+    MPI_Allreduce(MPI_IN_PLACE, agree, 10, MPI_LONG, MPI_MIN, comm);
+    for (int k = 0; k < 10; k += 2)
+        if (agree[k] != -agree[k + 1])
+            throw Error(field + ": ranks disagree on the field name, the global grid size or ncomp");
+    long covered = local_nodes;
+    MPI_Allreduce(MPI_IN_PLACE, &covered, 1, MPI_LONG, MPI_SUM, comm);
+    const long total = slab.global[0] * slab.global[1] * slab.global[2];
+    if (covered != total)
+        throw Error(field + ": the ranks' slabs hold " + std::to_string(covered) + " nodes, the grid has " +
+                    std::to_string(total) + " (slabs must tile the grid)");
+
+    // --- write (collective) ----------------------------------------------------------------
+    err = attempt([&] {
+        const std::string what = "cannot write dataset '" + name + "' to HDF5 file " + current_path;
+        const int rank_n = ncomp == 1 ? 3 : 4;
+        const hsize_t gdims[4] = {static_cast<hsize_t>(slab.global[2]), static_cast<hsize_t>(slab.global[1]),
+                                  static_cast<hsize_t>(slab.global[0]), static_cast<hsize_t>(ncomp)};
+        const hsize_t off[4] = {static_cast<hsize_t>(slab.offset[2]), static_cast<hsize_t>(slab.offset[1]),
+                                static_cast<hsize_t>(slab.offset[0]), 0};
+        const hsize_t cnt[4] = {static_cast<hsize_t>(slab.count[2]), static_cast<hsize_t>(slab.count[1]),
+                                static_cast<hsize_t>(slab.count[0]), static_cast<hsize_t>(ncomp)};
+        H5Id fspace(check_id(H5Screate_simple(rank_n, gdims, nullptr), what), H5Sclose);
+        H5Id dcpl = make_plist(H5P_DATASET_CREATE, what);
+        check(H5Pset_fill_time(dcpl.get(), H5D_FILL_TIME_NEVER), what); // every node is written
+        H5Id dset(check_id(H5Dcreate2(file.get(), name.c_str(), file_type, fspace.get(), H5P_DEFAULT, dcpl.get(),
+                                      H5P_DEFAULT),
+                           what + ": cannot create the dataset"),
+                  H5Dclose);
+        H5Id mspace;
+        static const double dummy = 0.0;
+        const void* buf = data;
+        if (local_nodes > 0) {
+            check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, off, nullptr, cnt, nullptr),
+                  what + ": cannot select the slab");
+            mspace = H5Id(check_id(H5Screate_simple(rank_n, cnt, nullptr), what), H5Sclose);
+        } else {
+            // This rank owns nothing but takes part in the collective write.
+            check(H5Sselect_none(fspace.get()), what);
+            const hsize_t one = 1;
+            mspace = H5Id(check_id(H5Screate_simple(1, &one, nullptr), what), H5Sclose);
+            check(H5Sselect_none(mspace.get()), what);
+            buf = &dummy;
+        }
+        H5Id dxpl = make_plist(H5P_DATASET_XFER, what);
+        check(H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE), what + ": cannot request collective I/O");
+        check(H5Dwrite(dset.get(), mem_type, mspace.get(), fspace.get(), dxpl.get(), buf), what);
+        write_attribute(dset.get(), "units", units, where());
+        dset.close(what);
+    });
+    collective_check(comm, err);
+
+    if (!current.has_grid) {
+        current.has_grid = true;
+        current.global = slab.global;
+        current.geometry = geometry;
+    }
+    current.fields.push_back(FieldInfo{name, units, ncomp, mask});
+}
+
+void OutputWriter::grid_field(const std::string& name, const double* data, const GridSlab& slab, int ncomp,
+                              const std::string& units, const GridGeometry& geometry)
+{
+    impl_->write_grid(name, data, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, slab, ncomp, units, geometry, false);
+}
+
+void OutputWriter::grid_mask(const std::string& name, const unsigned char* data, const GridSlab& slab,
+                             const GridGeometry& geometry)
+{
+    impl_->write_grid(name, data, H5T_STD_U8LE, H5T_NATIVE_UCHAR, slab, 1, "1", geometry, true);
+}
+
+void OutputWriter::attribute(const std::string& name, double value)
+{
+    auto& m = *impl_;
+    std::string err = m.not_open("attribute");
+    if (err.empty()) err = check_name(name, "output " + m.current.h5_name + ": attribute");
+    collective_check(m.comm, err);
+    err = attempt([&] { write_attribute(m.file.get(), name, value, m.where()); });
+    collective_check(m.comm, err);
+}
+
+void OutputWriter::attribute(const std::string& name, const std::string& value)
+{
+    auto& m = *impl_;
+    std::string err = m.not_open("attribute");
+    if (err.empty()) err = check_name(name, "output " + m.current.h5_name + ": attribute");
+    collective_check(m.comm, err);
+    err = attempt([&] { write_attribute(m.file.get(), name, value, m.where()); });
+    collective_check(m.comm, err);
+}
+
+void OutputWriter::Impl::write_xdmf()
+{
+    // The per-time file.
+    const fs::path one = fs::path(dir) / (current.grid_name + ".xmf");
+    write_text_atomic(one, std::string(xdmf_head) + xdmf_grid(current, 4) + xdmf_tail, "XDMF file");
+    // The temporal collection, with inline copies of every time's grid.
+    std::ostringstream s;
+    s << xdmf_head;
+    s << "    <Grid Name=\"" << xml_escape(prefix) << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& t : times) s << xdmf_grid(t, 6);
+    s << "    </Grid>\n" << xdmf_tail;
+    write_text_atomic(series, s.str(), "XDMF series");
+}
+
+void OutputWriter::end()
+{
+    auto& m = *impl_;
+    collective_check(m.comm, m.not_open("end"));
+    m.open = false;
+    std::string err = attempt([&] { m.file.close("cannot close HDF5 file " + m.current_path); });
+    m.file.reset();
+    collective_check(m.comm, err);
+
+    if (!m.current.has_grid) return; // attributes only: nothing for ParaView
+    // Same step again replaces its entry; keep the series ordered by step.
+    m.times.erase(std::remove_if(m.times.begin(), m.times.end(),
+                                 [&](const TimeEntry& t) { return t.step == m.current.step; }),
+                  m.times.end());
+    auto pos = std::upper_bound(m.times.begin(), m.times.end(), m.current.step,
+                                [](long step, const TimeEntry& t) { return step < t.step; });
+    m.times.insert(pos, m.current);
+    err.clear();
+    if (m.rank == 0) err = attempt([&] { m.write_xdmf(); });
+    collective_check(m.comm, err);
+}
+
+void OutputWriter::set_run_attribute(const std::string& name, const std::string& value)
+{
+    const std::string err = check_name(name, "OutputWriter: run attribute");
+    if (!err.empty()) throw Error(err);
+    impl_->run_attributes[name] = value;
+}
+
+void OutputWriter::set_run_attribute(const std::string& name, double value)
+{
+    const std::string err = check_name(name, "OutputWriter: run attribute");
+    if (!err.empty()) throw Error(err);
+    impl_->run_attributes[name] = value;
+}
+
+const std::string& OutputWriter::dir() const { return impl_->dir; }
+const std::string& OutputWriter::series_path() const { return impl_->series; }
+std::string OutputWriter::current_file() const { return impl_->last_path; }
+
+// =============================================================================================
+// TimeSeries
+// =============================================================================================
+
+struct TimeSeries::Impl {
+    MPI_Comm comm = MPI_COMM_NULL;
+    int rank = 0;
+    std::string path, csv, h5;
+    std::vector<std::string> columns, units;
+    std::vector<std::vector<double>> data; ///< per column
+    std::FILE* out = nullptr;              ///< rank 0
+    bool dirty = false;
+
+    void write_h5() const;
+};
+
+TimeSeries::TimeSeries(MPI_Comm comm, std::string path, std::vector<std::string> columns,
+                       std::vector<std::string> units)
+    : impl_(std::make_unique<Impl>())
+{
+    h5_init();
+    auto& m = *impl_;
+    m.comm = comm;
+    MPI_Comm_rank(comm, &m.rank);
+    m.path = std::move(path);
+    m.csv = m.path + ".csv";
+    m.h5 = m.path + ".h5";
+    m.columns = std::move(columns);
+    m.units = std::move(units);
+
+    std::string err;
+    const std::string what = "time series " + m.csv;
+    if (m.path.empty())
+        err = "TimeSeries: empty path";
+    else if (m.columns.empty())
+        err = what + ": no columns";
+    else if (m.units.size() != m.columns.size())
+        err = what + ": " + std::to_string(m.columns.size()) + " columns but " + std::to_string(m.units.size()) +
+              " units";
+    for (size_t i = 0; i < m.columns.size() && err.empty(); ++i) {
+        const std::string& c = m.columns[i];
+        err = check_name(c, what + ": column");
+        if (err.empty() && c.find_first_of(",\"\n\r") != std::string::npos)
+            err = what + ": column '" + c + "' contains a comma, quote or newline";
+        if (err.empty() && m.units[i].find_first_of(",\"\n\r[]") != std::string::npos)
+            err = what + ": unit '" + m.units[i] + "' of column '" + c + "' contains one of , \" [ ] or a newline";
+        for (size_t j = 0; j < i && err.empty(); ++j)
+            if (m.columns[j] == c) err = what + ": column '" + c + "' appears twice";
+    }
+    collective_check(comm, err);
+    m.data.resize(m.columns.size());
+
+    const fs::path parent = fs::path(m.path).parent_path();
+    make_directory(comm, parent, "time-series");
+    err.clear();
+    if (m.rank == 0) {
+        m.out = std::fopen(m.csv.c_str(), "w");
+        if (!m.out) {
+            err = "cannot create time series " + m.csv + ": " + std::strerror(errno);
+        } else {
+            std::string header;
+            for (size_t i = 0; i < m.columns.size(); ++i) {
+                if (i) header += ',';
+                header += m.columns[i];
+                if (!m.units[i].empty()) header += " [" + m.units[i] + "]";
+            }
+            header += '\n';
+            if (std::fputs(header.c_str(), m.out) < 0 || std::fflush(m.out) != 0)
+                err = "cannot write time series " + m.csv + ": " + std::strerror(errno);
+        }
+    }
+    collective_check(comm, err);
+}
+
+TimeSeries::~TimeSeries()
+{
+    if (!impl_) return;
+    auto& m = *impl_;
+    if (m.rank != 0) return;
+    if (m.out) std::fclose(m.out);
+    m.out = nullptr;
+    if (!m.dirty) return;
+    if (mpi_finalized()) {
+        // HDF5 (parallel build) shut down with MPI; the CSV is complete.
+        log::warn("time series " + m.h5 + " not written: TimeSeries outlived MPI (the CSV is complete)");
+        return;
+    }
+    const std::string err = attempt([&] { m.write_h5(); });
+    if (!err.empty()) log::warn(err);
+}
+
+void TimeSeries::append(const std::vector<double>& row)
+{
+    auto& m = *impl_;
+    if (row.size() != m.columns.size())
+        throw Error("time series " + m.csv + ": row of " + std::to_string(row.size()) + " values, expected " +
+                    std::to_string(m.columns.size()) + " (one per column)");
+    for (size_t i = 0; i < row.size(); ++i) m.data[i].push_back(row[i]);
+    m.dirty = true;
+    std::string err;
+    if (m.rank == 0) {
+        std::string line;
+        for (size_t i = 0; i < row.size(); ++i) {
+            if (i) line += ',';
+            line += num(row[i]);
+        }
+        line += '\n';
+        // Flushed every row: a crash leaves a complete CSV up to the last row.
+        if (!m.out || std::fputs(line.c_str(), m.out) < 0 || std::fflush(m.out) != 0)
+            err = "cannot write time series " + m.csv + ": " + std::strerror(errno);
+    }
+    collective_check(m.comm, err);
+}
+
+void TimeSeries::Impl::write_h5() const
+{
+    const std::string tmp = h5 + ".tmp";
+    const std::string what = "cannot write HDF5 time series " + h5;
+    {
+        H5Id file(check_id(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), what), H5Fclose);
+        const hsize_t n = data.empty() ? 0 : data.front().size();
+        for (size_t i = 0; i < columns.size(); ++i) {
+            const std::string dwhat = what + ": dataset '" + columns[i] + "'";
+            H5Id space(check_id(H5Screate_simple(1, &n, nullptr), dwhat), H5Sclose);
+            H5Id dset(check_id(H5Dcreate2(file.get(), columns[i].c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT,
+                                          H5P_DEFAULT, H5P_DEFAULT),
+                               dwhat),
+                      H5Dclose);
+            if (n > 0)
+                check(H5Dwrite(dset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data[i].data()), dwhat);
+            write_attribute(dset.get(), "units", units[i], "time series " + h5);
+            dset.close(dwhat);
+        }
+        file.close(what);
+    }
+    std::error_code ec;
+    fs::rename(tmp, h5, ec);
+    if (ec) {
+        fs::remove(tmp, ec);
+        throw Error(what + ": rename failed: " + ec.message());
+    }
+}
+
+void TimeSeries::flush()
+{
+    auto& m = *impl_;
+    std::string err;
+    if (m.rank == 0) {
+        err = attempt([&] { m.write_h5(); });
+        if (err.empty()) m.dirty = false;
+    }
+    collective_check(m.comm, err);
+}
+
+const std::string& TimeSeries::csv_path() const { return impl_->csv; }
+
+} // namespace hemoscale
