@@ -304,6 +304,7 @@ Report Simulation::report() const
     Report r;
     r.add("scene", "dx", units_.dx(), "m", "lattice spacing");
     r.add("scene", "dt", units_.dt(), "s", "time step");
+    if (domain_.shape() != Shape::Box) r.add("scene", "width", domain_.width(), "m", "tube diameter or channel height");
     r.add("scene", "steps", double(total_steps_), "", "steps of the run");
     r.add("scene", "duration", total_steps_ * units_.dt(), "s", "simulated time");
     r.add("scene", "temperature", physics_.temperature, "K");

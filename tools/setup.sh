@@ -133,4 +133,6 @@ else
   out=$here/out/default
   log "running the default scene inputs/default.yaml -> $out"
   "$bdir/drivers/hemoscale" run "$here/inputs/default.yaml" --out "$out"
+  /usr/bin/python3 "$here/tools/plot_tube.py" "$out" || log "plotting failed (the results are still in $out)"
+  log "done: open $out/fields.xmf in ParaView; the velocity profile is $out/profile.png"
 fi
