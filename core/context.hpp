@@ -9,6 +9,7 @@
 
 #include <mpi.h>
 
+#include <set>
 #include <string>
 
 namespace hemoscale {
@@ -29,8 +30,22 @@ public:
     const Physics& physics() const { return physics_; }
     FieldRegistry& fields() { return fields_; }
     MPI_Comm comm() const { return comm_; }
+    /// True when some module of the scene needs `field` (exactly or through a "*.what" pattern):
+    /// a provider computes what nobody consumes only on output steps.
+    bool is_needed(const std::string& field) const
+    {
+        for (const auto& n : needed_) {
+            if (n == field) return true;
+            if (n.rfind("*.", 0) == 0 && field.size() > n.size() - 1 &&
+                field.compare(field.size() - (n.size() - 1), n.size() - 1, n, 1, std::string::npos) == 0)
+                return true;
+        }
+        return false;
+    }
+    void set_needed(std::set<std::string> needed) { needed_ = std::move(needed); }
 
 private:
+    std::set<std::string> needed_;
     const Domain& domain_;
     const UnitSystem& units_;
     const Physics& physics_;

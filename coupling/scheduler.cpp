@@ -99,6 +99,10 @@ std::vector<Module*> Scheduler::check() const
 void Scheduler::setup(Context& ctx)
 {
     const auto order = check();
+    std::set<std::string> needed;
+    for (const auto& m : modules_)
+        for (const auto& n : m->needs()) needed.insert(n.name);
+    ctx.set_needed(std::move(needed));
     for (Module* m : order) m->setup(ctx);
     by_phase_.assign(static_cast<int>(Phase::Count), {});
     for (const auto& m : modules_)

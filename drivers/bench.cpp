@@ -50,7 +50,7 @@ Result fluid_mlups(const Domain& d, int repeats, int steps)
 {
     fluid_lbm::AALattice lat(d, 1.0);
     const Kokkos::View<double*> none;
-    const fluid_lbm::Collision c{1.0 / 0.8, 1.0 - 0.5 / 0.8};
+    const auto c = fluid_lbm::Collision::bgk(0.8);
     lat.step(c, {1e-6, 0, 0}, none);
     lat.step(c, {1e-6, 0, 0}, none);
     Kokkos::fence();

@@ -128,7 +128,10 @@ export OMP_PROC_BIND=${OMP_PROC_BIND:-spread} OMP_PLACES=${OMP_PLACES:-threads}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 if [ "$action" = test ]; then
   log "running the test suite"
-  cd "$bdir" && ctest --output-on-failure -j "$jobs" ${HEMOSCALE_CTEST_ARGS:-}
+  # The sanitizer build runs the unit tests only (CI time); the Release build runs everything.
+  default_args=""
+  [ "$build_type" = Asan ] && default_args="-L unit"
+  cd "$bdir" && ctest --output-on-failure -j "$jobs" ${HEMOSCALE_CTEST_ARGS:-$default_args}
 else
   out=$here/out/default
   log "running the default scene inputs/default.yaml -> $out"

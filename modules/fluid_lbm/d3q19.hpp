@@ -33,10 +33,14 @@ KOKKOS_FORCEINLINE_FUNCTION void for_each_q(F&& f)
     unroll_impl(f, std::make_integer_sequence<int, Q>{});
 }
 
-/// Relaxation parameters of one collision operator.
+/// Relaxation rates of the two-relaxation-time operator; BGK is the case omega_minus = omega_plus.
+/// Guo's forcing term is split into its symmetric part (weighted by 1 - omega_plus/2) and its
+/// antisymmetric part (weighted by 1 - omega_minus/2), so that TRT keeps Guo's second-order force.
 struct Collision {
-    double omega = 1.0;        ///< 1/tau (BGK)
-    double force_factor = 0.5; ///< Guo's (1 - omega/2)
+    double omega_plus = 1.0;   ///< 1/tau: sets the viscosity nu = (1/omega_plus - 1/2)/3
+    double omega_minus = 1.0;  ///< from the magic parameter Lambda = (1/w+ - 1/2)(1/w- - 1/2)
+    static Collision bgk(double tau) { return {1.0 / tau, 1.0 / tau}; }
+    static Collision trt(double tau, double lambda) { return {1.0 / tau, 1.0 / (lambda / (tau - 0.5) + 0.5)}; }
 };
 
 /// Density and half-force velocity u = (sum f e + F/2)/rho (the Guo-consistent velocity).
@@ -58,22 +62,38 @@ KOKKOS_FORCEINLINE_FUNCTION void moments(const double (&f)[Q], double fx, double
     uz = (jz + 0.5 * fz) * inv;
 }
 
-/// BGK collision with Guo's forcing term (Guo, Zheng & Shi 2002), in place on f (eqn:lb1, eqn:lb2):
-/// f_i <- f_i - omega (f_i - f_i^eq) + (1 - omega/2) w_i [3 (e_i - u) + 9 (e_i . u) e_i] . F
-KOKKOS_FORCEINLINE_FUNCTION void collide_bgk(double (&f)[Q], double fx, double fy, double fz, const Collision& c)
+/// Call f(integral_constant<int, q>) for the 9 pair heads q = 1..9 (partner q + 9 = opposite).
+template <class F>
+KOKKOS_FORCEINLINE_FUNCTION void for_each_pair(F&& f)
+{
+    unroll_impl(f, std::integer_sequence<int, 1, 2, 3, 4, 5, 6, 7, 8, 9>{});
+}
+
+/// TRT collision with Guo forcing, in place (eqn:lb1, eqn:lb2 equilibrium). For a pair (i, -i):
+///   f+ = (f_i + f_-i)/2,  f- = (f_i - f_-i)/2,  feq+ = w rho (1 + 9/2 (e.u)^2 - 3/2 u.u),  feq- = 3 w rho e.u
+///   S+ = w [9 (e.u)(e.F) - 3 u.F],  S- = 3 w e.F          (Guo's source, split by parity)
+///   f_+-i <- f_+-i - w+ (f+ - feq+) -+ w- (f- - feq-) + (1 - w+/2) S+ +- (1 - w-/2) S-
+KOKKOS_FORCEINLINE_FUNCTION void collide(double (&f)[Q], double fx, double fy, double fz, const Collision& c)
 {
     double rho, ux, uy, uz;
     moments(f, fx, fy, fz, rho, ux, uy, uz);
     const double usq = 1.5 * (ux * ux + uy * uy + uz * uz);
     const double uF = ux * fx + uy * fy + uz * fz;
-    for_each_q([&](auto qc) {
+    const double wp = c.omega_plus, wm = c.omega_minus;
+    const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
+    f[0] += wp * (w[0] * rho * (1.0 - usq) - f[0]) - sp * w[0] * 3.0 * uF;
+    for_each_pair([&](auto qc) {
         constexpr int q = decltype(qc)::value;
+        constexpr int o = q + 9;
         constexpr double ex = cx[q], ey = cy[q], ez = cz[q];
         const double eu = ex * ux + ey * uy + ez * uz;
         const double eF = ex * fx + ey * fy + ez * fz;
-        const double feq = w[q] * rho * (1.0 + 3.0 * eu + 4.5 * eu * eu - usq);
-        const double src = c.force_factor * w[q] * (3.0 * (eF - uF) + 9.0 * eu * eF);
-        f[q] += c.omega * (feq - f[q]) + src;
+        const double fp = 0.5 * (f[q] + f[o]), fm = 0.5 * (f[q] - f[o]);
+        const double eqp = w[q] * rho * (1.0 + 4.5 * eu * eu - usq), eqm = 3.0 * w[q] * rho * eu;
+        const double srcp = sp * w[q] * (9.0 * eu * eF - 3.0 * uF), srcm = sm * 3.0 * w[q] * eF;
+        const double dp = wp * (eqp - fp) + srcp, dm = wm * (eqm - fm) + srcm;
+        f[q] += dp + dm;
+        f[o] += dp - dm;
     });
 }
 

@@ -26,8 +26,21 @@ namespace hemoscale::fluid_lbm {
 ParameterSchema FluidLBM::schema()
 {
     ParameterSchema s("fluid_lbm", "D3Q19 lattice-Boltzmann plasma (eqn:lb1, eqn:lb2) with Guo forcing.");
-    s.choice("collision", {"bgk"}, "Collision operator: bgk (single relaxation time, the paper's).")
+    s.choice("collision", {"bgk", "trt"},
+             "Collision operator: bgk (single relaxation time, the paper's) or trt (two relaxation times).")
         .default_value("bgk");
+    s.real("magic", "TRT's free parameter Lambda = (tau - 1/2)(1/omega_minus - 1/2). 3/16 puts half-way walls exactly "
+                    "half-way for any viscosity.")
+        .default_value("0.1875")
+        .min(0.0, false, "Lambda must be positive for a stable antisymmetric relaxation");
+    s.choice("wall", {"halfway", "bouzidi"},
+             "Tube wall: halfway (staircase half-way bounce-back, first order in the wall position) or bouzidi "
+             "(linearly interpolated bounce-back on the true circle, second order; not mass-conserving).")
+        .default_value("halfway");
+    s.quantity("walls.top_velocity", dim::velocity, "m/s", "Channel: velocity along x of the wall at +y (Couette).")
+        .default_value("0 m/s");
+    s.quantity("walls.bottom_velocity", dim::velocity, "m/s", "Channel: velocity along x of the wall at -y.")
+        .default_value("0 m/s");
     s.real("tau", "Relaxation time in lattice units; with dx it sets the time step dt = (tau - 1/2)/3 dx^2 / nu.")
         .default_value("1.0")
         .min(0.5, false, "the lattice viscosity nu = (tau - 1/2)/3 must be positive");
@@ -63,6 +76,18 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
     rho_phys_ = p.real("density");
     dx_ = domain.dx();
     reynolds_mode_ = p.string("reynolds_mode");
+    lambda_ = p.real("magic");
+    collision_ = p.string("collision") == "trt" ? Collision::trt(tau_, lambda_) : Collision::bgk(tau_);
+    wall_ = p.string("wall");
+    if (p.given("magic") && p.string("collision") != "trt")
+        p.fail("magic", "is TRT's parameter; set collision: trt or remove it");
+    if (wall_ == "bouzidi" && domain.shape() != Shape::Tube)
+        p.fail("wall", "bouzidi is for the curved tube wall; planar channel walls already sit half-way (use halfway)");
+    top_velocity_ = p.real("walls.top_velocity");
+    bottom_velocity_ = p.real("walls.bottom_velocity");
+    if ((top_velocity_ != 0.0 || bottom_velocity_ != 0.0) && domain.shape() != Shape::Channel)
+        p.fail(top_velocity_ != 0.0 ? "walls.top_velocity" : "walls.bottom_velocity",
+               "moving walls need shape: channel (walls normal to y)");
 
     // Drive and the scene's characteristic velocity (u_max of Poiseuille flow) and length.
     const double L = domain.width();
@@ -81,6 +106,11 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
             shear_rate_ = std::abs(gradient_) * (0.5 * L) / (2.0 * mu_) * (domain.shape() == Shape::Tube ? 1.0 : 2.0);
         }
         u_char_ = shear_rate_ * L / 4.0; // u_max for both shapes
+    }
+    const double u_wall = std::max(std::abs(top_velocity_), std::abs(bottom_velocity_));
+    if (u_wall > 0.0) {
+        u_char_ = std::max(u_char_, u_wall);
+        if (shear_rate_ == 0.0) shear_rate_ = std::abs(top_velocity_ - bottom_velocity_) / L; // Couette
     }
     re_phys_ = rho_phys_ * u_char_ * L / mu_;
     rho_sim_ = rho_phys_;
@@ -106,6 +136,32 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
 
 FluidLBM::~FluidLBM() = default;
 
+std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat)
+{
+    // Fraction t in (0, 1] along e_q where |p_perp + t e_perp| = R (lattice units, axis at y = z = 0).
+    const double R = domain.tube_radius() / domain.dx();
+    const auto n = domain.nodes();
+    std::vector<WallLink> links;
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j) {
+            const auto p = domain.position(0, j, k);
+            const double py = p[1] / domain.dx(), pz = p[2] / domain.dx();
+            for (long i = 0; i < n[0]; ++i) {
+                if (lat.solid(i, j, k)) continue;
+                for (int q = 1; q < Q; ++q) {
+                    if (cy[q] == 0 && cz[q] == 0) continue;
+                    if (!lat.solid(i + cx[q], j + cy[q], k + cz[q])) continue;
+                    const double a = cy[q] * cy[q] + cz[q] * cz[q];
+                    const double b = 2.0 * (py * cy[q] + pz * cz[q]);
+                    const double c = py * py + pz * pz - R * R;
+                    const double t = (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a);
+                    links.push_back({lat.index(i, j, k), q, std::min(1.0, std::max(t, 1e-12))});
+                }
+            }
+        }
+    return links;
+}
+
 std::vector<FieldDecl> FluidLBM::provides() const
 {
     return {{name() + ".velocity", "fluid velocity on lattice nodes (FluidFields, lattice units)"},
@@ -125,6 +181,18 @@ void FluidLBM::setup(Context& ctx)
                     log::fmt(dt_) + " s); the fluid sets the time scale");
     body_force_ = {units_.to_lattice(gradient_, dim::pressure_gradient), 0.0, 0.0};
     lattice_ = std::make_unique<AALattice>(domain_, 1.0);
+    if (top_velocity_ != 0.0 || bottom_velocity_ != 0.0) {
+        const double top = units_.to_lattice(top_velocity_, dim::velocity);
+        const double bottom = units_.to_lattice(bottom_velocity_, dim::velocity);
+        std::vector<std::array<double, 4>> uw;
+        const auto n = domain_.nodes();
+        for (long k = 0; k < n[2]; ++k)
+            for (long j : {0L, n[1] - 1})
+                for (long i = 0; i < n[0]; ++i)
+                    uw.push_back({double(lattice_->index(i, j, k)), j == 0 ? bottom : top, 0.0, 0.0});
+        lattice_->set_wall_velocity(uw);
+    }
+    if (wall_ == "bouzidi") lattice_->set_wall_links(tube_wall_links(domain_, *lattice_));
     const auto n = domain_.nodes();
     const long nodes = n[0] * n[1] * n[2];
     fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n};
@@ -132,6 +200,7 @@ void FluidLBM::setup(Context& ctx)
     ctx.fields().publish(name() + ".density", fields_, name());
     for (const auto& src : ctx.fields().matching("node_force"))
         force_sources_.push_back(ctx.fields().get<NodeForce>(src));
+    macro_every_step_ = ctx.is_needed(name() + ".velocity") || ctx.is_needed(name() + ".density");
     if (!force_sources_.empty()) node_force_ = Kokkos::View<double*>("fluid_lbm::node_force", 3 * nodes);
     update_macroscopic();
 }
@@ -154,7 +223,7 @@ void FluidLBM::run(Phase phase, const StepInfo&)
 {
     if (phase != Phase::Fluid) return;
     gather_forces();
-    lattice_->step({1.0 / tau_, 1.0 - 0.5 / tau_}, body_force_, node_force_);
+    lattice_->step(collision_, body_force_, node_force_);
     if (macro_every_step_) update_macroscopic();
 }
 
@@ -257,6 +326,8 @@ void FluidLBM::report(Report& r) const
 {
     const std::string m = name();
     r.text(m, "collision", params_.string("collision"));
+    r.text(m, "wall", wall_);
+    if (params_.string("collision") == "trt") r.add(m, "magic", lambda_, "", "TRT Lambda");
     r.text(m, "reynolds_mode", reynolds_mode_);
     r.add(m, "tau", tau_, "", "relaxation time");
     r.add(m, "nu_lattice", (tau_ - 0.5) / 3.0, "", "lattice kinematic viscosity (tau - 1/2)/3");

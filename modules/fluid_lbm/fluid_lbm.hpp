@@ -34,6 +34,9 @@ struct NodeForce {
     Kokkos::View<double*> f;
 };
 
+/// The interpolated-wall links of a tube: every fluid-to-solid link with its cut fraction.
+std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat);
+
 class FluidLBM final : public Module {
 public:
     static ParameterSchema schema();
@@ -60,6 +63,7 @@ public:
     void update_macroscopic();
     const FluidFields& fields() const { return fields_; }
     double tau() const { return tau_; }
+    const Collision& collision() const { return collision_; }
     std::array<double, 3> body_force_lattice() const { return body_force_; }
     /// Analytic steady flow rate (m^3/s) of the drive in the exact geometry (Poiseuille), 0 if none.
     double analytic_flow_rate() const;
@@ -75,6 +79,10 @@ private:
     double re_phys_ = 0, re_ = 0, u_char_ = 0, shear_rate_ = 0, gradient_ = 0, mach_ = 0;
     std::string reynolds_mode_;
     std::array<double, 3> body_force_{0, 0, 0}; ///< lattice force density
+    Collision collision_;
+    double lambda_ = 3.0 / 16.0;
+    std::string wall_;
+    double top_velocity_ = 0.0, bottom_velocity_ = 0.0; ///< channel walls along x, m/s
     long fluid_nodes_estimate_ = 0;
     std::unique_ptr<AALattice> lattice_;
     FluidFields fields_;

@@ -17,10 +17,11 @@ constexpr std::size_t huge_page = std::size_t(2) << 20;
 /// Reads, collides and writes the nodes of whole x-rows (eqn:lb1 with Guo forcing).
 /// Odd: the AA odd step (pull from neighbours, push to neighbours); else the local even step.
 /// Boundary: rows that touch solid nodes take the bounce-back branches; bulk rows never do.
-template <bool Odd, bool Boundary, bool Field>
+template <bool Odd, bool Boundary, bool Field, bool Moving>
 struct AAStep {
     PopView f;
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    Kokkos::View<const double*> uw; ///< wall velocity of solid nodes [padded][3] (Moving only)
     Kokkos::View<const long* [2]> rows;
     Kokkos::View<const double*> nf;
     Kokkos::Array<long, Q> off;
@@ -43,8 +44,14 @@ struct AAStep {
                 constexpr int q = decltype(qc)::value;
                 if constexpr (Odd && q != 0) {
                     const long src = x - off[q];
-                    if (Boundary && m[src]) fl[q] = fp[q * P + x];  // half-way bounce-back
-                    else fl[q] = fp[opposite(q) * P + src];
+                    if (Boundary && m[src]) {
+                        // half-way bounce-back; moving wall (eqn:fsi1): + 6 w_q rho0 e_q.u_w
+                        fl[q] = fp[q * P + x];
+                        if constexpr (Moving)
+                            fl[q] += 6.0 * w[q] * (cx[q] * uw(3 * src) + cy[q] * uw(3 * src + 1) + cz[q] * uw(3 * src + 2));
+                    } else {
+                        fl[q] = fp[opposite(q) * P + src];
+                    }
                 } else {
                     fl[q] = fp[q * P + x];
                 }
@@ -55,13 +62,20 @@ struct AAStep {
                 fy += nf(nodes + cbase + i);
                 fz += nf(2 * nodes + cbase + i);
             }
-            collide_bgk(fl, fx, fy, fz, c);
+            collide(fl, fx, fy, fz, c);
             for_each_q([&](auto qc) {
                 constexpr int q = decltype(qc)::value;
                 if constexpr (Odd && q != 0) {
                     const long dst = x + off[q];
-                    if (Boundary && m[dst]) fp[opposite(q) * P + x] = fl[q];  // half-way bounce-back
-                    else fp[q * P + dst] = fl[q];
+                    if (Boundary && m[dst]) {
+                        // half-way bounce-back; moving wall (eqn:fsi1): - 6 w_q rho0 e_q.u_w
+                        double v = fl[q];
+                        if constexpr (Moving)
+                            v -= 6.0 * w[q] * (cx[q] * uw(3 * dst) + cy[q] * uw(3 * dst + 1) + cz[q] * uw(3 * dst + 2));
+                        fp[opposite(q) * P + x] = v;
+                    } else {
+                        fp[q * P + dst] = fl[q];
+                    }
                 } else {
                     fp[opposite(q) * P + x] = fl[q];
                 }
@@ -169,6 +183,7 @@ AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0
                 const long g = index(i, j, k);
                 if (imaged) {
                     const long p = index(c[0], c[1], c[2]);
+                    ghost_images_.push_back({g, p});
                     mask_h_(g) = mask_h_(p);
                     if (!mask_h_(p)) pairs.push_back({g, p});
                 } else {
@@ -296,45 +311,125 @@ void AALattice::fold_ghosts()
 }
 
 namespace {
-template <bool Odd, bool Boundary, bool Field>
-void launch(const char* label, const AAStep<Odd, Boundary, Field>& k, long rows)
+template <bool Odd, bool Boundary, bool Field, bool Moving>
+void launch(const char* label, const AAStep<Odd, Boundary, Field, Moving>& k)
 {
-    if (rows > 0) Kokkos::parallel_for(label, Kokkos::RangePolicy<ExecSpace>(0, rows), k);
+    if (k.rows.extent(0) > 0) Kokkos::parallel_for(label, Kokkos::RangePolicy<ExecSpace>(0, k.rows.extent(0)), k);
 }
-template <bool Odd, bool Field>
-void launch_both(AAStep<Odd, false, Field> bulk, Kokkos::View<long* [2]> bulk_rows,
-                 Kokkos::View<long* [2]> boundary_rows)
+
+struct StepArgs {
+    PopView f;
+    Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    Kokkos::View<const double*> uw;
+    Kokkos::View<const long* [2]> bulk, boundary;
+    Kokkos::View<const double*> nf;
+    Kokkos::Array<long, Q> off;
+    long nx, P, nodes;
+    Collision c;
+    std::array<double, 3> bf;
+};
+
+template <bool Odd, bool Field, bool Moving>
+void launch_rows(const StepArgs& a)
 {
-    bulk.rows = bulk_rows;
-    launch(Odd ? "fluid_lbm::aa_odd_bulk" : "fluid_lbm::aa_even_bulk", bulk, bulk_rows.extent(0));
-    AAStep<Odd, true, Field> bnd{bulk.f, bulk.mask, boundary_rows, bulk.nf, bulk.off, bulk.nx, bulk.P,
-                                 bulk.nodes, bulk.c, bulk.bfx, bulk.bfy, bulk.bfz};
-    launch(Odd ? "fluid_lbm::aa_odd_boundary" : "fluid_lbm::aa_even_boundary", bnd, boundary_rows.extent(0));
+    AAStep<Odd, false, Field, false> bulk{a.f,  a.mask, {},    a.bulk, a.nf,     a.off,    a.nx,
+                                          a.P,  a.nodes, a.c, a.bf[0], a.bf[1], a.bf[2]};
+    launch(Odd ? "fluid_lbm::aa_odd_bulk" : "fluid_lbm::aa_even_bulk", bulk);
+    AAStep<Odd, true, Field, Moving> bnd{a.f, a.mask,  a.uw, a.boundary, a.nf,    a.off,   a.nx,
+                                         a.P, a.nodes, a.c,  a.bf[0],    a.bf[1], a.bf[2]};
+    launch(Odd ? "fluid_lbm::aa_odd_boundary" : "fluid_lbm::aa_even_boundary", bnd);
+}
+
+template <bool Odd>
+void launch_parity(const StepArgs& a, bool field, bool moving)
+{
+    if (field && moving) launch_rows<Odd, true, true>(a);
+    else if (field) launch_rows<Odd, true, false>(a);
+    else if (moving) launch_rows<Odd, false, true>(a);
+    else launch_rows<Odd, false, false>(a);
 }
 } // namespace
 
 void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double*>& nf)
 {
     const bool odd = steps_ % 2 != 0;
-    const bool field = nf.extent(0) > 0;
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
-    const long nodes = n_[0] * n_[1] * n_[2];
+    const StepArgs a{f_, mask_h_, wall_u_, rows_bulk_, rows_boundary_, nf, off, n_[0], padded_,
+                     n_[0] * n_[1] * n_[2], c, bf};
     if (odd) fill_ghosts();
-    if (odd && field)
-        launch_both<true, true>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]}, rows_bulk_,
-                                rows_boundary_);
-    else if (odd)
-        launch_both<true, false>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
-                                 rows_bulk_, rows_boundary_);
-    else if (field)
-        launch_both<false, true>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
-                                 rows_bulk_, rows_boundary_);
-    else
-        launch_both<false, false>({f_, mask_h_, {}, nf, off, n_[0], padded_, nodes, c, bf[0], bf[1], bf[2]},
-                                  rows_bulk_, rows_boundary_);
+    if (link_x_.extent(0) > 0 && (odd || steps_ > 0)) interpolate_links(odd);
+    if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
+    else launch_parity<false>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
     if (odd) fold_ghosts();
     ++steps_;
+}
+
+void AALattice::set_wall_velocity(const std::vector<std::array<double, 4>>& nodes_u)
+{
+    wall_u_ = Kokkos::View<double*>("fluid_lbm::wall_velocity", 3 * padded_);
+    for (const auto& e : nodes_u) {
+        const long x = static_cast<long>(e[0]);
+        if (x < 0 || x >= padded_ || !mask_h_(x)) throw Error("AALattice::set_wall_velocity: node is not solid");
+        for (int d = 0; d < 3; ++d) wall_u_(3 * x + d) = e[1 + d];
+    }
+    // Ghost solid nodes carry the velocity of their periodic image.
+    for (std::size_t t = 0; t < ghost_images_.size(); ++t) {
+        const auto [g, p] = ghost_images_[t];
+        for (int d = 0; d < 3; ++d) wall_u_(3 * g + d) = wall_u_(3 * p + d);
+    }
+}
+
+void AALattice::set_wall_links(const std::vector<WallLink>& links)
+{
+    const long n = static_cast<long>(links.size());
+    link_x_ = Kokkos::View<long*>("fluid_lbm::link_x", n);
+    link_q_ = Kokkos::View<int*>("fluid_lbm::link_q", n);
+    link_qd_ = Kokkos::View<double*>("fluid_lbm::link_qd", n);
+    link_tmp_ = Kokkos::View<double*>("fluid_lbm::link_tmp", n);
+    for (long t = 0; t < n; ++t) {
+        const auto& l = links[t];
+        if (l.q < 1 || l.q >= Q || !(l.qd > 0.0 && l.qd <= 1.0))
+            throw Error("AALattice::set_wall_links: bad link (direction " + std::to_string(l.q) + ", fraction " +
+                        std::to_string(l.qd) + ")");
+        if (mask_h_(l.x) || !mask_h_(l.x + offset_[l.q]))
+            throw Error("AALattice::set_wall_links: a link must go from a fluid node to a solid node");
+        link_x_(t) = l.x;
+        link_q_(t) = l.q;
+        // q < 1/2 needs the fluid node behind x; where it is solid, fall back to half-way (q = 1/2).
+        link_qd_(t) = (l.qd < 0.5 && mask_h_(l.x - offset_[l.q])) ? 0.5 : l.qd;
+    }
+}
+
+void AALattice::interpolate_links(bool before_odd)
+{
+    // Bouzidi-Firdaouss-Lallemand linear interpolation for a link x -> x + e_q cut at fraction qd:
+    //   qd < 1/2:  f_-q(x) = 2 qd f*_q(x) + (1 - 2 qd) f*_q(x - e_q)
+    //   qd >= 1/2: f_-q(x) = f*_q(x)/(2 qd) + (2 qd - 1)/(2 qd) f*_-q(x)
+    // A = f*_q(x) sits at (x, slot -q), where the result goes; B and C swap places with the parity.
+    auto f = f_;
+    auto lx = link_x_;
+    auto lq = link_q_;
+    auto lqd = link_qd_;
+    auto tmp = link_tmp_;
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long P = padded_;
+    const long n = lx.extent(0);
+    Kokkos::parallel_for(
+        "fluid_lbm::bouzidi", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long t) {
+            const long x = lx(t);
+            const int q = lq(t), o = opposite(q);
+            const double qd = lqd(t);
+            const double A = f(o * P + x);
+            const long behind = x - off[q];
+            const double B = before_odd ? f(o * P + behind) : f(q * P + x);
+            const double C = before_odd ? f(q * P + x) : f(o * P + behind);
+            tmp(t) = qd < 0.5 ? 2.0 * qd * A + (1.0 - 2.0 * qd) * B : (A + (2.0 * qd - 1.0) * C) / (2.0 * qd);
+        });
+    Kokkos::parallel_for(
+        "fluid_lbm::bouzidi_store", Kokkos::RangePolicy<ExecSpace>(0, n),
+        KOKKOS_LAMBDA(const long t) { f(opposite(lq(t)) * P + lx(t)) = tmp(t); });
 }
 
 void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*>& nf, Kokkos::View<double*> rho,

@@ -31,6 +31,14 @@ using ExecSpace = Kokkos::DefaultExecutionSpace;
 using Unmanaged = Kokkos::MemoryTraits<Kokkos::Unmanaged>;
 using PopView = Kokkos::View<double*, Kokkos::HostSpace, Unmanaged>;
 
+/// A lattice link from fluid node `x` (padded index) in direction q to a solid node, cut by the
+/// wall at fraction qd of its length (0 < qd <= 1; half-way walls have qd = 1/2).
+struct WallLink {
+    long x;
+    int q;
+    double qd;
+};
+
 class AALattice {
 public:
     /// `solid(i,j,k)` for the nodes of the domain (0 <= i < nx, ...).
@@ -44,6 +52,13 @@ public:
     void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double*>& node_force);
     long steps() const { return steps_; }
     void set_steps(long s) { steps_ = s; }
+
+    /// Moving walls: (padded index of a solid node, u_x, u_y, u_z) in lattice units; the half-way
+    /// bounce-back off those nodes adds the wall's momentum (eqn:fsi1, with the reference density 1).
+    void set_wall_velocity(const std::vector<std::array<double, 4>>& nodes_u);
+    /// Interpolated (Bouzidi) bounce-back on these links; the other wall links stay half-way.
+    void set_wall_links(const std::vector<WallLink>& links);
+    long wall_links() const { return long(link_x_.extent(0)); }
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
@@ -70,6 +85,7 @@ public:
 private:
     void fill_ghosts();
     void fold_ghosts();
+    void interpolate_links(bool before_odd);
 
     std::array<long, 3> n_;
     long px_, py_, pz_, padded_;
@@ -82,6 +98,11 @@ private:
     Kokkos::View<long* [2]> ghost_pairs_;              ///< (ghost, image) for the fill
     Kokkos::View<long* [3]> fold_triples_;             ///< (ghost, image, slot) for the fold
     std::array<long, Q> offset_;                       ///< padded-index offset of e_q
+    std::vector<std::array<long, 2>> ghost_images_;    ///< (ghost, image) of every imaged ghost
+    Kokkos::View<double*> wall_u_;                     ///< [padded][3], empty without moving walls
+    Kokkos::View<long*> link_x_;                       ///< interpolated wall links
+    Kokkos::View<int*> link_q_;
+    Kokkos::View<double*> link_qd_, link_tmp_;
     long steps_ = 0;
 };
 

@@ -103,6 +103,18 @@ TEST(Scheduler, SetsUpProvidersBeforeConsumers)
     ASSERT_GE(log.size(), 2u);
     EXPECT_EQ(log[0], "setup fluid");
     EXPECT_EQ(log[1], "setup consumer");
+    // Providers learn what is consumed, so they compute nothing for nobody.
+    EXPECT_TRUE(f.ctx.is_needed("fluid.velocity"));
+    EXPECT_FALSE(f.ctx.is_needed("fluid.density"));
+}
+
+TEST(Context, WildcardNeedsMatchBySuffix)
+{
+    Fixture f;
+    f.ctx.set_needed({"*.node_force"});
+    EXPECT_TRUE(f.ctx.is_needed("particles.node_force"));
+    EXPECT_FALSE(f.ctx.is_needed("node_force"));
+    EXPECT_FALSE(f.ctx.is_needed("particles.node_forces"));
 }
 
 TEST(Scheduler, RefusesAMissingProviderNamingModuleAndField)
