@@ -51,7 +51,10 @@ std::string bound_text(const ParamSpec& s, double v)
 
 // ---- ParameterSchema ----------------------------------------------------------------------------
 
-ParameterSchema::ParameterSchema(std::string section, std::string doc) : section_(std::move(section)), doc_(std::move(doc)) {}
+ParameterSchema::ParameterSchema(std::string section, std::string doc)
+    : section_(std::move(section)), doc_(std::move(doc))
+{
+}
 
 ParameterSchema::Builder ParameterSchema::add(ParamSpec s)
 {
@@ -61,7 +64,8 @@ ParameterSchema::Builder ParameterSchema::add(ParamSpec s)
     for (const auto& o : specs_) {
         if (o.key == s.key) throw Error(where + "key '" + s.key + "' is declared twice");
         // A key cannot be both a value and a map of further keys.
-        if (o.key.compare(0, s.key.size() + 1, s.key + ".") == 0 || s.key.compare(0, o.key.size() + 1, o.key + ".") == 0)
+        if (o.key.compare(0, s.key.size() + 1, s.key + ".") == 0 ||
+            s.key.compare(0, o.key.size() + 1, o.key + ".") == 0)
             throw Error(where + "keys '" + o.key + "' and '" + s.key + "' conflict (one is a map holding the other)");
     }
     specs_.push_back(std::move(s));
@@ -181,7 +185,8 @@ std::string ParameterSchema::markdown() const
         std::string def = s.default_text ? "`" + *s.default_text + "`" : (s.required ? "required" : "");
         std::string range;
         if (s.min) range += std::string(s.min_inclusive ? ">= " : "> ") + bound_text(s, *s.min);
-        if (s.max) range += std::string(range.empty() ? "" : ", ") + (s.max_inclusive ? "<= " : "< ") + bound_text(s, *s.max);
+        if (s.max)
+            range += std::string(range.empty() ? "" : ", ") + (s.max_inclusive ? "<= " : "< ") + bound_text(s, *s.max);
         std::string doc = s.doc;
         if (!s.group.empty()) doc += " (group `" + s.group + "`)";
         md += "| `" + s.key + "` | " + md_escape(type) + " | " + md_escape(def) + " | " + md_escape(range) + " | " +
@@ -190,7 +195,8 @@ std::string ParameterSchema::markdown() const
     // One line per group: exactly one (required) or at most one.
     std::vector<std::string> groups;
     for (const auto& s : specs_)
-        if (!s.group.empty() && std::find(groups.begin(), groups.end(), s.group) == groups.end()) groups.push_back(s.group);
+        if (!s.group.empty() && std::find(groups.begin(), groups.end(), s.group) == groups.end())
+            groups.push_back(s.group);
     if (!groups.empty()) md += "\n";
     for (const auto& g : groups) {
         std::vector<std::string> keys;
@@ -243,7 +249,9 @@ const T& typed(const Parameters& p, const std::string& key, std::initializer_lis
         if (std::find(kinds.begin(), kinds.end(), s->kind) == kinds.end())
             throw Error(name + " is " + with_article(kind_name(s->kind)) + ", not " + with_article(held_name<T>()) +
                         " (programming error)");
-        if (!e) throw DeckError(p.location(), full_key(p.section(), key), "is not set (it has no default); give it in the deck");
+        if (!e)
+            throw DeckError(p.location(), full_key(p.section(), key),
+                            "is not set (it has no default); give it in the deck");
     } else if (!e) {
         throw Error(name + " is not set and there is no schema (programming error)");
     }

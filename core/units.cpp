@@ -59,6 +59,7 @@ constexpr Dimension k_poise_dim = dim::dynamic_viscosity;
 // Every unit symbol a deck may use ("u" stands for the micro sign; µ and μ are mapped to it).
 const std::vector<Symbol>& symbol_table()
 {
+    // clang-format off
     static const std::vector<Symbol> table = {
         {"m", 1.0, dim::length},        {"km", 1e3, dim::length},      {"cm", 1e-2, dim::length},
         {"mm", 1e-3, dim::length},      {"um", 1e-6, dim::length},     {"nm", 1e-9, dim::length},
@@ -80,6 +81,7 @@ const std::vector<Symbol>& symbol_table()
         {"P", 0.1, k_poise_dim},        {"cP", 1e-3, k_poise_dim},     {"mP", 1e-4, k_poise_dim},
         {"%", 1e-2, dim::none},
     };
+    // clang-format on
     return table;
 }
 
@@ -114,10 +116,7 @@ public:
     }
 
 private:
-    [[noreturn]] void fail(const std::string& what) const
-    {
-        throw Error("cannot read unit '" + t_ + "': " + what);
-    }
+    [[noreturn]] void fail(const std::string& what) const { throw Error("cannot read unit '" + t_ + "': " + what); }
 
     bool skip_space()
     {
@@ -371,8 +370,7 @@ std::string format_quantity(double value_si, const std::string& unit)
 
 UnitSystem::UnitSystem(double dx, double dt, double rho_ref) : dx_(dx), dt_(dt), rho_(rho_ref)
 {
-    if (!(dx > 0) || !(dt > 0) || !(rho_ref > 0) || !std::isfinite(dx) || !std::isfinite(dt) ||
-        !std::isfinite(rho_ref))
+    if (!(dx > 0) || !(dt > 0) || !(rho_ref > 0) || !std::isfinite(dx) || !std::isfinite(dt) || !std::isfinite(rho_ref))
         throw Error("lattice unit system needs positive, finite dx, dt and rho_ref (got dx = " + std::to_string(dx) +
                     " m, dt = " + std::to_string(dt) + " s, rho_ref = " + std::to_string(rho_ref) + " kg/m^3)");
 }

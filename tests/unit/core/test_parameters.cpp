@@ -16,7 +16,8 @@ ParameterSchema fluid_schema()
 {
     ParameterSchema s("fluid_lbm", "D3Q19 lattice Boltzmann plasma.");
     s.choice("collision", {"bgk", "trt"}, "Collision operator.").default_value("bgk");
-    s.real("tau", "BGK relaxation time (lattice units).").default_value("1.0")
+    s.real("tau", "BGK relaxation time (lattice units).")
+        .default_value("1.0")
         .min(0.5, false, "the lattice viscosity nu = (tau - 1/2)/3 must be positive");
     s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Plasma viscosity.").default_value("1.2 cP");
     s.integer("steps", "Number of steps.").min(1).max(1000000);
@@ -186,7 +187,7 @@ TEST(ParametersAccess, ProgrammingErrors)
     } catch (const Error& e) {
         EXPECT_TRUE(contains(e.what(), "parameter 'modules.fluid.tau' is a real, not an integer")) << e.what();
     }
-    EXPECT_THROW(p.real("steps"), Error);   // integer, not real
+    EXPECT_THROW(p.real("steps"), Error); // integer, not real
     EXPECT_THROW(p.string("tau"), Error);
     EXPECT_THROW(p.boolean("tau"), Error);
     EXPECT_THROW(p.list("tau"), Error);

@@ -82,7 +82,8 @@ TEST(ParseUnit, Lengths)
     EXPECT_TRUE(rel_eq(parse_unit("nm").factor, 1e-9));
     EXPECT_TRUE(rel_eq(parse_unit("mm").factor, 1e-3));
     EXPECT_TRUE(rel_eq(parse_unit("cm").factor, 1e-2));
-    for (const char* u : {"m", "um", "nm", "mm", "cm", "\xC2\xB5m"}) EXPECT_EQ(parse_unit(u).dimension, dim::length) << u;
+    for (const char* u : {"m", "um", "nm", "mm", "cm", "\xC2\xB5m"})
+        EXPECT_EQ(parse_unit(u).dimension, dim::length) << u;
 }
 
 TEST(ParseUnit, TimesMassesTemperature)
@@ -218,7 +219,9 @@ TEST(ParseQuantity, BareNumberUsesDefaultUnit)
 
 TEST(ParseQuantity, Conversions)
 {
-    EXPECT_TRUE(rel_eq(parse_quantity("1 cP", dim::dynamic_viscosity, "cP") / parse_quantity("1 Pa s", dim::dynamic_viscosity, "cP"), 1e-3));
+    EXPECT_TRUE(rel_eq(parse_quantity("1 cP", dim::dynamic_viscosity, "cP") /
+                           parse_quantity("1 Pa s", dim::dynamic_viscosity, "cP"),
+                       1e-3));
     EXPECT_TRUE(rel_eq(parse_quantity("1 dyn/cm", dim::tension, "N/m"), 1e-3));
     EXPECT_TRUE(rel_eq(parse_quantity("0.0063 dyn/cm", dim::tension, "uN/m"), 6.3e-6));
     EXPECT_TRUE(rel_eq(parse_quantity("6.3 uN/m", dim::tension, "uN/m"), 6.3e-6));
@@ -234,7 +237,9 @@ TEST(ParseQuantity, DimensionMismatch)
 {
     EXPECT_EQ(error_of("3 s", dim::length, "um"), "expected a length (m), got a time (s) in '3 s'");
     const std::string m = error_of("1.2 cP", dim::kinematic_viscosity, "m^2/s");
-    EXPECT_NE(m.find("expected a kinematic viscosity or diffusivity (m^2 s^-1), got a dynamic viscosity"), std::string::npos) << m;
+    EXPECT_NE(m.find("expected a kinematic viscosity or diffusivity (m^2 s^-1), got a dynamic viscosity"),
+              std::string::npos)
+        << m;
     EXPECT_NE(error_of("5 pN", dim::energy, "J").find("expected an energy"), std::string::npos);
     EXPECT_NE(error_of("5 um^3", dim::length, "um").find("got a quantity in m^3"), std::string::npos);
 }
@@ -298,9 +303,20 @@ TEST_F(Lattice, HandComputedConversions)
 
 TEST_F(Lattice, RoundTrips)
 {
-    const Dimension dims[] = {dim::length, dim::time, dim::rate, dim::mass, dim::density, dim::velocity,
-                              dim::dynamic_viscosity, dim::kinematic_viscosity, dim::force, dim::energy,
-                              dim::pressure, dim::pressure_gradient, dim::tension, dim::inverse_length};
+    const Dimension dims[] = {dim::length,
+                              dim::time,
+                              dim::rate,
+                              dim::mass,
+                              dim::density,
+                              dim::velocity,
+                              dim::dynamic_viscosity,
+                              dim::kinematic_viscosity,
+                              dim::force,
+                              dim::energy,
+                              dim::pressure,
+                              dim::pressure_gradient,
+                              dim::tension,
+                              dim::inverse_length};
     for (const auto& d : dims) {
         const double v = 1.234e-3;
         EXPECT_TRUE(rel_eq(u.to_si(u.to_lattice(v, d), d), v)) << d.str();
@@ -308,7 +324,8 @@ TEST_F(Lattice, RoundTrips)
     }
     // Derived scales are products of base scales.
     EXPECT_TRUE(rel_eq(u.scale(dim::velocity), u.scale(dim::length) / u.scale(dim::time)));
-    EXPECT_TRUE(rel_eq(u.scale(dim::force), u.scale(dim::mass) * u.scale(dim::length) / std::pow(u.scale(dim::time), 2)));
+    EXPECT_TRUE(
+        rel_eq(u.scale(dim::force), u.scale(dim::mass) * u.scale(dim::length) / std::pow(u.scale(dim::time), 2)));
 }
 
 TEST(UnitSystem, RejectsNonPositive)
