@@ -84,11 +84,12 @@ int line_of(const YAML::Node& n)
     return m.is_null() ? -1 : m.line;
 }
 
-/// 0-based line of a key's value; a null value is marked where the next token starts, so use the key.
-int value_line(const YAML::Node& key, const YAML::Node& value)
+/// 0-based line where a key is written (the same as its value's for "key: value"; for a block map
+/// or list, the key's line rather than its first entry's). Falls back to the value's mark.
+int key_line(const YAML::Node& key, const YAML::Node& value)
 {
-    const int line = value.IsNull() ? -1 : line_of(value);
-    return line >= 0 ? line : line_of(key);
+    const int line = line_of(key);
+    return line >= 0 || value.IsNull() ? line : line_of(value);
 }
 
 /// One step of a path walk: the dotted path so far, the key node and its value.
@@ -241,7 +242,7 @@ struct Deck::Impl {
                 if (starts_with(p, path + ".")) return Location{text, 0};
         }
         for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-            const int line = value_line(it->key, it->value);
+            const int line = key_line(it->key, it->value);
             if (line >= 0) return Location{file, line + 1};
         }
         return Location{file, 0};
@@ -579,7 +580,7 @@ Parameters Deck::validate(const std::string& section_path, const ParameterSchema
 
     auto leaf_location = [&](const std::string& full, const YAML::Node& key_node, const YAML::Node& value) {
         if (const std::string* o = impl_->override_for(full)) return Location{*o, 0};
-        const int line = value_line(key_node, value);
+        const int line = key_line(key_node, value);
         return line >= 0 ? Location{impl_->file, line + 1} : sec_loc;
     };
 

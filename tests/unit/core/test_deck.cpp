@@ -195,11 +195,32 @@ TEST(DeckLoad, FileAndQueries)
     EXPECT_EQ(d.scalar("nope"), "");
     EXPECT_EQ(d.where("modules.fluid.tau").str(), path + ":10");
     EXPECT_EQ(d.where("modules.fluid.drive.wall_shear_rate").str(), path + ":13");
-    EXPECT_EQ(d.where("modules.fluid").str(), path + ":8"); // the value node: first key of the map
+    EXPECT_EQ(d.where("modules.fluid").str(), path + ":7"); // the line of the key, not its first entry
     // A missing key reports its nearest existing parent.
-    EXPECT_EQ(d.where("modules.fluid.nope").str(), path + ":8");
-    EXPECT_EQ(d.where("modules.fluid.drive.x.y").str(), path + ":13");
+    EXPECT_EQ(d.where("modules.fluid.nope").str(), path + ":7");
+    EXPECT_EQ(d.where("modules.fluid.drive.x.y").str(), path + ":12");
     EXPECT_EQ(d.where("physics").str(), path);
+}
+
+TEST(DeckLoad, WhereIsTheLineOfTheKey)
+{
+    const Deck d = Deck::from_string("a:\n"        // 1
+                                     "  - 1\n"     // 2
+                                     "  - 2\n"     // 3
+                                     "b:\n"        // 4
+                                     "c: {x: 1,\n" // 5
+                                     "    y: 2}\n" // 6
+                                     "d:\n"        // 7
+                                     "  e:\n"      // 8
+                                     "    f: 3\n", // 9
+                                     "w.yaml");
+    EXPECT_EQ(d.where("a").line, 1);
+    EXPECT_EQ(d.where("b").line, 4); // null value
+    EXPECT_EQ(d.where("c.y").line, 6);
+    EXPECT_EQ(d.where("d").line, 7);
+    EXPECT_EQ(d.where("d.e").line, 8);
+    EXPECT_EQ(d.where("d.e.f").line, 9);
+    EXPECT_EQ(d.where("d.e.g").line, 8);
 }
 
 TEST(DeckSet, OverridesAndCreates)
@@ -299,7 +320,7 @@ TEST(DeckValidate, ValuesDefaultsAndLocations)
         p.string("label");
         FAIL() << "no error";
     } catch (const DeckError& e) {
-        EXPECT_TRUE(contains(e.what(), "deck.yaml:8: key 'modules.fluid.label': is not set")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "deck.yaml:7: key 'modules.fluid.label': is not set")) << e.what();
     }
 }
 
@@ -403,7 +424,7 @@ TEST(DeckValidate, MissingRequiredKeysAndSections)
         d.validate("domain", s);
         FAIL() << "no error";
     } catch (const DeckError& e) {
-        EXPECT_EQ(std::string(e.what()), "deck.yaml:4: key 'domain.dx': required key 'dx' is missing (Grid spacing.)");
+        EXPECT_EQ(std::string(e.what()), "deck.yaml:3: key 'domain.dx': required key 'dx' is missing (Grid spacing.)");
         EXPECT_EQ(e.key(), "domain.dx");
     }
     Deck m = Deck::from_string("scene: {name: x}\n", "deck.yaml");
@@ -426,7 +447,7 @@ TEST(DeckValidate, Groups)
                     "'drive.pressure_gradient' cannot both be given (group 'drive': give only one of "
                     "drive.wall_shear_rate, drive.pressure_gradient)");
     const std::string none = fluid_error(deck_with(13, "      {}"));
-    EXPECT_TRUE(contains(none, "deck.yaml:8: section 'modules.fluid' needs one of the keys drive.wall_shear_rate, "
+    EXPECT_TRUE(contains(none, "deck.yaml:7: section 'modules.fluid' needs one of the keys drive.wall_shear_rate, "
                                "drive.pressure_gradient (group 'drive')"))
         << none;
     // A group that is not required may be left out.
@@ -484,7 +505,7 @@ TEST(DeckConsumed, UnknownSections)
         FAIL() << "no error";
     } catch (const DeckError& e) {
         EXPECT_EQ(std::string(e.what()),
-                  "deck.yaml:18: key 'domian': unknown section 'domian'; did you mean 'domain'?");
+                  "deck.yaml:17: key 'domian': unknown section 'domian'; did you mean 'domain'?");
     }
     d.consume("domian");
     EXPECT_NO_THROW(d.check_consumed(known));
@@ -516,7 +537,7 @@ TEST(DeckConsumed, ModulesMustAllBeHandled)
         d.check_consumed(known);
         FAIL() << "no error";
     } catch (const DeckError& e) {
-        EXPECT_TRUE(contains(e.what(), "deck.yaml:18: key 'modules.cells': module 'cells' is not used")) << e.what();
+        EXPECT_TRUE(contains(e.what(), "deck.yaml:17: key 'modules.cells': module 'cells' is not used")) << e.what();
     }
     d.consume("modules.cells");
     EXPECT_NO_THROW(d.check_consumed(known));
