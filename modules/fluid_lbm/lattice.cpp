@@ -412,6 +412,7 @@ void AALattice::interpolate_links(bool before_odd)
     auto lq = link_q_;
     auto lqd = link_qd_;
     auto tmp = link_tmp_;
+    auto mask = mask_h_;
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long P = padded_;
@@ -423,8 +424,10 @@ void AALattice::interpolate_links(bool before_odd)
             const double qd = lqd(t);
             const double A = f(o * P + x);
             const long behind = x - off[q];
+            // With a solid node behind x, the odd step bounced f*_-q(x) back into x's own slot q.
+            const bool solid_behind = mask(behind) != 0;
             const double B = before_odd ? f(o * P + behind) : f(q * P + x);
-            const double C = before_odd ? f(q * P + x) : f(o * P + behind);
+            const double C = (before_odd || solid_behind) ? f(q * P + x) : f(o * P + behind);
             tmp(t) = qd < 0.5 ? 2.0 * qd * A + (1.0 - 2.0 * qd) * B : (A + (2.0 * qd - 1.0) * C) / (2.0 * qd);
         });
     Kokkos::parallel_for(
