@@ -37,6 +37,10 @@ ParameterSchema FluidLBM::schema()
              "Tube wall: halfway (staircase half-way bounce-back, first order in the wall position) or bouzidi "
              "(linearly interpolated bounce-back on the true circle, second order; not mass-conserving).")
         .default_value("halfway");
+    s.boolean("wall_mass_correction",
+              "bouzidi only: give back, at each wall node, the mass the interpolation adds or removes (through the "
+              "rest population). Without it the interpolated wall leaks mass steadily.")
+        .default_value("true");
     s.quantity("walls.top_velocity", dim::velocity, "m/s", "Channel: velocity along x of the wall at +y (Couette).")
         .default_value("0 m/s");
     s.quantity("walls.bottom_velocity", dim::velocity, "m/s", "Channel: velocity along x of the wall at -y.")
@@ -192,7 +196,8 @@ void FluidLBM::setup(Context& ctx)
                     uw.push_back({double(lattice_->index(i, j, k)), j == 0 ? bottom : top, 0.0, 0.0});
         lattice_->set_wall_velocity(uw);
     }
-    if (wall_ == "bouzidi") lattice_->set_wall_links(tube_wall_links(domain_, *lattice_));
+    if (wall_ == "bouzidi")
+        lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
     const auto n = domain_.nodes();
     const long nodes = n[0] * n[1] * n[2];
     fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n};

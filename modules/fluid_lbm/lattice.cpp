@@ -5,6 +5,7 @@
 
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <cstring>
 
@@ -275,6 +276,7 @@ void AALattice::initialise(double rho, std::array<double, 3> u)
     fill_ghosts();
     Kokkos::fence();
     steps_ = 0;
+    links_ready_ = -1;
 }
 
 void AALattice::set_populations(long i, long j, long k, const double (&fin)[Q])
@@ -358,7 +360,7 @@ void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos:
     const StepArgs a{f_, mask_h_, wall_u_, rows_bulk_, rows_boundary_, nf, off, n_[0], padded_,
                      n_[0] * n_[1] * n_[2], c, bf};
     if (odd) fill_ghosts();
-    if (link_x_.extent(0) > 0 && (odd || steps_ > 0)) interpolate_links(odd);
+    prepare_links();
     if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
     else launch_parity<false>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
     if (odd) fold_ghosts();
@@ -380,8 +382,12 @@ void AALattice::set_wall_velocity(const std::vector<std::array<double, 4>>& node
     }
 }
 
-void AALattice::set_wall_links(const std::vector<WallLink>& links)
+void AALattice::set_wall_links(const std::vector<WallLink>& links_in, bool mass_correction)
 {
+    mass_correction_ = mass_correction;
+    // Group the links by node (stable), so each node's links are stored by one work item in order.
+    std::vector<WallLink> links = links_in;
+    std::stable_sort(links.begin(), links.end(), [](const WallLink& a, const WallLink& b) { return a.x < b.x; });
     const long n = static_cast<long>(links.size());
     link_x_ = Kokkos::View<long*>("fluid_lbm::link_x", n);
     link_q_ = Kokkos::View<int*>("fluid_lbm::link_q", n);
@@ -399,6 +405,24 @@ void AALattice::set_wall_links(const std::vector<WallLink>& links)
         // q < 1/2 needs the fluid node behind x; where it is solid, fall back to half-way (q = 1/2).
         link_qd_(t) = (l.qd < 0.5 && mask_h_(l.x - offset_[l.q])) ? 0.5 : l.qd;
     }
+    std::vector<std::array<long, 2>> groups;
+    for (long t = 0; t < n; ++t)
+        if (t == 0 || links[t].x != links[t - 1].x) groups.push_back({t, t + 1});
+        else groups.back()[1] = t + 1;
+    link_nodes_ = Kokkos::View<long* [2]>("fluid_lbm::link_nodes", groups.size());
+    for (std::size_t g = 0; g < groups.size(); ++g) {
+        link_nodes_(g, 0) = groups[g][0];
+        link_nodes_(g, 1) = groups[g][1];
+    }
+}
+
+void AALattice::prepare_links()
+{
+    // The interpolated wall values replace the half-way ones once per step, before the step or
+    // before moments are read, whichever comes first (not at step 0: nothing has streamed yet).
+    if (link_x_.extent(0) == 0 || links_ready_ == steps_ || steps_ == 0) return;
+    interpolate_links(steps_ % 2 != 0);
+    links_ready_ = steps_;
 }
 
 void AALattice::interpolate_links(bool before_odd)
@@ -430,9 +454,24 @@ void AALattice::interpolate_links(bool before_odd)
             const double C = (before_odd || solid_behind) ? f(q * P + x) : f(o * P + behind);
             tmp(t) = qd < 0.5 ? 2.0 * qd * A + (1.0 - 2.0 * qd) * B : (A + (2.0 * qd - 1.0) * C) / (2.0 * qd);
         });
+    // Store per node (links of a node are contiguous): the interpolated values, and, with the mass
+    // correction, the mass they add or remove (value - half-way value) taken back from the node's
+    // rest population, so the wall conserves mass exactly while momentum is interpolated.
+    auto nodes = link_nodes_;
+    const bool correct = mass_correction_;
     Kokkos::parallel_for(
-        "fluid_lbm::bouzidi_store", Kokkos::RangePolicy<ExecSpace>(0, n),
-        KOKKOS_LAMBDA(const long t) { f(opposite(lq(t)) * P + lx(t)) = tmp(t); });
+        "fluid_lbm::bouzidi_store", Kokkos::RangePolicy<ExecSpace>(0, nodes.extent(0)),
+        KOKKOS_LAMBDA(const long g) {
+            const long first = nodes(g, 0), last = nodes(g, 1);
+            const long x = lx(first);
+            double dm = 0.0;
+            for (long t = first; t < last; ++t) {
+                const long slot = opposite(lq(t)) * P + x;
+                dm += tmp(t) - f(slot);
+                f(slot) = tmp(t);
+            }
+            if (correct) f(x) -= dm;
+        });
 }
 
 void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*>& nf, Kokkos::View<double*> rho,
@@ -440,6 +479,7 @@ void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*
 {
     const bool odd = steps_ % 2 != 0;
     if (odd) fill_ghosts();
+    prepare_links();
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long nodes = n_[0] * n_[1] * n_[2];

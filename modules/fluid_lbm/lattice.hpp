@@ -51,13 +51,15 @@ public:
     /// force density field (lattice units, compact [3][nz][ny][nx] x fastest; empty = none).
     void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double*>& node_force);
     long steps() const { return steps_; }
-    void set_steps(long s) { steps_ = s; }
+    void set_steps(long s) { steps_ = s; links_ready_ = -1; }
 
     /// Moving walls: (padded index of a solid node, u_x, u_y, u_z) in lattice units; the half-way
     /// bounce-back off those nodes adds the wall's momentum (eqn:fsi1, with the reference density 1).
     void set_wall_velocity(const std::vector<std::array<double, 4>>& nodes_u);
     /// Interpolated (Bouzidi) bounce-back on these links; the other wall links stay half-way.
-    void set_wall_links(const std::vector<WallLink>& links);
+    /// With `mass_correction` the mass the interpolation adds or removes at a node is taken back
+    /// from that node's rest population (local, so exact and independent of threads and ranks).
+    void set_wall_links(const std::vector<WallLink>& links, bool mass_correction = true);
     long wall_links() const { return long(link_x_.extent(0)); }
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
@@ -86,6 +88,7 @@ private:
     void fill_ghosts();
     void fold_ghosts();
     void interpolate_links(bool before_odd);
+    void prepare_links();
 
     std::array<long, 3> n_;
     long px_, py_, pz_, padded_;
@@ -103,6 +106,9 @@ private:
     Kokkos::View<long*> link_x_;                       ///< interpolated wall links
     Kokkos::View<int*> link_q_;
     Kokkos::View<double*> link_qd_, link_tmp_;
+    Kokkos::View<long* [2]> link_nodes_;               ///< [first, last) link range per node
+    bool mass_correction_ = true;
+    long links_ready_ = -1;                            ///< step count at which links were interpolated
     long steps_ = 0;
 };
 
