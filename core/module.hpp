@@ -11,6 +11,7 @@
 #include "parameters.hpp"
 #include "units.hpp"
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -85,6 +86,9 @@ public:
     virtual double memory_bytes() const { return 0.0; }
     /// Work units done per step (fluid: node updates), for MLUPS in the progress line.
     virtual double work_per_step() const { return 0.0; }
+    /// A hash of the module's full state (bit patterns), for bitwise reproducibility checks across
+    /// thread counts, ranks and restarts. 0 = the module has no state worth hashing.
+    virtual std::uint64_t state_hash() { return 0; }
 
 private:
     std::string name_;

@@ -299,6 +299,18 @@ long Simulation::run()
     return step_ - start;
 }
 
+std::string Simulation::state_hashes()
+{
+    std::string s;
+    char line[128];
+    for (const auto& m : scheduler_.modules()) {
+        std::snprintf(line, sizeof line, "state hash %s: %016llx\n", m->name().c_str(),
+                      static_cast<unsigned long long>(m->state_hash()));
+        s += line;
+    }
+    return s;
+}
+
 Report Simulation::report() const
 {
     Report r;

@@ -50,6 +50,8 @@ public:
     const std::string& name() const { return name_; }
     /// Derived numbers of the scene and of every module.
     Report report() const;
+    /// "module: hash" lines of every module's state_hash() (bitwise reproducibility checks).
+    std::string state_hashes();
     /// `hemoscale info` as text or JSON.
     std::string info(bool json) const;
     /// Names of the top-level deck sections the simulation reads.

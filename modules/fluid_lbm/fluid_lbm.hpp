@@ -56,6 +56,7 @@ public:
     void write_output(OutputWriter& out, const StepInfo& step) override;
     double memory_bytes() const override;
     double work_per_step() const override { return double(fluid_nodes_estimate_); }
+    std::uint64_t state_hash() override { return lattice_ ? lattice_->hash() : 0; }
 
     // For tests and verification: lattice-unit access.
     AALattice& lattice() { return *lattice_; }

@@ -247,6 +247,31 @@ double AALattice::bytes() const
            24.0 * fold_triples_.extent(0);
 }
 
+std::uint64_t AALattice::hash() const
+{
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&h](std::uint64_t v) {
+        for (int b = 0; b < 8; ++b) {
+            h ^= (v >> (8 * b)) & 0xffu;
+            h *= 1099511628211ULL;
+        }
+    };
+    mix(static_cast<std::uint64_t>(steps_));
+    for (long k = 0; k < n_[2]; ++k)
+        for (long j = 0; j < n_[1]; ++j)
+            for (long i = 0; i < n_[0]; ++i) {
+                const long x = index(i, j, k);
+                if (mask_h_(x)) continue;
+                for (int q = 0; q < Q; ++q) {
+                    std::uint64_t v;
+                    const double d = f_(q * padded_ + x);
+                    std::memcpy(&v, &d, sizeof v);
+                    mix(v);
+                }
+            }
+    return h;
+}
+
 void AALattice::initialise(double rho, std::array<double, 3> u)
 {
     auto f = f_;

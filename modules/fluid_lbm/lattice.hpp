@@ -81,6 +81,8 @@ public:
     /// Population storage (AA layout) for checkpoints and tests.
     PopView populations() const { return f_; }
     double bytes() const;
+    /// FNV-1a hash of the populations of every fluid node (bit patterns) and the step count.
+    std::uint64_t hash() const;
 
     long index(long i, long j, long k) const { return (i + 1) + px_ * ((j + 1) + py_ * (k + 1)); }
 

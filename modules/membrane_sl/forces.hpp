@@ -1,0 +1,84 @@
+// hemoscale — modules/membrane_sl/forces.hpp
+/// \file
+/// \brief Energies and analytic forces of the spectrin-link membrane, f_n = -dE/dx_n (eqn:sl3),
+/// for E = E_IP + E_B + E_A + E_Omega (eqn:sl1) in the forms of validation-data.md section 3:
+///   in-plane    sum_links WLC + POW (model.hpp), stress-free per link
+///   bending     sum_edges k_b [1 - cos(theta - theta0)]
+///   area        k_a (A - A0)^2/(2 A0) per cell + sum_triangles k_d (A_j - A0_j)^2/(2 A0_j)
+///   volume      k_v (V - V0)^2/(2 V0) per cell
+///
+/// Every element's contribution is computed once into a per-element array; each vertex then
+/// gathers its contributions in the fixed order of its incidence lists (cells.hpp). No atomics,
+/// no scatter: the result is bitwise the same for any thread count or execution space.
+#pragma once
+#include "cells.hpp"
+
+namespace hemoscale::membrane_sl {
+
+/// Model constants in SI.
+struct Moduli {
+    double kT = 0.0;       ///< J
+    double ks = 0.0;       ///< kT/p (N)
+    double x0 = 1.0 / 2.2; ///< l0/l_m
+    double m = 2.0;        ///< POW exponent
+    double kb = 0.0;       ///< dihedral constant (J)
+    double theta0 = 0.0;   ///< spontaneous dihedral angle (rad)
+    double ka = 0.0;       ///< global area (N/m)
+    double kd = 0.0;       ///< local area (N/m)
+    double kv = 0.0;       ///< global volume (Pa)
+};
+
+enum Term : unsigned {
+    InPlane = 1u,
+    Bending = 2u,
+    AreaGlobal = 4u,
+    AreaLocal = 8u,
+    Volume = 16u,
+    AllTerms = 31u
+};
+
+/// Per-element scratch and per-link constants (l_m,i, k_p,i), sized for one Cells.
+struct Workspace {
+    Workspace() = default;
+    Workspace(const Cells& c, const Moduli& mod);
+    Kokkos::View<double* [3]> link_f;   ///< force on the link's first vertex (second: minus)
+    Kokkos::View<double* [9]> tri_f;    ///< per corner
+    Kokkos::View<double* [12]> dih_f;   ///< per role a, b, c, d
+    Kokkos::View<double*> tri_area, tri_vol, e_link, e_tri, e_dih, theta;
+    Kokkos::View<double*> cell_area, cell_vol;
+    Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient
+};
+
+struct ForceStats {
+    double max_extension = 0.0; ///< max over links of l/l_m (the WLC diverges at 1)
+};
+
+struct Energy {
+    double in_plane = 0, bending = 0, area_global = 0, area_local = 0, volume = 0; ///< J
+    double total() const { return in_plane + bending + area_global + area_local + volume; }
+};
+
+/// f = f_ext (if given) + the selected terms' forces on every vertex. Also refreshes the cell
+/// areas and volumes in the workspace.
+template <class Exec = ExecSpace>
+ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x,
+                          Positions f, Positions f_ext = Positions(), const Exec& exec = Exec());
+
+/// Cell areas and volumes into w.cell_area, w.cell_vol (fixed-order sums per cell).
+template <class Exec = ExecSpace>
+void cell_area_volume(const Cells& c, Workspace& w, Positions x, const Exec& exec = Exec());
+
+/// Energy of the selected terms, summed in a fixed order.
+template <class Exec = ExecSpace>
+Energy compute_energy(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x,
+                      const Exec& exec = Exec());
+
+/// Largest eigenvalue of M^-1 H (H the Hessian of the selected terms at x, M the per-vertex mass,
+/// kg), by power iteration on finite-difference Hessian-vector products. Returns omega_max^2 (1/s^2).
+double max_frequency_squared(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x,
+                             const std::vector<double>& cell_vertex_mass, int iterations = 200);
+
+/// Triangles whose normal points against the mean normal of the triangles around its corners.
+int count_inverted(const Cells& c, Positions x);
+
+} // namespace hemoscale::membrane_sl

@@ -1,0 +1,8 @@
+execute_process(COMMAND ${EXE} deck-reference OUTPUT_VARIABLE generated RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "hemoscale deck-reference failed (${rc})")
+endif()
+file(READ ${DOC} committed)
+if(NOT generated STREQUAL committed)
+  message(FATAL_ERROR "${DOC} is out of date: regenerate it with `build/drivers/hemoscale deck-reference > docs/parameters.md`")
+endif()
