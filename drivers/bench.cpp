@@ -9,6 +9,8 @@
 #include <Kokkos_Core.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
@@ -67,6 +69,60 @@ Result fluid_mlups(const Domain& d, int repeats, int steps)
 }
 
 } // namespace
+
+int run_bench_table(const BenchOptions& o, const std::string& exe)
+{
+    struct Row {
+        int threads;
+        std::string json;
+    };
+    std::vector<Row> rows;
+    for (int t : o.threads) {
+        const std::string cmd = exe + " bench " + o.what + " --single --json --threads " + std::to_string(t) +
+                                " --size " + std::to_string(o.box) + " --repeats " + std::to_string(o.repeats) +
+                                " --steps " + std::to_string(o.steps);
+        FILE* p = popen(cmd.c_str(), "r");
+        if (!p) throw Error("cannot start the benchmark process: " + cmd);
+        std::string out;
+        char buf[4096];
+        while (std::fgets(buf, sizeof buf, p)) out += buf;
+        if (pclose(p) != 0) throw Error("the benchmark with " + std::to_string(t) + " threads failed:\n" + out);
+        rows.push_back({t, out});
+    }
+    auto num = [](const std::string& j, const std::string& key, int which = 0) {
+        auto p = j.find("\"" + key + "\"");
+        if (p == std::string::npos) return std::nan("");
+        p = j.find(':', p) + 1;
+        while (j[p] == ' ' || j[p] == '[') ++p;
+        for (int w = 0; w < which; ++w) p = j.find(',', p) + 1;
+        return std::strtod(j.c_str() + p, nullptr);
+    };
+    if (o.json) {
+        std::printf("[");
+        for (std::size_t i = 0; i < rows.size(); ++i) std::printf("%s%s", i ? "," : "", rows[i].json.c_str());
+        std::printf("]\n");
+        return 0;
+    }
+    std::printf("hemoscale bench fluid: D3Q19 AA pattern, double, best (median, worst) of %d repeats x %d steps\n",
+                o.repeats, o.steps);
+    std::printf("roofline = triad bandwidth / 304 B per node update, both measured in the same process\n\n");
+    std::printf("%-8s %10s %10s | %-30s %8s | %-30s %8s %9s\n", "threads", "triad GB/s", "roof MLUPS",
+                ("box " + std::to_string(o.box) + "^3 MLUPS").c_str(), "of roof", "tube 20 um MLUPS", "of roof",
+                "tube/box");
+    for (const auto& r : rows) {
+        // The tube's "MLUPS" follows the box's in the JSON, so search after "tube".
+        const std::string& j = r.json;
+        const std::string tube = j.substr(j.find("\"tube\""));
+        char b1[64], b2[64];
+        std::snprintf(b1, sizeof b1, "%.1f (%.1f, %.1f)", num(j, "MLUPS", 0), num(j, "MLUPS", 1), num(j, "MLUPS", 2));
+        std::snprintf(b2, sizeof b2, "%.1f (%.1f, %.1f)", num(tube, "MLUPS", 0), num(tube, "MLUPS", 1),
+                      num(tube, "MLUPS", 2));
+        std::printf("%-8d %10.1f %10.1f | %-30s %8.2f | %-30s %8.2f %9.2f\n", r.threads, num(j, "triad_GBps"),
+                    num(j, "roofline_MLUPS_304B"), b1, num(j, "roofline_fraction"), b2,
+                    num(tube, "roofline_fraction"), num(tube, "tube_over_box"));
+    }
+    return 0;
+}
 
 int run_bench(const BenchOptions& o, MPI_Comm)
 {

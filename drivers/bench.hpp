@@ -3,12 +3,15 @@
 #include <mpi.h>
 
 #include <string>
+#include <vector>
 
 namespace hemoscale {
 
 struct BenchOptions {
     std::string what;
     bool json = false;
+    bool single = false;           ///< measure in this process only (at its thread count)
+    std::vector<int> threads{1, 2}; ///< thread counts of the table (one child process each)
     long box = 128;
     int repeats = 5;
     int steps = 20;
@@ -17,5 +20,9 @@ struct BenchOptions {
 /// `hemoscale bench fluid`: STREAM-like triad bandwidth, then MLUPS of the fluid on a periodic
 /// box and on the 20 um tube, best of `repeats`, with the roofline fraction at 304 B per node update.
 int run_bench(const BenchOptions& o, MPI_Comm comm);
+
+/// The table over thread counts: runs `exe bench <what> --single --json --threads N` for each N
+/// (before MPI and Kokkos start in this process) and prints the figures side by side.
+int run_bench_table(const BenchOptions& o, const std::string& exe);
 
 } // namespace hemoscale

@@ -14,6 +14,7 @@
 
 #include <Kokkos_Core.hpp>
 
+#include <filesystem>
 #include <iostream>
 
 using namespace hemoscale;
@@ -75,6 +76,9 @@ int main(int argc, char** argv)
     bench->add_option("--size", bopt.box, "Periodic box edge in nodes (default 128)");
     bench->add_option("--repeats", bopt.repeats, "Repeats per case; the best is reported (default 5)");
     bench->add_option("--steps", bopt.steps, "Steps per repeat (default 20, even)");
+    bench->add_flag("--single", bopt.single, "Measure in this process at its thread count only (--threads)");
+    bench->add_option("--threads", threads, "Kokkos threads (with --single)");
+    bench->add_option("--thread-counts", bopt.threads, "Thread counts of the table (default 1 2)");
 
     auto* ref = app.add_subcommand("deck-reference", "Print the reference of every deck key (Markdown)");
 
@@ -84,6 +88,15 @@ int main(int argc, char** argv)
         return app.exit(e);
     }
 
+    if (*bench && !bopt.single) {
+        // One child process per thread count, started before MPI and Kokkos exist in this one.
+        try {
+            return run_bench_table(bopt, std::filesystem::read_symlink("/proc/self/exe").string());
+        } catch (const Error& e) {
+            std::cerr << "hemoscale: error: " << e.what() << std::endl;
+            return 1;
+        }
+    }
     Environment env(argc, argv, threads);
     int rc = 0;
     try {

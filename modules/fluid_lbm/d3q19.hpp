@@ -69,31 +69,53 @@ KOKKOS_FORCEINLINE_FUNCTION void for_each_pair(F&& f)
     unroll_impl(f, std::integer_sequence<int, 1, 2, 3, 4, 5, 6, 7, 8, 9>{});
 }
 
-/// TRT collision with Guo forcing, in place (eqn:lb1, eqn:lb2 equilibrium). For a pair (i, -i):
-///   f+ = (f_i + f_-i)/2,  f- = (f_i - f_-i)/2,  feq+ = w rho (1 + 9/2 (e.u)^2 - 3/2 u.u),  feq- = 3 w rho e.u
-///   S+ = w [9 (e.u)(e.F) - 3 u.F],  S- = 3 w e.F          (Guo's source, split by parity)
-///   f_+-i <- f_+-i - w+ (f+ - feq+) -+ w- (f- - feq-) + (1 - w+/2) S+ +- (1 - w-/2) S-
+/// TRT collision with Guo forcing, in place (eqn:lb1; eqn:lb2 equilibrium). For a pair (i, -i) with
+/// s = f_i + f_-i and d = f_i - f_-i:
+///   feq+ = w rho (1 + 9/2 (e.u)^2 - 3/2 u.u),  feq- = 3 w rho e.u        (the parts of eqn:lb2)
+///   S+ = w [9 (e.u)(e.F) - 3 u.F],  S- = 3 w e.F                         (Guo's source, split by parity)
+///   f_+-i <- (1 - w+)/2 s +- (1 - w-)/2 d + [w+ feq+ + (1 - w+/2) S+] +- [w- feq- + (1 - w-/2) S-]
+/// The brackets are w [K0 + e.u (K1 e.u + K2 e.F)] and w e.V with per-node K0, K1, K2, V, and rho, j
+/// come from the pair sums s and differences d: about 220 flops per node instead of 350.
 KOKKOS_FORCEINLINE_FUNCTION void collide(double (&f)[Q], double fx, double fy, double fz, const Collision& c)
 {
-    double rho, ux, uy, uz;
-    moments(f, fx, fy, fz, rho, ux, uy, uz);
-    const double usq = 1.5 * (ux * ux + uy * uy + uz * uz);
-    const double uF = ux * fx + uy * fy + uz * fz;
-    const double wp = c.omega_plus, wm = c.omega_minus;
-    const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
-    f[0] += wp * (w[0] * rho * (1.0 - usq) - f[0]) - sp * w[0] * 3.0 * uF;
+    double sum[10], dif[10];
     for_each_pair([&](auto qc) {
         constexpr int q = decltype(qc)::value;
-        constexpr int o = q + 9;
+        sum[q] = f[q] + f[q + 9];
+        dif[q] = f[q] - f[q + 9];
+    });
+    double rho = f[0], jx = 0, jy = 0, jz = 0;
+    for_each_pair([&](auto qc) {
+        constexpr int q = decltype(qc)::value;
+        rho += sum[q];
+        if constexpr (cx[q] > 0) jx += dif[q];
+        if constexpr (cx[q] < 0) jx -= dif[q];
+        if constexpr (cy[q] > 0) jy += dif[q];
+        if constexpr (cy[q] < 0) jy -= dif[q];
+        if constexpr (cz[q] > 0) jz += dif[q];
+        if constexpr (cz[q] < 0) jz -= dif[q];
+    });
+    const double inv = 1.0 / rho;
+    const double ux = (jx + 0.5 * fx) * inv, uy = (jy + 0.5 * fy) * inv, uz = (jz + 0.5 * fz) * inv;
+    const double wp = c.omega_plus, wm = c.omega_minus;
+    const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
+    const double usq = ux * ux + uy * uy + uz * uz, uF = ux * fx + uy * fy + uz * fz;
+    const double K0 = wp * rho * (1.0 - 1.5 * usq) - 3.0 * sp * uF;
+    const double K1 = 4.5 * wp * rho, K2 = 9.0 * sp;
+    const double vx = 3.0 * (wm * rho * ux + sm * fx), vy = 3.0 * (wm * rho * uy + sm * fy),
+                 vz = 3.0 * (wm * rho * uz + sm * fz);
+    const double a = 0.5 * (1.0 - wp), b = 0.5 * (1.0 - wm);
+    f[0] = (1.0 - wp) * f[0] + w[0] * K0;
+    for_each_pair([&](auto qc) {
+        constexpr int q = decltype(qc)::value;
         constexpr double ex = cx[q], ey = cy[q], ez = cz[q];
         const double eu = ex * ux + ey * uy + ez * uz;
         const double eF = ex * fx + ey * fy + ez * fz;
-        const double fp = 0.5 * (f[q] + f[o]), fm = 0.5 * (f[q] - f[o]);
-        const double eqp = w[q] * rho * (1.0 + 4.5 * eu * eu - usq), eqm = 3.0 * w[q] * rho * eu;
-        const double srcp = sp * w[q] * (9.0 * eu * eF - 3.0 * uF), srcm = sm * 3.0 * w[q] * eF;
-        const double dp = wp * (eqp - fp) + srcp, dm = wm * (eqm - fm) + srcm;
-        f[q] += dp + dm;
-        f[o] += dp - dm;
+        const double ev = ex * vx + ey * vy + ez * vz;
+        const double X = K0 + eu * (K1 * eu + K2 * eF);
+        const double as = a * sum[q], bd = b * dif[q];
+        f[q] = as + bd + w[q] * (X + ev);
+        f[q + 9] = as - bd + w[q] * (X - ev);
     });
 }
 
