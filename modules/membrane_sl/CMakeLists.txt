@@ -1,8 +1,9 @@
 # Spectrin-link RBC membranes (issue 5): meshes, WLC-POW/bending/area/volume forces, the module.
-set(MEMBRANE_SL_SOURCES mesh.cpp model.cpp cells.cpp forces.cpp membrane_sl.cpp mesh_output.cpp)
+set(MEMBRANE_SL_SOURCES mesh.cpp model.cpp cells.cpp forces.cpp)
 add_library(hemoscale_membrane_sl STATIC ${MEMBRANE_SL_SOURCES})
 target_link_libraries(hemoscale_membrane_sl PUBLIC hemoscale_core)
 
-# Benchmark of force evaluations per second (not a test): hemoscale_bench_membrane [cells] [vertices] [evals]
-add_executable(hemoscale_bench_membrane bench_membrane.cpp)
-target_link_libraries(hemoscale_bench_membrane PRIVATE hemoscale_membrane_sl)
+# Bitwise results across thread counts and execution spaces: no fused multiply-add contraction,
+# whose use can differ between a vectorised loop body, its scalar remainder and another
+# instantiation of the same kernel (measured: OpenMP vs Serial differed in the last bit without it).
+target_compile_options(hemoscale_membrane_sl PRIVATE -ffp-contract=off)

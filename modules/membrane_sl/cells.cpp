@@ -26,7 +26,7 @@ std::vector<int> csr(const std::vector<std::vector<int>>& lists, std::vector<int
 template <class V, class T>
 void upload(V& view, const std::vector<T>& src, const char* label)
 {
-    view = V(label, src.size());
+    view = V(std::string(label), src.size());
     auto h = Kokkos::create_mirror_view(view);
     for (std::size_t i = 0; i < src.size(); ++i) h(i) = src[i];
     Kokkos::deep_copy(view, h);
@@ -35,7 +35,7 @@ void upload(V& view, const std::vector<T>& src, const char* label)
 template <class V, std::size_t N>
 void upload_n(V& view, const std::vector<std::array<int, N>>& src, const char* label)
 {
-    view = V(label, src.size());
+    view = V(std::string(label), src.size());
     auto h = Kokkos::create_mirror_view(view);
     for (std::size_t i = 0; i < src.size(); ++i)
         for (std::size_t k = 0; k < N; ++k) h(i, k) = src[i][k];

@@ -85,6 +85,30 @@ Vec3 EvansFung::project(const Vec3& p0) const
     return p;
 }
 
+double EvansFung::max_curvature(const Vec3& p) const
+{
+    // Meridian (r, z)(th) = (R0 sin th, (R0/2) cos th g(sin^2 th)); th from the point.
+    const double rr = std::min(1.0, std::sqrt(p[0] * p[0] + p[1] * p[1]) / R0);
+    const double th0 = std::atan2(rr, (p[2] >= 0 ? 1.0 : -1.0) * std::sqrt(1.0 - rr * rr));
+    auto rz = [&](double th, double& r, double& z) {
+        const double s = std::sin(th) * std::sin(th);
+        r = R0 * std::sin(th);
+        z = 0.5 * R0 * std::cos(th) * (c0 + c1 * s + c2 * s * s);
+    };
+    const double h = 1e-4;
+    const double th = std::min(kPi - 2 * h, std::max(2 * h, th0));
+    double rm, zm, r0, z0, rp, zp;
+    rz(th - h, rm, zm);
+    rz(th, r0, z0);
+    rz(th + h, rp, zp);
+    const double r1 = (rp - rm) / (2 * h), z1 = (zp - zm) / (2 * h);
+    const double r2 = (rp - 2 * r0 + rm) / (h * h), z2 = (zp - 2 * z0 + zm) / (h * h);
+    const double sp = std::sqrt(r1 * r1 + z1 * z1);
+    const double k_mer = std::abs(r1 * z2 - z1 * r2) / (sp * sp * sp);
+    const double k_par = r0 > 1e-9 ? std::abs(z1) / (r0 * sp) : k_mer;
+    return std::max(k_mer, k_par);
+}
+
 Vec3 EvansFung::normal(const Vec3& p) const
 {
     Vec3 g;
@@ -152,13 +176,18 @@ TriMesh icosphere(int n)
 std::vector<Vec3> spiral_points(int n)
 {
     if (n < 4) throw Error("spiral_points: need at least 4 points");
+    // Both poles plus n - 2 spiral points: a vertex on the symmetry axis of the mapped cell
+    // makes the mesh's centre thickness exact.
     std::vector<Vec3> p(n);
     const double golden = kPi * (3.0 - std::sqrt(5.0));
-    for (int i = 0; i < n; ++i) {
-        const double z = 1.0 - (2.0 * i + 1.0) / n;
+    p[0] = {0, 0, 1};
+    p[n - 1] = {0, 0, -1};
+    const int k = n - 2;
+    for (int i = 0; i < k; ++i) {
+        const double z = 1.0 - (2.0 * i + 1.0) / k * (1.0 - 1.0 / k) - 1.0 / k; // inside (-1, 1)
         const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
         const double phi = golden * i;
-        p[i] = {r * std::cos(phi), r * std::sin(phi), z};
+        p[i + 1] = {r * std::cos(phi), r * std::sin(phi), z};
     }
     return p;
 }
@@ -324,25 +353,32 @@ int delaunay_flips(TriMesh& m, const std::vector<Vec3>& nrm)
 }
 
 template <class Surface>
-void relax_on_surface(TriMesh& m, const Surface& s, int iterations)
+void relax_on_surface(TriMesh& m, const Surface& s, int iterations, double beta)
 {
     const int nv = m.nv();
     std::vector<Vec3> nrm(nv), f(nv);
+    std::vector<double> w(nv, 1.0);
     auto normals = [&] {
-        for (int i = 0; i < nv; ++i) nrm[i] = s.normal(m.x[i]);
+        for (int i = 0; i < nv; ++i) {
+            nrm[i] = s.normal(m.x[i]);
+            w[i] = beta > 0.0 ? std::pow(s.max_curvature(m.x[i]), -beta) : 1.0; // target length ~ kappa^-beta
+        }
     };
     normals();
-    delaunay_flips(m, nrm);
+    if (iterations > 0) delaunay_flips(m, nrm);
     auto edges = mesh_edges(m);
     for (int it = 0; it < iterations; ++it) {
-        double L = 0.0;
-        for (const auto& e : edges) L += norm(sub(m.x[e[1]], m.x[e[0]]));
-        L /= double(edges.size());
+        double L = 0.0, W = 0.0;
+        for (const auto& e : edges) {
+            L += norm(sub(m.x[e[1]], m.x[e[0]]));
+            W += 0.5 * (w[e[0]] + w[e[1]]);
+        }
+        L /= W;
         std::fill(f.begin(), f.end(), Vec3{0, 0, 0});
         for (const auto& e : edges) {
             const Vec3 d = sub(m.x[e[1]], m.x[e[0]]);
             const double l = norm(d);
-            const Vec3 fe = scale(d, (l - L) / l);
+            const Vec3 fe = scale(d, (l - L * 0.5 * (w[e[0]] + w[e[1]])) / l);
             f[e[0]] = add(f[e[0]], fe);
             f[e[1]] = sub(f[e[1]], fe);
         }
@@ -357,13 +393,19 @@ void relax_on_surface(TriMesh& m, const Surface& s, int iterations)
     }
 }
 
-template void relax_on_surface<EvansFung>(TriMesh&, const EvansFung&, int);
+template void relax_on_surface<EvansFung>(TriMesh&, const EvansFung&, int, double);
 
 namespace {
 struct Sphere {
     double R;
+    double rim = 0.0; ///< target edge length ~ 1 - rim sin^2(theta): denser towards the equator
     Vec3 project(const Vec3& p) const { return scale(normalized(p), R); }
     Vec3 normal(const Vec3& p) const { return normalized(p); }
+    double max_curvature(const Vec3& p) const
+    {
+        const Vec3 u = normalized(p);
+        return 1.0 / (R * (1.0 - rim * (u[0] * u[0] + u[1] * u[1])));
+    }
 };
 
 TriMesh sphere_topology(int n, const std::string& method)
@@ -389,17 +431,18 @@ TriMesh generate_rbc(const GeneratorOptions& o)
     if (o.vertices < 12 || o.vertices > 200000)
         throw Error("mesh: the vertex count must be between 12 and 200000 (got " + std::to_string(o.vertices) + ")");
     TriMesh m = sphere_topology(o.vertices, o.method);
+    relax_on_surface(m, Sphere{1.0, o.rim_refinement}, o.sphere_iterations, o.rim_refinement > 0 ? 1.0 : 0.0);
     for (auto& p : m.x) p = o.shape.project(o.shape.from_sphere(p));
-    relax_on_surface(m, o.shape, o.relax_iterations);
+    relax_on_surface(m, o.shape, o.relax_iterations, o.curvature_adaptation);
     return m;
 }
 
 TriMesh generate_sphere(int n, double R)
 {
     TriMesh m = sphere_topology(n, "auto");
-    Sphere s{R};
+    Sphere s{R, 0.0};
     for (auto& p : m.x) p = s.project(p);
-    relax_on_surface(m, s, 100);
+    relax_on_surface(m, s, 100, 0.0);
     return m;
 }
 
@@ -503,6 +546,20 @@ MeshQuality mesh_quality(const TriMesh& m)
     return q;
 }
 
+TriMesh bend_into_cup(const TriMesh& m, double b, double R0)
+{
+    TriMesh out = m;
+    for (auto& p : out.x) {
+        const double r = std::hypot(p[0], p[1]);
+        const double s = p[2] >= 0 ? 1.0 : -1.0, h = std::abs(p[2]);
+        const double alpha = std::atan(2.0 * b * r / R0);
+        const double r2 = r - s * h * std::sin(alpha);
+        const double c = r > 0 ? r2 / r : 0.0;
+        p = {p[0] * c, p[1] * c, b * r * r / R0 + s * h * std::cos(alpha)};
+    }
+    return out;
+}
+
 void centre_mesh(TriMesh& m)
 {
     Vec3 c{0, 0, 0};
@@ -561,10 +618,22 @@ ShapeMetrics shape_metrics(const TriMesh& m)
     for (int i = 0; i < m.nv(); ++i)
         for (int j = i + 1; j < m.nv(); ++j) dmax = std::max(dmax, norm(sub(q[i], q[j])));
     s.diameter = dmax;
+    // Centre thickness: the thinnest line parallel to the axis near it (through the centroid and
+    // through every vertex within 0.1 D of the axis), so a vertex on the axis is found exactly.
     std::vector<double> hits;
-    line_hits(m, centre, axis, hits);
-    if (hits.size() >= 2)
-        s.centre_thickness = *std::max_element(hits.begin(), hits.end()) - *std::min_element(hits.begin(), hits.end());
+    double tc = 0.0;
+    bool found = false;
+    auto consider = [&](const Vec3& o) {
+        line_hits(m, o, axis, hits);
+        if (hits.size() < 2) return;
+        const double t = *std::max_element(hits.begin(), hits.end()) - *std::min_element(hits.begin(), hits.end());
+        if (!found || t < tc) tc = t;
+        found = true;
+    };
+    consider(centre);
+    for (int i = 0; i < m.nv(); ++i)
+        if (norm(q[i]) < 0.1 * dmax) consider(add(centre, q[i]));
+    s.centre_thickness = tc;
     // Max thickness: lines parallel to the axis through every vertex (slightly inside the rim).
     double tmax = 0.0;
     for (int i = 0; i < m.nv(); ++i) {

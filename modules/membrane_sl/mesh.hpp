@@ -35,6 +35,8 @@ struct EvansFung {
     Vec3 from_sphere(const Vec3& s) const;
     /// Newton projection onto the zero level set along the gradient.
     Vec3 project(const Vec3& p) const;
+    /// Largest principal curvature (1/um) at a surface point (surface of revolution formulas).
+    double max_curvature(const Vec3& p) const;
     /// Outward unit normal (gradient direction) at a point on or near the surface.
     Vec3 normal(const Vec3& p) const;
 };
@@ -54,7 +56,10 @@ std::vector<Tri> convex_hull(const std::vector<Vec3>& p);
 struct GeneratorOptions {
     int vertices = 613;
     std::string method = "auto";  ///< "auto" (icosahedral when Nv = 10 n^2 + 2), "icosahedral", "spiral"
-    int relax_iterations = 400;   ///< tangential spring relaxation sweeps with Delaunay edge flips
+    int sphere_iterations = 200;  ///< relaxation sweeps on the unit sphere before the mapping
+    double rim_refinement = 0.2;  ///< sphere edge length ~ 1 - rim sin^2(theta) before the mapping
+    int relax_iterations = 0;     ///< tangential spring relaxation sweeps with Delaunay edge flips
+    double curvature_adaptation = 0.0; ///< target edge length ~ kappa_max^-beta (0: uniform)
     EvansFung shape;
 };
 /// A closed mesh on the Evans-Fung surface, vertices exactly on it, relaxed for quality.
@@ -64,10 +69,10 @@ TriMesh generate_sphere(int n, double R);
 /// True when n = 10 k^2 + 2 for some k >= 1 (and sets k).
 bool is_icosahedral_count(int n, int* frequency = nullptr);
 
-/// Tangential relaxation on a surface given by a projector and a normal: spring forces toward
+/// Tangential relaxation on a surface given by a projector, a normal and a curvature: spring forces toward
 /// equal edge lengths, moved in the tangent plane and projected back; Delaunay flips between sweeps.
 template <class Surface>
-void relax_on_surface(TriMesh& m, const Surface& s, int iterations);
+void relax_on_surface(TriMesh& m, const Surface& s, int iterations, double beta = 0.0);
 /// Flip edges whose opposite angles sum to more than pi (as long as the flip keeps the mesh a
 /// manifold, valences >= 4 and both new triangles facing outward). Returns flips done.
 int delaunay_flips(TriMesh& m, const std::vector<Vec3>& surface_normals);
@@ -129,6 +134,11 @@ BiconcaveCheck check_biconcave(const ShapeMetrics& s);
 /// Coordinates are multiplied by `scale_to_um`. Throws Error with the file and line on bad input.
 TriMesh read_mesh(const std::string& path, double scale_to_um = 1.0);
 void write_off(const TriMesh& m, const std::string& path);
+
+/// A cup-shaped (stomatocyte-like) reference from an axisymmetric biconcave mesh about z: the
+/// midsurface is bent to z_m = b r^2/R0 and each vertex keeps its half-thickness along the bent
+/// midsurface's normal. Used to show that the biconcave shape check can fail.
+TriMesh bend_into_cup(const TriMesh& m, double b, double R0 = 3.91);
 
 /// Translate so the vertex centroid is at the origin.
 void centre_mesh(TriMesh& m);
