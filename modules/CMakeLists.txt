@@ -1,2 +1,3 @@
 # Physics modules: one folder per registry key, each its own library with a register_<key>() function.
 add_subdirectory(fluid_lbm)
+add_subdirectory(membrane_sl)
