@@ -89,6 +89,8 @@ double nu_error(long N, const Collision& c)
 
 TEST(TaylorGreen, ViscosityWithinOnePercentAndSecondOrder)
 {
+    FILE* csv = std::fopen("taylor_green.csv", "w"); // for tools/plot_convergence.py
+    if (csv) std::fprintf(csv, "collision,N,nu_error\n");
     for (const auto& [name, c] : {std::pair<const char*, Collision>{"bgk", Collision::bgk(0.8)},
                                   {"trt", Collision::trt(0.8, 3.0 / 16.0)}}) {
         const std::vector<double> Ns{16, 32, 64};
@@ -97,6 +99,7 @@ TEST(TaylorGreen, ViscosityWithinOnePercentAndSecondOrder)
             const double e = nu_error(long(N), c);
             err.push_back(std::abs(e));
             std::printf("[ measured ] %s N = %2.0f: nu_eff/nu - 1 = %+.3e\n", name, N, e);
+            if (csv) std::fprintf(csv, "%s,%.0f,%.6e\n", name, N, e);
         }
         EXPECT_LT(err[1], 0.01) << name; // the 1 % at k = 2 pi/32
         const double order = observed_order(Ns, err);
@@ -104,4 +107,5 @@ TEST(TaylorGreen, ViscosityWithinOnePercentAndSecondOrder)
         EXPECT_GT(order, 1.8) << name; // second order, with room for the fit over three points
         EXPECT_LT(order, 2.5) << name;
     }
+    if (csv) std::fclose(csv);
 }

@@ -63,6 +63,8 @@ TEST(TubeConvergence, InterpolatedWallIsSecondOrderStaircaseIsReported)
     const std::vector<double> Ns{10, 20, 40, 80};
     std::vector<double> eb, es;
     double flow40 = 0.0;
+    FILE* csv = std::fopen("tube_convergence.csv", "w"); // for tools/plot_convergence.py
+    if (csv) std::fprintf(csv, "N,l2_bouzidi,l2_staircase,flow_bouzidi,flow_staircase\n");
     for (double N : Ns) {
         const TubeError b = tube_error(long(N), true), s = tube_error(long(N), false);
         eb.push_back(b.l2);
@@ -71,7 +73,9 @@ TEST(TubeConvergence, InterpolatedWallIsSecondOrderStaircaseIsReported)
         std::printf("[ measured ] N = %3.0f  L2 error: bouzidi %.3e  staircase %.3e   flow-rate error: bouzidi %.3e  "
                     "staircase %.3e\n",
                     N, b.l2, s.l2, b.flow, s.flow);
+        if (csv) std::fprintf(csv, "%.0f,%.6e,%.6e,%.6e,%.6e\n", N, b.l2, s.l2, b.flow, s.flow);
     }
+    if (csv) std::fclose(csv);
     const double ob = observed_order(Ns, eb), os = observed_order(Ns, es);
     std::printf("[ measured ] observed order (least squares, N = 10..80): bouzidi %.2f  staircase %.2f\n", ob, os);
     EXPECT_GE(ob, 1.8);          // the bound for the interpolated wall
