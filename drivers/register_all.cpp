@@ -2,7 +2,12 @@
 #include "register_all.hpp"
 
 #include "modules/fluid_lbm/fluid_lbm.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
 
 namespace hemoscale {
-void register_all(Registry& r) { register_fluid_lbm(r); }
+void register_all(Registry& r)
+{
+    register_fluid_lbm(r);
+    register_membrane_sl(r);
+}
 } // namespace hemoscale

@@ -1,0 +1,628 @@
+// hemoscale — modules/membrane_sl/membrane_sl.cpp
+#include "membrane_sl.hpp"
+
+#include "model.hpp"
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/output.hpp"
+#include "core/registry.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <cstring>
+#include <numeric>
+#include <random>
+
+namespace hemoscale {
+
+void register_membrane_sl(Registry& r)
+{
+    r.add("membrane_sl",
+          {"membrane",
+           "Spectrin-link RBC membranes (WLC-POW, dihedral bending, area and volume constraints; eqn:sl1-sl3)",
+           &membrane_sl::MembraneSL::schema,
+           [](const std::string& name, const Parameters& p, const Domain& d) {
+               return std::make_unique<membrane_sl::MembraneSL>(name, p, d);
+           }});
+}
+
+} // namespace hemoscale
+
+namespace hemoscale::membrane_sl {
+
+namespace {
+constexpr Dimension drag_dim{0, 1, -1, 0}; // N s/m = kg/s
+}
+
+ParameterSchema MembraneSL::schema()
+{
+    ParameterSchema s("membrane_sl",
+                      "Spectrin-link red blood cell membranes (the paper's eqn:sl1-eqn:sl3), with a vertex drag "
+                      "standing in for the fluid until the fluid-membrane coupling exists.");
+    s.choice("mesh.source", {"generated", "file"},
+             "generated: a mesh of mesh.vertices on the Evans-Fung biconcave shape (R0 = 3.91 um); file: mesh.file.")
+        .default_value("generated");
+    s.integer("mesh.vertices", "Vertices of the generated mesh (paper: 613; 10 k^2 + 2 gives icosahedral meshes "
+                               "such as 162, 642, 2562; tested from 100 to 5000).")
+        .default_value("613")
+        .min(12, true, "a closed triangulation needs at least 12 vertices here")
+        .max(200000, true, "the generator is O(Nv^2)");
+    s.choice("mesh.method", {"auto", "icosahedral", "spiral"},
+             "auto: icosahedral when Nv = 10 k^2 + 2, else a Fibonacci spiral with its convex hull.")
+        .default_value("auto");
+    s.string("mesh.file", "OFF or PLY (ASCII or binary little-endian) closed triangle mesh, for mesh.source: file.");
+    s.quantity("mesh.file_unit", dim::length, "um", "Length of one coordinate unit of mesh.file.")
+        .default_value("1 um")
+        .min(0.0, false, "a length unit must be positive");
+    s.real("mesh.perturbation", "Random initial displacement of every vertex, as a fraction of the mean edge length "
+                                "(the reference stays the unperturbed mesh).")
+        .default_value("0")
+        .min(0.0, true, "cannot be negative")
+        .max(0.3, true, "beyond 30 % of an edge, triangles may start inverted");
+    s.integer("mesh.seed", "Seed of mesh.perturbation.").default_value("1");
+    s.integer("cells.count", "Number of cells, centred along x at cells.spacing (ignored with cells.centres).")
+        .default_value("1")
+        .min(1, true, "at least one cell");
+    s.quantity("cells.spacing", dim::length, "um", "Distance between neighbouring cell centres along x.")
+        .default_value("10 um")
+        .min(0.0, false, "must be positive");
+    s.real_list("cells.centres", 0, "Cell centres as a flat list x0 y0 z0 x1 y1 z1 ... in micrometres.");
+    s.quantity("shear_modulus", dim::tension, "uN/m",
+               "Linear shear modulus mu0 of the network (paper, Fedosov 2010: 6.3 uN/m); sets p and k_p.")
+        .default_value("6.3 uN/m")
+        .min(0.0, false, "a shear modulus must be positive");
+    s.real("x0", "Rest over maximum link length l0/l_m (Fedosov 2010: 1/2.2).")
+        .default_value("0.45454545454545453")
+        .min(0.0, false, "l0 < l_m")
+        .max(1.0, false, "l0 < l_m");
+    s.real("pow_exponent", "Exponent m of the repulsive POW term k_p/l^m (Fedosov 2010: 2).")
+        .default_value("2")
+        .min(1.0, false, "the POW energy k_p/((m-1) l^(m-1)) needs m > 1");
+    s.quantity("bending_modulus", dim::energy, "J", "Bending modulus k_c; dihedral constant k_b = 2 k_c/sqrt(3) "
+                                                    "(Fedosov 2010: 2.4e-19 J, about 56 kT at 310 K).")
+        .default_value("2.4e-19 J")
+        .min(0.0, true, "cannot be negative");
+    s.string("theta0", "Spontaneous dihedral angle: 'formula' (the sphere's angle for Nv vertices, "
+                       "validation-data.md section 3; 6.275 deg at 613) or an angle in degrees.")
+        .default_value("formula");
+    s.quantity("area_modulus", dim::tension, "uN/m",
+               "Global area constraint k_a: k_a (A - A0)^2/(2 A0). Default 22.0 mu0 (Mirheo's tested set, "
+               "docs/membrane.md).")
+        .default_value("139 uN/m")
+        .min(0.0, true, "cannot be negative");
+    s.quantity("local_area_modulus", dim::tension, "uN/m",
+               "Local area constraint k_d: sum_j k_d (A_j - A0_j)^2/(2 A0_j). Default k_a 100/4900, Fedosov 2010's "
+               "ratio (docs/membrane.md).")
+        .default_value("2.84 uN/m")
+        .min(0.0, true, "cannot be negative");
+    s.quantity("volume_modulus", dim::pressure, "Pa",
+               "Global volume constraint k_v: k_v (V - V0)^2/(2 V0). Default 62.5 mu0/R_V with R_V = 2.82 um "
+               "(docs/membrane.md).")
+        .default_value("140 Pa")
+        .min(0.0, true, "cannot be negative");
+    s.quantity("drag", drag_dim, "N*s/m",
+               "Drag coefficient per vertex standing in for the fluid (f = -drag v). Default: Stokes drag "
+               "3 pi mu l0 of a 0.5 um bead in 1.2 cP plasma.")
+        .default_value("5.65e-9 N*s/m")
+        .min(0.0, true, "cannot be negative");
+    s.quantity("cell_density", dim::density, "kg/m^3",
+               "Cell mass density: the fictitious vertex mass is density x V0 / Nv (the paper's M).")
+        .default_value("1100 kg/m^3")
+        .min(0.0, false, "must be positive");
+    s.choice("integrator", {"symplectic_euler", "velocity_verlet"},
+             "Vertex update of eqn:sl2: symplectic Euler (velocity first, then position) or velocity Verlet.")
+        .default_value("symplectic_euler");
+    s.choice("stability", {"substep", "refuse", "unchecked"},
+             "Above the stable time step: substep (Integrate runs ceil(dt/bound) sub-steps, and more inside a step "
+             "when stretched links stiffen the network), refuse (stop with the bound), unchecked (run anyway; for "
+             "verification of the bound only).")
+        .default_value("substep");
+    s.real("stability_safety", "The stable step used is this fraction of the linear stability limit at the "
+                               "reference state (margin for the shape relaxing away from the mesh).")
+        .default_value("0.9")
+        .min(0.0, false, "must be positive")
+        .max(1.0, true, "above 1 the step exceeds the linear limit");
+    s.quantity("load.force", dim::force, "pN",
+               "Optical-tweezers load: total force pulling each side of every cell along load.axis.")
+        .default_value("0 pN")
+        .min(0.0, true, "a stretching force is not negative");
+    s.real("load.fraction", "Fraction of a cell's vertices loaded on each side (the most extreme along the "
+                            "axis in the reference mesh; Fedosov 2010: 0.02).")
+        .default_value("0.02")
+        .min(0.0, false, "at least one vertex per side")
+        .max(0.25, true, "a quarter of the cell per side at most");
+    s.choice("load.axis", {"x", "y", "z"}, "Direction of the load (the generated disc lies in the x-y plane).")
+        .default_value("x");
+    s.boolean("write_meshes", "Write the triangulated cells (HDF5 + XDMF) at the output snapshots.")
+        .default_value("true");
+    return s;
+}
+
+double link_stiffness_ratio(double x, double x0, double m)
+{
+    // d^2U/dl^2 of a stress-free WLC-POW link in units of ks/l_m, at x and at x0 (same l0):
+    // WLC 1/(2(1-x)^3) + 1, POW m B(x0) x0^m / x^(m+1).
+    auto k = [&](double y) {
+        const double q = 1.0 - y;
+        return 1.0 / (2.0 * q * q * q) + 1.0 + m * wlc_b(x0) * std::pow(x0, m) / std::pow(y, m + 1.0);
+    };
+    if (!(x > x0)) return 1.0;
+    if (!(x < 1.0)) return 1e300;
+    return k(x) / k(x0);
+}
+
+double stable_time_step(Integrator integ, double omega, double gamma)
+{
+    if (integ == Integrator::SymplecticEuler)
+        return 4.0 / (gamma + std::sqrt(gamma * gamma + 4.0 * omega * omega));
+    // Velocity Verlet with the drag implicit in the second half kick (see integrate()):
+    // amplification of (x, v) for f = -M omega^2 x - M gamma v.
+    auto radius = [&](double dt) {
+        const double a = omega * omega * dt, g = gamma * dt;
+        // v_h = (1 - g/2) v - (a/2) x ; x' = x + dt v_h ; v' = (v_h - (a/2) x') / (1 + g/2)
+        const double m00 = 1.0 - a * dt / 2.0, m01 = dt * (1.0 - g / 2.0);
+        const double h10 = -a / 2.0, h11 = 1.0 - g / 2.0;
+        const double m10 = (h10 - a / 2.0 * m00) / (1.0 + g / 2.0), m11 = (h11 - a / 2.0 * m01) / (1.0 + g / 2.0);
+        const double tr = m00 + m11, det = m00 * m11 - m01 * m10;
+        const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr - 4.0 * det));
+        return std::max(std::abs((tr + disc) / 2.0), std::abs((tr - disc) / 2.0));
+    };
+    double lo = 0.0, hi = 4.0 / (gamma + std::sqrt(gamma * gamma + 4.0 * omega * omega)) * 4.0;
+    while (radius(hi) <= 1.0 + 1e-12) hi *= 2.0;
+    for (int it = 0; it < 200; ++it) {
+        const double mid = 0.5 * (lo + hi);
+        (radius(mid) <= 1.0 + 1e-12 ? lo : hi) = mid;
+    }
+    return lo;
+}
+
+MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domain&) : Module(name), params_(p)
+{
+    // ---- meshes (um): one reference per cell --------------------------------------------------
+    TriMesh ref;
+    if (p.string("mesh.source") == "file") {
+        if (!p.has("mesh.file")) p.fail("mesh.file", "mesh.source: file needs mesh.file (an OFF or PLY mesh)");
+        try {
+            ref = read_mesh(p.string("mesh.file"), p.real("mesh.file_unit") / 1e-6);
+        } catch (const Error& e) {
+            p.fail("mesh.file", e.what());
+        }
+        if (p.given("mesh.vertices")) p.fail("mesh.vertices", "is for mesh.source: generated; the file sets the count");
+    } else {
+        if (p.given("mesh.file")) p.fail("mesh.file", "is read only with mesh.source: file");
+        GeneratorOptions o;
+        o.vertices = int(p.integer("mesh.vertices"));
+        o.method = p.string("mesh.method");
+        try {
+            ref = generate_rbc(o);
+        } catch (const Error& e) {
+            p.fail(p.given("mesh.method") ? "mesh.method" : "mesh.vertices", e.what());
+        }
+    }
+    centre_mesh(ref);
+    quality_ = mesh_quality(ref);
+    std::vector<Vec3> centres;
+    if (p.has("cells.centres")) {
+        const auto& c = p.list("cells.centres");
+        if (c.empty() || c.size() % 3 != 0)
+            p.fail("cells.centres", "needs x y z for every cell (a multiple of 3 numbers, in micrometres)");
+        for (std::size_t i = 0; i < c.size(); i += 3) centres.push_back({c[i], c[i + 1], c[i + 2]});
+        if (p.given("cells.count")) p.fail("cells.count", "give either cells.count or cells.centres");
+    } else {
+        const long n = p.integer("cells.count");
+        const double s = p.real("cells.spacing") * 1e6;
+        for (long i = 0; i < n; ++i) centres.push_back({(i - 0.5 * (n - 1)) * s, 0.0, 0.0});
+    }
+    std::vector<TriMesh> meshes_m;
+    for (const auto& c : centres) {
+        TriMesh m = ref;
+        for (auto& q : m.x) q = {q[0] + c[0], q[1] + c[1], q[2] + c[2]};
+        meshes_um_.push_back(m);
+        for (auto& q : m.x) q = {q[0] * 1e-6, q[1] * 1e-6, q[2] * 1e-6};
+        meshes_m.push_back(m);
+    }
+    cells_ = build_cells(meshes_m);
+
+    // ---- moduli (SI) ------------------------------------------------------------------------------
+    mu0_ = p.real("shear_modulus");
+    mod_.x0 = p.real("x0");
+    mod_.m = p.real("pow_exponent");
+    // Effective l0 of an irregular network: the affine shear modulus of links with stiffness
+    // ks C / l0,i is ks C sum(l0,i) / (8 A); equal to section 3's formula when all l0,i are equal.
+    const double l0_eff = 2.0 * std::sqrt(3.0) * cells_.sum_A0 / cells_.sum_l0;
+    const WlcPow w = wlc_pow_from_shear_modulus(mu0_, mod_.x0, mod_.m, l0_eff, k_boltzmann * 310.0);
+    mod_.ks = w.ks; // kT/p: kT only converts ks into a persistence length (report)
+    mod_.kb = dihedral_constant(p.real("bending_modulus"));
+    const std::string th = p.string("theta0");
+    if (th == "formula") {
+        mod_.theta0 = spontaneous_angle(ref.nv());
+    } else {
+        char* end = nullptr;
+        const double deg = std::strtod(th.c_str(), &end);
+        if (end == th.c_str() || *end != '\0' || !std::isfinite(deg) || std::abs(deg) >= 90.0)
+            p.fail("theta0", "is 'formula' or an angle in degrees between -90 and 90 (got '" + th + "')");
+        mod_.theta0 = deg * pi / 180.0;
+    }
+    mod_.ka = p.real("area_modulus");
+    mod_.kd = p.real("local_area_modulus");
+    mod_.kv = p.real("volume_modulus");
+    zeta_ = p.real("drag");
+    integrator_ = p.string("integrator") == "velocity_verlet" ? Integrator::VelocityVerlet : Integrator::SymplecticEuler;
+    stability_ = p.string("stability");
+    load_ = p.real("load.force");
+    load_fraction_ = p.real("load.fraction");
+    axis_ = p.string("load.axis") == "x" ? 0 : (p.string("load.axis") == "y" ? 1 : 2);
+
+    // ---- state ------------------------------------------------------------------------------------
+    const int nv = cells_.nv;
+    x_ = Positions("membrane_sl::x", nv);
+    v_ = Positions("membrane_sl::v", nv);
+    f_ = Positions("membrane_sl::f", nv);
+    f_ext_ = Positions("membrane_sl::f_ext", nv);
+    positions_from_meshes(meshes_m, x_);
+    work_ = std::make_unique<Workspace>(cells_, mod_);
+    inv_mass_ = Kokkos::View<double*>("membrane_sl::inv_mass", nv);
+    {
+        auto hm = Kokkos::create_mirror_view(inv_mass_);
+        auto V0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells_.V0_cell);
+        for (int c = 0; c < cells_.ncells; ++c) {
+            const int n = cells_.vert_off[c + 1] - cells_.vert_off[c];
+            mass_.push_back(p.real("cell_density") * V0(c) / n); // the paper's M = cell mass / Nv
+            for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v) hm(v) = 1.0 / mass_.back();
+        }
+        Kokkos::deep_copy(inv_mass_, hm);
+    }
+
+    // ---- stability bound at the reference state ------------------------------------------------
+    // omega_max^2 = largest eigenvalue of M^-1 H over all cells (power iteration); per term on cell 0.
+    omega_max_ = std::sqrt(std::max(0.0, max_frequency_squared(cells_, mod_, *work_, AllTerms, x_, mass_, 200)));
+    {
+        const std::pair<unsigned, const char*> terms[] = {{InPlane, "in_plane"},
+                                                          {Bending, "bending"},
+                                                          {AreaGlobal, "area_global"},
+                                                          {AreaLocal, "area_local"},
+                                                          {Volume, "volume"}};
+        std::vector<TriMesh> one{meshes_m[0]};
+        Cells c0 = build_cells(one);
+        Workspace w0(c0, mod_);
+        Positions x0("membrane_sl::x0", c0.nv);
+        positions_from_meshes(one, x0);
+        for (const auto& [t, n] : terms) {
+            const bool on = (t == InPlane) || (t == Bending && mod_.kb > 0) || (t == AreaGlobal && mod_.ka > 0) ||
+                            (t == AreaLocal && mod_.kd > 0) || (t == Volume && mod_.kv > 0);
+            const double w2 = on ? max_frequency_squared(c0, mod_, w0, t, x0, {mass_[0]}, 100) : 0.0;
+            omega_terms_.push_back({n, std::sqrt(std::max(0.0, w2))});
+        }
+        omega_in_plane_ = omega_terms_[0].second;
+    }
+    gamma_ = zeta_ / *std::max_element(mass_.begin(), mass_.end());
+    dt_linear_ = stable_time_step(integrator_, omega_max_, gamma_);
+    safety_ = p.real("stability_safety");
+    dt_bound_ = safety_ * dt_linear_;
+
+    // Perturbed start (the reference stays the generated mesh): the hard cases.
+    if (p.real("mesh.perturbation") > 0.0) {
+        std::mt19937_64 rng(std::uint64_t(p.integer("mesh.seed")));
+        std::uniform_real_distribution<double> u(-1.0, 1.0);
+        const double a = p.real("mesh.perturbation") * cells_.mean_l0;
+        for (int i = 0; i < nv; ++i)
+            for (int k = 0; k < 3; ++k) x_(i, k) += a * u(rng);
+    }
+    set_load(load_);
+}
+
+MembraneSL::~MembraneSL() = default;
+
+double MembraneSL::omega_max_now(int iterations)
+{
+    Kokkos::fence();
+    // Forces without the external load: the Hessian of the internal energy.
+    return std::sqrt(std::max(0.0, max_frequency_squared(cells_, mod_, *work_, AllTerms, x_, mass_, iterations)));
+}
+
+void MembraneSL::set_load(double force)
+{
+    load_ = force;
+    Kokkos::deep_copy(f_ext_, 0.0);
+    loaded_.clear();
+    if (force <= 0.0) {
+        forces_current_ = false;
+        return;
+    }
+    // Per cell: the n most extreme reference vertices on each side along the axis, n = fraction Nv.
+    for (int c = 0; c < cells_.ncells; ++c) {
+        const TriMesh& m = meshes_um_[c];
+        const int nvc = m.nv();
+        const int n = std::max(1, int(std::lround(load_fraction_ * nvc)));
+        std::vector<int> idx(nvc);
+        std::iota(idx.begin(), idx.end(), 0);
+        std::stable_sort(idx.begin(), idx.end(), [&](int a, int b) { return m.x[a][axis_] > m.x[b][axis_]; });
+        for (int k = 0; k < n; ++k) {
+            loaded_.push_back(cells_.vert_off[c] + idx[k]);
+            f_ext_(cells_.vert_off[c] + idx[k], axis_) = force / n;
+        }
+        for (int k = 0; k < n; ++k) {
+            loaded_.push_back(cells_.vert_off[c] + idx[nvc - 1 - k]);
+            f_ext_(cells_.vert_off[c] + idx[nvc - 1 - k], axis_) = -force / n;
+        }
+    }
+    forces_current_ = false;
+}
+
+std::vector<FieldDecl> MembraneSL::provides() const
+{
+    return {{name() + ".vertices", "membrane vertex positions, velocities and forces, SI (MembraneVertices)"}};
+}
+
+void MembraneSL::setup(Context& ctx)
+{
+    dt_ = ctx.units().dt();
+    if (!(dt_ > 0.0)) throw Error("module '" + name() + "': the scene has no time step");
+    const double ratio = dt_ / dt_bound_;
+    if (ratio > 1.0) {
+        const std::string why = log::fmt("the time step ", dt_, " s is ", ratio, " x the membrane's stable step ",
+                                         dt_bound_, " s (omega_max = ", omega_max_, " 1/s, drag rate ", gamma_,
+                                         " 1/s)");
+        if (stability_ == "refuse")
+            params_.fail("stability", why + "; lower time.dt, or set stability: substep");
+        if (stability_ == "substep") substeps_ = int(std::ceil(ratio * (1.0 + 1e-12)));
+        if (stability_ == "unchecked") log::warn("module '" + name() + "': " + why + "; running unchecked");
+    }
+    ctx.fields().publish(name() + ".vertices", MembraneVertices{x_, v_, f_, cells_.vert_off}, name());
+    setup_done_ = true;
+}
+
+void MembraneSL::compute_all_forces(Positions x, Positions f)
+{
+    stats_ = compute_forces(cells_, mod_, *work_, AllTerms, x, f, f_ext_);
+}
+
+void MembraneSL::check_state(const char* where) const
+{
+    if (!(stats_.max_extension < 1.0))
+        throw Error(log::fmt("module '", name(), "' (", where, "): a link reached its maximum length l_m (l/l_m = ",
+                             stats_.max_extension, "); the WLC force diverges there. The load is too large for "
+                             "the network or the time step too long (stable step ", dt_bound_, " s)"));
+}
+
+void MembraneSL::integrate(double dt)
+{
+    auto x = x_, v = v_, f = f_;
+    auto im = inv_mass_;
+    const double zeta = zeta_;
+    const int n = cells_.nv;
+    if (integrator_ == Integrator::SymplecticEuler) {
+        // eqn:sl2, semi-implicit: v += dt/M (f - zeta v), then x += dt v.
+        Kokkos::parallel_for(
+            "membrane_sl::symplectic_euler", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
+                for (int k = 0; k < 3; ++k) {
+                    v(i, k) += dt * im(i) * (f(i, k) - zeta * v(i, k));
+                    x(i, k) += dt * v(i, k);
+                }
+            });
+        forces_current_ = false;
+    } else {
+        // Velocity Verlet; the drag of the second half kick is implicit (v appears on both sides).
+        Kokkos::parallel_for(
+            "membrane_sl::verlet_kick_drift", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
+                for (int k = 0; k < 3; ++k) {
+                    v(i, k) += 0.5 * dt * im(i) * (f(i, k) - zeta * v(i, k));
+                    x(i, k) += dt * v(i, k);
+                }
+            });
+        compute_all_forces(x_, f_);
+        Kokkos::parallel_for(
+            "membrane_sl::verlet_kick", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
+                const double c = 0.5 * dt * im(i);
+                for (int k = 0; k < 3; ++k) v(i, k) = (v(i, k) + c * f(i, k)) / (1.0 + c * zeta);
+            });
+        forces_current_ = true;
+    }
+    Kokkos::fence();
+}
+
+void MembraneSL::run(Phase phase, const StepInfo& step)
+{
+    if (phase == Phase::Forces) {
+        if (!forces_current_) compute_all_forces(x_, f_);
+        check_state("forces");
+        forces_current_ = true;
+        return;
+    }
+    if (phase != Phase::Integrate) return;
+    const double h = step.dt / step.substeps;
+    const int inner = inner_steps(h);
+    for (int k = 0; k < inner; ++k) {
+        if (!forces_current_) {
+            compute_all_forces(x_, f_);
+            check_state("sub-step forces");
+        }
+        integrate(h / inner);
+    }
+    max_inner_ = std::max(max_inner_, inner);
+    if (step.substep + 1 == step.substeps) ++steps_;
+}
+
+int MembraneSL::inner_steps(double h)
+{
+    if (stability_ == "unchecked") return 1;
+    // Stretched links stiffen (the WLC diverges at l_m): scale the in-plane part of omega_max^2 by
+    // the stiffness ratio of the most extended link (an upper estimate; omega^2 of the other terms
+    // is kept). Refresh the estimate from the last force evaluation.
+    const double r = link_stiffness_ratio(stats_.max_extension, mod_.x0, mod_.m);
+    const double w2 = omega_max_ * omega_max_ + omega_in_plane_ * omega_in_plane_ * (r - 1.0);
+    const double limit = safety_ * stable_time_step(integrator_, std::sqrt(w2), gamma_);
+    if (h <= limit) return 1;
+    if (stability_ == "refuse")
+        throw Error(log::fmt("module '", name(), "': stretched links (l/l_m = ", stats_.max_extension,
+                             ") lowered the stable step to ", limit, " s, below the step ", h,
+                             " s (stability: refuse); lower time.dt or use stability: substep"));
+    return int(std::ceil(h / limit * (1.0 + 1e-12)));
+}
+
+void MembraneSL::advance(long n, double dt)
+{
+    const int subs = (stability_ == "substep" && dt > dt_bound_) ? int(std::ceil(dt / dt_bound_ * (1.0 + 1e-12))) : 1;
+    if (stability_ == "refuse" && dt > dt_bound_)
+        throw Error(log::fmt("module '", name(), "': dt = ", dt, " s is above the stable step ", dt_bound_, " s"));
+    for (long s = 0; s < n; ++s) {
+        run(Phase::Forces, {s, s * dt, dt, 0, subs});
+        for (int k = 0; k < subs; ++k) run(Phase::Integrate, {s, s * dt, dt, k, subs});
+    }
+}
+
+TriMesh MembraneSL::cell_mesh(int c) const
+{
+    auto hx = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x_);
+    return cell_mesh_um(cells_, hx, c);
+}
+
+std::pair<double, double> MembraneSL::diameters(int c) const
+{
+    // Axial: extent along the load axis; transverse: the larger in-plane extent across it (the
+    // generated disc lies in x-y, so with a load along x this is the y extent).
+    const int t = axis_ == 0 ? 1 : 0;
+    double amin = 1e300, amax = -1e300, tmin = 1e300, tmax = -1e300;
+    for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v) {
+        amin = std::min(amin, x_(v, axis_));
+        amax = std::max(amax, x_(v, axis_));
+        tmin = std::min(tmin, x_(v, t));
+        tmax = std::max(tmax, x_(v, t));
+    }
+    return {amax - amin, tmax - tmin};
+}
+
+std::pair<double, double> MembraneSL::area_volume_errors()
+{
+    cell_area_volume(cells_, *work_, x_);
+    Kokkos::fence();
+    double ea = 0.0, ev = 0.0;
+    for (int c = 0; c < cells_.ncells; ++c) {
+        ea = std::max(ea, std::abs(work_->cell_area(c) / cells_.A0_cell(c) - 1.0));
+        ev = std::max(ev, std::abs(work_->cell_vol(c) / cells_.V0_cell(c) - 1.0));
+    }
+    return {ea, ev};
+}
+
+void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
+{
+    const auto [ea, ev] = area_volume_errors();
+    const Energy E = compute_energy(cells_, mod_, *work_, AllTerms, x_);
+    double ke = 0.0;
+    for (int c = 0; c < cells_.ncells; ++c)
+        for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v)
+            ke += 0.5 * mass_[c] * (v_(v, 0) * v_(v, 0) + v_(v, 1) * v_(v, 1) + v_(v, 2) * v_(v, 2));
+    const auto [da, dt] = diameters(0);
+    const std::string m = name();
+    values.push_back({m + ".area_error", ea});
+    units.push_back("1");
+    values.push_back({m + ".volume_error", ev});
+    units.push_back("1");
+    values.push_back({m + ".max_link_extension", stats_.max_extension});
+    units.push_back("1");
+    values.push_back({m + ".energy", E.total()});
+    units.push_back("J");
+    values.push_back({m + ".kinetic_energy", ke});
+    units.push_back("J");
+    values.push_back({m + ".diameter_axial", da});
+    units.push_back("m");
+    values.push_back({m + ".diameter_transverse", dt});
+    units.push_back("m");
+    values.push_back({m + ".inner_substeps", double(max_inner_)});
+    units.push_back("1");
+}
+
+void MembraneSL::write_output(OutputWriter& out, const StepInfo& step)
+{
+    if (!params_.boolean("write_meshes")) return;
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank != 0) return; // serial output from rank 0 until cells are distributed
+    write_mesh_output(out.dir(), name(), step.step, step.time, cells_, x_, v_, f_, written_, written_times_);
+}
+
+void MembraneSL::report(Report& r) const
+{
+    const std::string m = name();
+    r.add(m, "cells", cells_.ncells);
+    r.add(m, "vertices_per_cell", quality_.nv);
+    r.add(m, "triangles_per_cell", quality_.nt);
+    r.add(m, "mesh_area", quality_.area * 1e-12, "m^2", "reference area of one cell (the mesh's own)");
+    r.add(m, "mesh_volume", quality_.volume * 1e-18, "m^3", "reference volume of one cell");
+    r.add(m, "mesh_area_deficit", 1.0 - quality_.area / 134.1, "", "vs Evans-Fung 134.1 um^2 (generated meshes)");
+    r.add(m, "mesh_volume_deficit", 1.0 - quality_.volume / 94.1, "", "vs Evans-Fung 94.1 um^3");
+    r.add(m, "edge_min", quality_.edge_min * 1e-6, "m");
+    r.add(m, "edge_mean", quality_.edge_mean * 1e-6, "m");
+    r.add(m, "edge_max", quality_.edge_max * 1e-6, "m");
+    r.add(m, "edge_cv", quality_.edge_cv, "", "std/mean of the edge lengths");
+    r.add(m, "angle_min", quality_.angle_min_deg, "deg", "smallest triangle angle");
+    r.add(m, "angle_max", quality_.angle_max_deg, "deg", "largest triangle angle");
+    r.add(m, "valence_min", quality_.valence_min);
+    r.add(m, "valence_max", quality_.valence_max);
+    r.add(m, "shear_modulus", mu0_, "N/m", "mu0");
+    r.add(m, "ks", mod_.ks, "N", "kT/p");
+    r.add(m, "persistence_length", k_boltzmann * 310.0 / mod_.ks, "m", "p at 310 K");
+    r.add(m, "l0_effective", 2.0 * std::sqrt(3.0) * cells_.sum_A0 / cells_.sum_l0, "m",
+          "2 sqrt(3) A / sum l0,i: the l0 of the mu0 formula");
+    r.add(m, "kp_mean_link", pow_coefficient(mod_.ks, mod_.x0, mod_.m, cells_.mean_l0), "N m^m",
+          "k_p of a link of mean length");
+    r.add(m, "x0", mod_.x0);
+    r.add(m, "pow_exponent", mod_.m);
+    r.add(m, "kb", mod_.kb, "J", "dihedral constant 2 k_c/sqrt(3)");
+    r.add(m, "theta0", mod_.theta0 * 180.0 / pi, "deg", "spontaneous dihedral angle");
+    r.add(m, "ka", mod_.ka, "N/m", "global area");
+    r.add(m, "kd", mod_.kd, "N/m", "local area");
+    r.add(m, "kv", mod_.kv, "Pa", "global volume");
+    const double K = 2.0 * mu0_ + mod_.ka + mod_.kd;
+    r.add(m, "area_compression_modulus", K, "N/m", "K = 2 mu0 + k_a + k_d");
+    r.add(m, "young_modulus", 4.0 * K * mu0_ / (K + mu0_), "N/m", "Y = 4 K mu0/(K + mu0)");
+    r.add(m, "vertex_mass", mass_[0], "kg", "M = cell mass / Nv");
+    r.add(m, "drag", zeta_, "N s/m", "per vertex");
+    r.add(m, "drag_rate", gamma_, "1/s", "drag / M");
+    for (const auto& [t, w] : omega_terms_) r.add(m, "omega_" + t, w, "1/s", "largest frequency of this term alone");
+    std::string stiffest;
+    double wmax = -1.0;
+    for (const auto& [t, w] : omega_terms_)
+        if (w > wmax) { wmax = w; stiffest = t; }
+    r.text(m, "stiffest_term", stiffest);
+    r.add(m, "omega_max", omega_max_, "1/s", "all terms, all cells (power iteration)");
+    r.add(m, "dt_linear_limit", dt_linear_, "s", "linear stability limit with the drag, reference state");
+    r.add(m, "dt_stable", dt_bound_, "s", "stability_safety x the linear limit: the bound sub-stepping uses");
+    r.text(m, "integrator", integrator_ == Integrator::SymplecticEuler ? "symplectic_euler" : "velocity_verlet");
+    r.text(m, "stability", stability_);
+    if (setup_done_) r.add(m, "substeps", substeps_, "", "Integrate sub-steps per step");
+    r.add(m, "load_per_side", load_, "N");
+    r.add(m, "loaded_vertices_per_side", double(loaded_.size()) / (2.0 * cells_.ncells));
+}
+
+double MembraneSL::memory_bytes() const
+{
+    const double nv = cells_.nv, nl = cells_.nl, nt = cells_.nt, nd = cells_.nd;
+    return nv * (6 * 3 * 8.0 + 8 + 3 * 4 * 6) + nl * (2 * 4 + 4 * 8 + 3 * 8) + nt * (3 * 4 + 4 + 8 * 4 + 9 * 8) +
+           nd * (4 * 4 + 8 * 3 + 12 * 8);
+}
+
+std::uint64_t MembraneSL::state_hash()
+{
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&h](std::uint64_t v) {
+        for (int b = 0; b < 8; ++b) {
+            h ^= (v >> (8 * b)) & 0xffu;
+            h *= 1099511628211ULL;
+        }
+    };
+    mix(std::uint64_t(steps_));
+    for (const Positions& a : {x_, v_})
+        for (int i = 0; i < cells_.nv; ++i)
+            for (int k = 0; k < 3; ++k) {
+                std::uint64_t u;
+                const double d = a(i, k);
+                std::memcpy(&u, &d, sizeof u);
+                mix(u);
+            }
+    return h;
+}
+
+} // namespace hemoscale::membrane_sl

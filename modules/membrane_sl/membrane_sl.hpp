@@ -1,0 +1,130 @@
+// hemoscale — modules/membrane_sl/membrane_sl.hpp
+/// \file
+/// \brief The spectrin-link RBC membrane module (the paper's eqn:sl1-eqn:sl3) behind the module
+/// interface: cells of a generated or file mesh, WLC-POW + bending + area + volume forces, the
+/// vertex dynamics of eqn:sl2 with a fictitious vertex mass, a vertex drag standing in for the
+/// fluid until the coupling issue, an optical-tweezers load, HDF5 + XDMF triangle output.
+///
+/// Phases: Forces (internal + external load), Integrate (sub-stepped above the stability bound).
+/// Provides `<name>.vertices` (MembraneVertices: SI positions, velocities and forces of all cells).
+#pragma once
+#include "forces.hpp"
+#include "mesh.hpp"
+
+#include "core/context.hpp"
+#include "core/module.hpp"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace hemoscale {
+class Registry;
+void register_membrane_sl(Registry& r);
+} // namespace hemoscale
+
+namespace hemoscale::membrane_sl {
+
+/// What the module shares (all SI; cells are contiguous vertex ranges vert_off[c]..vert_off[c+1]).
+struct MembraneVertices {
+    Positions x, v, f;
+    std::vector<int> vert_off;
+};
+
+enum class Integrator { SymplecticEuler, VelocityVerlet };
+
+/// Largest stable step of the integrator for a mode of angular frequency omega (1/s) with drag
+/// rate gamma = zeta/M (1/s): bisection on the spectral radius of the 2x2 update matrix.
+/// Symplectic Euler has the closed form 4/(gamma + sqrt(gamma^2 + 4 omega^2)).
+double stable_time_step(Integrator integ, double omega, double gamma);
+/// Linear stiffness of a stress-free WLC-POW link at extension x = l/l_m over that at x0 (>= 1).
+double link_stiffness_ratio(double x, double x0, double m);
+
+class MembraneSL final : public Module {
+public:
+    static ParameterSchema schema();
+    MembraneSL(const std::string& name, const Parameters& p, const Domain& domain);
+    ~MembraneSL() override;
+
+    std::string type() const override { return "membrane_sl"; }
+    std::vector<FieldDecl> provides() const override;
+    std::vector<Phase> phases() const override { return {Phase::Forces, Phase::Integrate}; }
+    void setup(Context& ctx) override;
+    void run(Phase phase, const StepInfo& step) override;
+    int substeps() const override { return substeps_; }
+    void report(Report& r) const override;
+    void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
+    void write_output(OutputWriter& out, const StepInfo& step) override;
+    double memory_bytes() const override;
+    double work_per_step() const override { return double(cells_.nv); }
+    std::uint64_t state_hash() override;
+
+    // For tests and verification.
+    const Cells& cells() const { return cells_; }
+    const Moduli& moduli() const { return mod_; }
+    Positions positions() const { return x_; }
+    Positions velocities() const { return v_; }
+    Positions forces() const { return f_; }
+    Positions external_forces() const { return f_ext_; }
+    double dt_bound() const { return dt_bound_; }
+    double omega_max() const { return omega_max_; }
+    double vertex_mass(int cell) const { return mass_[cell]; }
+    double drag() const { return zeta_; }
+    /// Vertices carrying the load of cell c (first half +axis side, second half -axis side).
+    const std::vector<int>& loaded_vertices() const { return loaded_; }
+    /// Cell c in micrometres (current positions).
+    TriMesh cell_mesh(int c) const;
+    /// Extents of cell c along the load axis and the in-plane transverse axis (m).
+    std::pair<double, double> diameters(int c) const;
+    /// Largest |A/A0 - 1| and |V/V0 - 1| over the cells.
+    std::pair<double, double> area_volume_errors();
+    /// Re-select loaded vertices and set a total force per side (N), e.g. to step a stretching test.
+    void set_load(double force);
+    /// Advance n steps of dt (s) outside a Simulation (forces + integrate, sub-stepped).
+    void advance(long n, double dt);
+    const ForceStats& last_stats() const { return stats_; }
+    /// omega_max (1/s) of the current state (power iteration), to check the bound along a run.
+    double omega_max_now(int iterations = 200);
+    /// The linear stability limit at the reference state (dt_bound / safety).
+    double dt_linear_limit() const { return dt_linear_; }
+    /// Most inner sub-steps one Integrate sub-step needed so far (stiffening under load).
+    int max_inner_substeps() const { return max_inner_; }
+
+private:
+    void compute_all_forces(Positions x, Positions f);
+    void integrate(double dt);
+    void check_state(const char* where) const;
+    int inner_steps(double h);
+
+    Parameters params_;
+    std::vector<TriMesh> meshes_um_;   ///< reference meshes (um), one per cell
+    MeshQuality quality_;
+    Cells cells_;
+    Moduli mod_;
+    std::unique_ptr<Workspace> work_;
+    Positions x_, v_, f_, f_ext_;
+    Kokkos::View<double*> inv_mass_;   ///< per vertex (1/kg)
+    std::vector<double> mass_;         ///< per-cell vertex mass (kg)
+    std::vector<int> loaded_;
+    double mu0_ = 0, zeta_ = 0, load_ = 0, load_fraction_ = 0;
+    int axis_ = 0;
+    Integrator integrator_ = Integrator::SymplecticEuler;
+    std::string stability_;
+    double omega_max_ = 0, omega_in_plane_ = 0, dt_bound_ = 0, dt_linear_ = 0, dt_ = 0, gamma_ = 0, safety_ = 0.9;
+    int max_inner_ = 1;
+    std::vector<std::pair<std::string, double>> omega_terms_;
+    int substeps_ = 1;
+    bool setup_done_ = false, forces_current_ = false;
+    ForceStats stats_;
+    long steps_ = 0;
+    std::vector<std::string> written_; ///< XDMF grids of the temporal collection
+    std::vector<double> written_times_;
+};
+
+/// Write the cells as one HDF5 file (vertices [Nv][3] um, triangles [Nt][3], cell_offsets,
+/// velocity, force) and its XDMF companion; rewrite the temporal collection `<dir>/<prefix>.xmf`.
+void write_mesh_output(const std::string& dir, const std::string& prefix, long step, double time,
+                       const Cells& cells, Positions x, Positions v, Positions f,
+                       std::vector<std::string>& grids, std::vector<double>& times);
+
+} // namespace hemoscale::membrane_sl
