@@ -1,5 +1,5 @@
 # Spectrin-link RBC membranes (issue 5): meshes, WLC-POW/bending/area/volume forces, the module.
-set(MEMBRANE_SL_SOURCES mesh.cpp model.cpp cells.cpp forces.cpp membrane_sl.cpp mesh_output.cpp)
+set(MEMBRANE_SL_SOURCES mesh.cpp model.cpp cells.cpp forces.cpp membrane_sl.cpp mesh_output.cpp stretching.cpp)
 add_library(hemoscale_membrane_sl STATIC ${MEMBRANE_SL_SOURCES})
 target_link_libraries(hemoscale_membrane_sl PUBLIC hemoscale_core)
 

@@ -23,18 +23,6 @@ KOKKOS_INLINE_FUNCTION V3 cross(const V3& a, const V3& b)
 template <class View>
 KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1), x(i, 2)}; }
 
-/// WLC + POW tension dU/dl (N, > 0 pulls the ends together) and energy (J) of one link.
-KOKKOS_INLINE_FUNCTION void wlc_pow(double l, double lm, double kp, double ks, double m, bool m2, double& tension,
-                                    double& energy)
-{
-    double x = l / lm;
-    if (x > 1.0 - 1e-9) x = 1.0 - 1e-9; // the caller refuses states with x >= 1 (ForceStats)
-    const double q = 1.0 - x;
-    const double lpow = m2 ? l * l : std::pow(l, m);            // l^m
-    tension = ks * (0.25 / (q * q) - 0.25 + x) - kp / lpow;
-    energy = ks * lm * (3.0 * x * x - 2.0 * x * x * x) / (4.0 * q) + kp * l / ((m - 1.0) * lpow);
-}
-
 } // namespace
 
 Workspace::Workspace(const Cells& c, const Moduli& mod)

@@ -13,6 +13,8 @@
 #pragma once
 #include "cells.hpp"
 
+#include <cmath>
+
 namespace hemoscale::membrane_sl {
 
 /// Model constants in SI.
@@ -36,6 +38,20 @@ enum Term : unsigned {
     Volume = 16u,
     AllTerms = 31u
 };
+
+/// WLC + POW tension dU/dl (N, > 0 pulls the ends together) and energy (J) of one link of length
+/// l with maximum length lm and POW coefficient kp (model.hpp). Extensions x >= 1 are evaluated at
+/// x = 1 - 1e-9; callers refuse such states (ForceStats::max_extension).
+KOKKOS_INLINE_FUNCTION void wlc_pow(double l, double lm, double kp, double ks, double m, bool m2, double& tension,
+                                    double& energy)
+{
+    double x = l / lm;
+    if (x > 1.0 - 1e-9) x = 1.0 - 1e-9;
+    const double q = 1.0 - x;
+    const double lpow = m2 ? l * l : std::pow(l, m); // l^m
+    tension = ks * (0.25 / (q * q) - 0.25 + x) - kp / lpow;
+    energy = ks * lm * (3.0 * x * x - 2.0 * x * x * x) / (4.0 * q) + kp * l / ((m - 1.0) * lpow);
+}
 
 /// Per-element scratch and per-link constants (l_m,i, k_p,i), sized for one Cells.
 struct Workspace {
