@@ -119,7 +119,10 @@ int main(int argc, char** argv)
                 if (!quiet) log::info(sim.info(false));
                 sim.setup();
                 sim.run();
-                if (hash && env.rank() == 0) std::cout << sim.state_hashes() << std::flush;
+                if (hash) {
+                    const std::string h = sim.state_hashes(); // collective
+                    if (env.rank() == 0) std::cout << h << std::flush;
+                }
             }
         }
     } catch (const Error& e) {

@@ -1,16 +1,26 @@
-# Tests that run the driver: bitwise reproducibility across thread counts, the generated deck reference.
+# Tests that run the driver: bitwise reproducibility across threads and ranks, the deck reference.
 set(compare ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_runs.sh)
+set(mpi_launch "${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe")
+set(test_env "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
 foreach(scene bitwise_tube bitwise_box)
+  set(deck ${CMAKE_CURRENT_SOURCE_DIR}/decks/${scene}.yaml)
   add_test(NAME ${scene}_threads_1_vs_2
-           COMMAND ${compare} $<TARGET_FILE:hemoscale> ${CMAKE_CURRENT_SOURCE_DIR}/decks/${scene}.yaml
-                   ${CMAKE_CURRENT_BINARY_DIR}/out/${scene} "--threads 1" "--threads 2")
-  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2
-    ENVIRONMENT "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
+           COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t
+                   "" "--threads 1" "" "--threads 2")
+  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  add_test(NAME ${scene}_ranks_1_vs_2
+           COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r
+                   "" "--threads 1" "${mpi_launch}" "--threads 1")
+  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 
 # docs/parameters.md must be what `hemoscale deck-reference` prints (regenerate it when this fails).
 add_test(NAME deck_reference_is_current
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hemoscale> -DDOC=${PROJECT_SOURCE_DIR}/docs/parameters.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_reference.cmake)
-set_tests_properties(deck_reference_is_current PROPERTIES LABELS "unit"
-  ENVIRONMENT "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
+set_tests_properties(deck_reference_is_current PROPERTIES LABELS "unit" ENVIRONMENT "${test_env}")
+
+# The checkpoint tests on two ranks (different slab splits on write and read).
+if(TARGET test_checkpoint)
+  hemoscale_add_test(test_checkpoint SOURCES unit/core/test_checkpoint.cpp LABELS unit RANKS 2 THREADS 1)
+endif()

@@ -144,7 +144,7 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
 {
     // Fraction t in (0, 1] along e_q where |p_perp + t e_perp| = R (lattice units, axis at y = z = 0).
     const double R = domain.tube_radius() / domain.dx();
-    const auto n = domain.nodes();
+    const auto n = lat.n(); // this slab's planes; y and z are whole
     std::vector<WallLink> links;
     for (long k = 0; k < n[2]; ++k)
         for (long j = 0; j < n[1]; ++j) {
@@ -184,23 +184,22 @@ void FluidLBM::setup(Context& ctx)
         throw Error("module '" + name() + "': the scene's time step differs from the fluid's (dt = " +
                     log::fmt(dt_) + " s); the fluid sets the time scale");
     body_force_ = {units_.to_lattice(gradient_, dim::pressure_gradient), 0.0, 0.0};
-    lattice_ = std::make_unique<AALattice>(domain_, 1.0);
+    decomp_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
+    lattice_ = std::make_unique<AALattice>(domain_, 1.0, std::array<double, 3>{0, 0, 0}, &decomp_);
     if (top_velocity_ != 0.0 || bottom_velocity_ != 0.0) {
         const double top = units_.to_lattice(top_velocity_, dim::velocity);
         const double bottom = units_.to_lattice(bottom_velocity_, dim::velocity);
-        std::vector<std::array<double, 4>> uw;
-        const auto n = domain_.nodes();
-        for (long k = 0; k < n[2]; ++k)
-            for (long j : {0L, n[1] - 1})
-                for (long i = 0; i < n[0]; ++i)
-                    uw.push_back({double(lattice_->index(i, j, k)), j == 0 ? bottom : top, 0.0, 0.0});
-        lattice_->set_wall_velocity(uw);
+        const long ny = domain_.nodes()[1];
+        lattice_->set_wall_velocity([=](long, long j, long) {
+            return std::array<double, 3>{j <= 0 ? bottom : (j >= ny - 1 ? top : 0.0), 0.0, 0.0};
+        });
     }
     if (wall_ == "bouzidi")
         lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
-    const auto n = domain_.nodes();
+    const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
-    fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n};
+    fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n,
+               lattice_->x_offset()};
     ctx.fields().publish(name() + ".velocity", fields_, name());
     ctx.fields().publish(name() + ".density", fields_, name());
     for (const auto& src : ctx.fields().matching("node_force"))
@@ -256,11 +255,13 @@ double FluidLBM::analytic_flow_rate() const
 double FluidLBM::flow_rate()
 {
     update_macroscopic();
-    // Fixed-order sum (x fastest): independent of the thread count.
-    const auto n = domain_.nodes();
+    // Fixed-order sum over this slab (x fastest), then over ranks: independent of the thread
+    // count, and of the rank count to round-off (reductions never feed back into the fields).
+    const auto n = lattice_->n();
     double s = 0.0;
     const long nodes = n[0] * n[1] * n[2];
     for (long c = 0; c < nodes; ++c) s += fields_.u(3 * c);
+    s = decomp_.sum(s);
     const double ux_mean_volume = s * dx_ * dx_ * dx_ / domain_.length(); // sum u dV / L, lattice velocity
     return ux_mean_volume * dx_ / units_.dt();
 }
@@ -268,7 +269,7 @@ double FluidLBM::flow_rate()
 void FluidLBM::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
 {
     update_macroscopic();
-    const auto n = domain_.nodes();
+    const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
     double mass = 0.0, umax = 0.0, ke = 0.0, ux = 0.0;
     for (long c = 0; c < nodes; ++c) {
@@ -281,6 +282,10 @@ void FluidLBM::diagnostics(std::vector<std::pair<std::string, double>>& values, 
         ke += 0.5 * r * u2;
         umax = std::max(umax, std::sqrt(u2));
     }
+    mass = decomp_.sum(mass);
+    ke = decomp_.sum(ke);
+    ux = decomp_.sum(ux);
+    umax = decomp_.max(umax);
     const double vel = dx_ / units_.dt();
     const double q = ux * dx_ * dx_ * dx_ / domain_.length() * vel;
     values.push_back({name() + ".flow_rate", q});
@@ -300,9 +305,10 @@ void FluidLBM::diagnostics(std::vector<std::pair<std::string, double>>& values, 
 void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
 {
     update_macroscopic();
-    const auto n = domain_.nodes();
+    const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
-    GridSlab slab{{n[0], n[1], n[2]}, {0, 0, 0}, {n[0], n[1], n[2]}};
+    const auto ng = domain_.nodes();
+    GridSlab slab{{ng[0], ng[1], ng[2]}, {lattice_->x_offset(), 0, 0}, {n[0], n[1], n[2]}};
     const auto o = domain_.origin();
     GridGeometry g{{o[0] * 1e6, o[1] * 1e6, o[2] * 1e6}, dx_ * 1e6};
     std::vector<double> buf(3 * nodes);

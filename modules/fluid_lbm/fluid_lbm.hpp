@@ -26,7 +26,8 @@ namespace hemoscale::fluid_lbm {
 struct FluidFields {
     Kokkos::View<double*> rho; ///< [nz][ny][nx]
     Kokkos::View<double*> u;   ///< [nz][ny][nx][3], half-force velocity
-    std::array<long, 3> n;
+    std::array<long, 3> n;     ///< this rank's slab (x: owned planes)
+    long x_offset = 0;         ///< global index of the slab's first plane
 };
 
 /// A node force density (lattice units) that a coupling module provides to the fluid: [3][nz][ny][nx].
@@ -85,6 +86,7 @@ private:
     std::string wall_;
     double top_velocity_ = 0.0, bottom_velocity_ = 0.0; ///< channel walls along x, m/s
     long fluid_nodes_estimate_ = 0;
+    SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
     FluidFields fields_;
     Kokkos::View<double*> node_force_;           ///< gathered, lattice units; empty without providers

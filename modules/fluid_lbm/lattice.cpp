@@ -6,6 +6,7 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <functional>
 #include <cstdlib>
 #include <cstring>
 
@@ -136,8 +137,12 @@ struct AAMoments {
 
 } // namespace
 
-AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0) : n_(domain.nodes())
+AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0, const SlabDecomposition* decomp)
+    : n_(domain.nodes())
 {
+    decomp_ = decomp ? *decomp : SlabDecomposition(MPI_COMM_SELF, n_[0], 1);
+    x0_ = decomp_.offset();
+    n_[0] = decomp_.count();
     px_ = n_[0] + 2;
     py_ = n_[1] + 2;
     pz_ = n_[2] + 2;
@@ -155,51 +160,59 @@ AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0
 #endif
     f_ = PopView(mem_, Q * padded_);
 
-    // Mask over the padded grid: interior from the domain, ghosts from their periodic image or solid.
+    // Mask over the padded slab from the global geometry: x wraps (the flow axis is periodic, and
+    // the x-ghost planes are real planes of the neighbouring ranks); y and z wrap where periodic,
+    // and are solid beyond a non-periodic face.
     mask_h_ = Kokkos::View<std::uint8_t*, Kokkos::HostSpace>("fluid_lbm::mask", padded_);
     const auto periodic = domain.periodic();
-    for (long k = 0; k < n_[2]; ++k)
-        for (long j = 0; j < n_[1]; ++j)
-            for (long i = 0; i < n_[0]; ++i) {
-                const bool s = domain.solid(i, j, k);
-                mask_h_(index(i, j, k)) = s ? 1 : 0;
-                if (!s) ++fluid_nodes_;
+    const long NX = decomp_.nx_global();
+    const std::array<long, 3> ng{NX, n_[1], n_[2]};
+    auto global_solid = [&](long gi, long j, long k) {
+        long c[3] = {(gi % NX + NX) % NX, j, k};
+        for (int d = 1; d < 3; ++d)
+            if (c[d] < 0 || c[d] >= ng[d]) {
+                if (!periodic[d]) return true;
+                c[d] = (c[d] + ng[d]) % ng[d];
             }
-    if (fluid_nodes_ == 0) throw Error("the domain has no fluid node; check the domain size against dx");
-    std::vector<std::array<long, 2>> pairs;
-    auto inside = [&](long i, long j, long k) {
-        return i >= 0 && i < n_[0] && j >= 0 && j < n_[1] && k >= 0 && k < n_[2];
+        return domain.solid(c[0], c[1], c[2]);
     };
     for (long k = -1; k <= n_[2]; ++k)
         for (long j = -1; j <= n_[1]; ++j)
             for (long i = -1; i <= n_[0]; ++i) {
-                if (inside(i, j, k)) continue;
-                long c[3] = {i, j, k};
-                bool imaged = true;
-                for (int d = 0; d < 3; ++d)
-                    if (c[d] < 0 || c[d] >= n_[d]) {
-                        if (periodic[d]) c[d] = (c[d] + n_[d]) % n_[d];
-                        else imaged = false;
-                    }
-                const long g = index(i, j, k);
-                if (imaged) {
-                    const long p = index(c[0], c[1], c[2]);
-                    ghost_images_.push_back({g, p});
-                    mask_h_(g) = mask_h_(p);
-                    if (!mask_h_(p)) pairs.push_back({g, p});
-                } else {
-                    mask_h_(g) = 1;
+                const bool sol = global_solid(x0_ + i, j, k);
+                mask_h_(index(i, j, k)) = sol ? 1 : 0;
+                if (!sol && i >= 0 && i < n_[0] && j >= 0 && j < n_[1] && k >= 0 && k < n_[2]) ++fluid_nodes_;
+            }
+    auto yz_inside = [&](long j, long k) { return j >= 0 && j < n_[1] && k >= 0 && k < n_[2]; };
+
+    // y/z ghosts of the owned planes: (ghost, image) pairs for the fill, (ghost, image, slot)
+    // triples for the fold; the writer of a folded slot may sit on an x-ghost plane (another rank).
+    std::vector<std::array<long, 2>> pairs;
+    std::vector<std::array<long, 3>> triples;
+    for (long k = -1; k <= n_[2]; ++k)
+        for (long j = -1; j <= n_[1]; ++j) {
+            if (yz_inside(j, k)) continue;
+            long c[2] = {j, k};
+            bool imaged = true;
+            for (int d = 0; d < 2; ++d)
+                if (c[d] < 0 || c[d] >= n_[d + 1]) {
+                    if (periodic[d + 1]) c[d] = (c[d] + n_[d + 1]) % n_[d + 1];
+                    else imaged = false;
+                }
+            if (!imaged) continue;
+            for (long i = 0; i < n_[0]; ++i) {
+                const long g = index(i, j, k), p = index(i, c[0], c[1]);
+                ghost_images_.push_back({g, p});
+                if (mask_h_(g)) continue;
+                pairs.push_back({g, p});
+                for (int q = 1; q < Q; ++q) {
+                    const long wj = j - cy[q], wk = k - cz[q];
+                    if (yz_inside(wj, wk) && !mask_h_(index(i - cx[q], wj, wk))) triples.push_back({g, p, q});
                 }
             }
-    // Fold: slot q of ghost g was written by the interior fluid node g - e_q.
-    std::vector<std::array<long, 3>> triples;
-    for (const auto& [g, p] : pairs) {
-        const long gi = g % px_ - 1, gj = (g / px_) % py_ - 1, gk = g / (px_ * py_) - 1;
-        for (int q = 1; q < Q; ++q) {
-            const long si = gi - cx[q], sj = gj - cy[q], sk = gk - cz[q];
-            if (inside(si, sj, sk) && !mask_h_(index(si, sj, sk))) triples.push_back({g, p, q});
         }
-    }
+    // x-ghost planes of solid nodes take their wall velocity from the owned plane at the same (j, k)
+    // of a straight geometry; set_wall_velocity handles y/z images only (planar moving walls).
     ghost_pairs_ = Kokkos::View<long* [2]>("fluid_lbm::ghost_pairs", pairs.size());
     fold_triples_ = Kokkos::View<long* [3]>("fluid_lbm::fold_triples", triples.size());
     for (std::size_t t = 0; t < pairs.size(); ++t) {
@@ -208,6 +221,32 @@ AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0
     }
     for (std::size_t t = 0; t < triples.size(); ++t)
         for (int d = 0; d < 3; ++d) fold_triples_(t, d) = triples[t][d];
+
+    // x-plane fold: slot q (with cx = -1 on the left ghost plane, +1 on the right one) of padded
+    // node (j, k) of a ghost plane was written by the fluid node one plane inwards; the receiving
+    // rank copies it into its own outermost plane where that node is fluid.
+    const long plane = py_ * pz_;
+    constexpr int slots_plus_list[5] = {1, 4, 5, 6, 7}, slots_minus_list[5] = {10, 13, 14, 15, 16};
+    std::vector<std::array<long, 3>> xfold;
+    for (long k = -1; k <= n_[2]; ++k)
+        for (long j = -1; j <= n_[1]; ++j)
+            for (int q = 1; q < Q; ++q) {
+                if (cx[q] == 0) continue;
+                const long wj = j - cy[q], wk = k - cz[q];
+                if (!yz_inside(wj, wk)) continue;
+                // Received on my last plane from the right rank's ghost plane -1 (cx = -1): the
+                // writer is the right rank's plane 0, my ghost plane n; target my plane n-1.
+                // Received on my plane 0 from the left rank's ghost plane n (cx = +1): writer at my ghost -1.
+                const long wi = cx[q] < 0 ? n_[0] : -1, ti = cx[q] < 0 ? n_[0] - 1 : 0;
+                if (mask_h_(index(wi, wj, wk)) || mask_h_(index(ti, j, k))) continue;
+                long slot = 0; // position of q in the 5 packed slots of its sign
+                const int* list = cx[q] < 0 ? slots_minus_list : slots_plus_list;
+                while (list[slot] != q) ++slot;
+                xfold.push_back({(j + 1) + py_ * (k + 1), long(q), slot});
+            }
+    xfold_ = Kokkos::View<long* [3]>("fluid_lbm::xfold", xfold.size());
+    for (std::size_t t = 0; t < xfold.size(); ++t)
+        for (int d = 0; d < 3; ++d) xfold_(t, d) = xfold[t][d];
 
     // Rows: bulk rows (every node fluid, no solid neighbour) take the branch-free path.
     std::vector<std::array<long, 2>> bulk, boundary;
@@ -232,10 +271,9 @@ AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0
         }
         return out;
     };
-    auto b = to_view(bulk, "fluid_lbm::bulk_rows");
-    auto s = to_view(boundary, "fluid_lbm::boundary_rows");
-    rows_bulk_ = b;
-    rows_boundary_ = s;
+    rows_bulk_ = to_view(bulk, "fluid_lbm::bulk_rows");
+    rows_boundary_ = to_view(boundary, "fluid_lbm::boundary_rows");
+    xbuf_.assign(4 * 5 * std::size_t(plane), 0.0);
     initialise(rho0, u0);
 }
 
@@ -249,27 +287,35 @@ double AALattice::bytes() const
 
 std::uint64_t AALattice::hash() const
 {
-    std::uint64_t h = 1469598103934665603ULL;
-    auto mix = [&h](std::uint64_t v) {
+    // One FNV-1a hash per owned x-plane, then a hash of the plane hashes in global plane order:
+    // the same value for any number of ranks.
+    auto fnv = [](std::uint64_t h, std::uint64_t v) {
         for (int b = 0; b < 8; ++b) {
             h ^= (v >> (8 * b)) & 0xffu;
             h *= 1099511628211ULL;
         }
+        return h;
     };
-    mix(static_cast<std::uint64_t>(steps_));
-    for (long k = 0; k < n_[2]; ++k)
-        for (long j = 0; j < n_[1]; ++j)
-            for (long i = 0; i < n_[0]; ++i) {
+    std::vector<unsigned long long> planes(n_[0]);
+    for (long i = 0; i < n_[0]; ++i) {
+        std::uint64_t h = 1469598103934665603ULL;
+        for (long k = 0; k < n_[2]; ++k)
+            for (long j = 0; j < n_[1]; ++j) {
                 const long x = index(i, j, k);
                 if (mask_h_(x)) continue;
                 for (int q = 0; q < Q; ++q) {
                     std::uint64_t v;
                     const double d = f_(q * padded_ + x);
                     std::memcpy(&v, &d, sizeof v);
-                    mix(v);
+                    h = fnv(h, v);
                 }
             }
-    return h;
+        planes[i] = h;
+    }
+    const auto all = decomp_.gather(planes);
+    std::uint64_t h = fnv(1469598103934665603ULL, static_cast<std::uint64_t>(steps_));
+    for (auto v : all) h = fnv(h, v);
+    return h; // meaningful on rank 0
 }
 
 void AALattice::initialise(double rho, std::array<double, 3> u)
@@ -313,6 +359,7 @@ void AALattice::set_populations(long i, long j, long k, const double (&fin)[Q])
 
 void AALattice::fill_ghosts()
 {
+    // 1. y/z ghosts of the owned planes from their images (local).
     auto f = f_;
     auto pairs = ghost_pairs_;
     const long P = padded_;
@@ -322,13 +369,84 @@ void AALattice::fill_ghosts()
             const long g = pairs(t, 0), p = pairs(t, 1);
             for (int q = 0; q < Q; ++q) f(q * P + g) = f(q * P + p);
         });
+    Kokkos::fence();
+    // 2. x-ghost planes (with their y/z ghosts) from the neighbouring slabs: only the 5 slots the
+    // outermost planes read from them (slots with cx = -1 on the left ghost plane, +1 on the right).
+    const long plane = py_ * pz_, n = 5 * plane;
+    double* to_left = xbuf_.data();
+    double* to_right = to_left + n;
+    double* from_left = to_right + n;
+    double* from_right = from_left + n;
+    pack_plane(0, +1, to_left);
+    pack_plane(n_[0] - 1, -1, to_right);
+    decomp_.exchange(to_left, to_right, from_left, from_right, n);
+    unpack_plane(-1, -1, from_left);
+    unpack_plane(n_[0], +1, from_right);
+}
+
+namespace {
+constexpr int slots_plus[5] = {1, 4, 5, 6, 7};       // cx = +1
+constexpr int slots_minus[5] = {10, 13, 14, 15, 16}; // cx = -1
+} // namespace
+
+void AALattice::pack_plane(long i, int sign, double* buf) const
+{
+    const long P = padded_, plane = py_ * pz_, px = px_;
+    PopView f = f_;
+    Kokkos::View<double*, Kokkos::HostSpace, Unmanaged> b(buf, 5 * plane);
+    Kokkos::Array<int, 5> sl;
+    for (int t = 0; t < 5; ++t) sl[t] = sign > 0 ? slots_plus[t] : slots_minus[t];
+    Kokkos::parallel_for(
+        "fluid_lbm::pack_plane", Kokkos::RangePolicy<ExecSpace>(0, plane), KOKKOS_LAMBDA(const long jk) {
+            for (int t = 0; t < 5; ++t) b(t * plane + jk) = f(sl[t] * P + (i + 1) + px * jk);
+        });
+    Kokkos::fence();
+}
+
+void AALattice::unpack_plane(long i, int sign, const double* buf)
+{
+    const long P = padded_, plane = py_ * pz_, px = px_;
+    PopView f = f_;
+    Kokkos::View<const double*, Kokkos::HostSpace, Unmanaged> b(buf, 5 * plane);
+    Kokkos::Array<int, 5> sl;
+    for (int t = 0; t < 5; ++t) sl[t] = sign > 0 ? slots_plus[t] : slots_minus[t];
+    Kokkos::parallel_for(
+        "fluid_lbm::unpack_plane", Kokkos::RangePolicy<ExecSpace>(0, plane), KOKKOS_LAMBDA(const long jk) {
+            for (int t = 0; t < 5; ++t) f(sl[t] * P + (i + 1) + px * jk) = b(t * plane + jk);
+        });
+    Kokkos::fence();
 }
 
 void AALattice::fold_ghosts()
 {
+    // 1. x: what streamed into my ghost planes goes to the neighbours' outermost planes
+    // (slots with cx = -1 from the left ghost plane, +1 from the right one).
+    const long P = padded_, plane = py_ * pz_, n = 5 * plane;
+    double* to_left = xbuf_.data();
+    double* to_right = to_left + n;
+    double* from_left = to_right + n;
+    double* from_right = from_left + n;
+    pack_plane(-1, -1, to_left);
+    pack_plane(n_[0], +1, to_right);
+    decomp_.exchange(to_left, to_right, from_left, from_right, n);
+    {
+        auto f = f_;
+        auto xf = xfold_;
+        const long nx = n_[0], px = px_;
+        Kokkos::View<const double*, Kokkos::HostSpace, Unmanaged> fl(from_left, n), fr(from_right, n);
+        Kokkos::parallel_for(
+            "fluid_lbm::xfold", Kokkos::RangePolicy<ExecSpace>(0, xf.extent(0)), KOKKOS_LAMBDA(const long t) {
+                const long jk = xf(t, 0);
+                const int q = int(xf(t, 1)), slot = int(xf(t, 2));
+                // cx < 0: from the right rank's ghost plane -1 into my last plane; cx > 0: from the left one.
+                const long i = cx[q] < 0 ? nx - 1 : 0;
+                f(q * P + (i + 1) + px * jk) = cx[q] < 0 ? fr(slot * plane + jk) : fl(slot * plane + jk);
+            });
+        Kokkos::fence();
+    }
+    // 2. y/z: what streamed into the y/z ghosts of the owned planes goes to their images.
     auto f = f_;
     auto tr = fold_triples_;
-    const long P = padded_;
     Kokkos::parallel_for(
         "fluid_lbm::AALattice::fold_ghosts", Kokkos::RangePolicy<ExecSpace>(0, tr.extent(0)),
         KOKKOS_LAMBDA(const long t) {
@@ -392,19 +510,18 @@ void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos:
     ++steps_;
 }
 
-void AALattice::set_wall_velocity(const std::vector<std::array<double, 4>>& nodes_u)
+void AALattice::set_wall_velocity(const std::function<std::array<double, 3>(long, long, long)>& u)
 {
     wall_u_ = Kokkos::View<double*>("fluid_lbm::wall_velocity", 3 * padded_);
-    for (const auto& e : nodes_u) {
-        const long x = static_cast<long>(e[0]);
-        if (x < 0 || x >= padded_ || !mask_h_(x)) throw Error("AALattice::set_wall_velocity: node is not solid");
-        for (int d = 0; d < 3; ++d) wall_u_(3 * x + d) = e[1 + d];
-    }
-    // Ghost solid nodes carry the velocity of their periodic image.
-    for (std::size_t t = 0; t < ghost_images_.size(); ++t) {
-        const auto [g, p] = ghost_images_[t];
-        for (int d = 0; d < 3; ++d) wall_u_(3 * g + d) = wall_u_(3 * p + d);
-    }
+    const long NX = decomp_.nx_global();
+    for (long k = -1; k <= n_[2]; ++k)
+        for (long j = -1; j <= n_[1]; ++j)
+            for (long i = -1; i <= n_[0]; ++i) {
+                const long x = index(i, j, k);
+                if (!mask_h_(x)) continue;
+                const auto v = u(((x0_ + i) % NX + NX) % NX, j, k);
+                for (int d = 0; d < 3; ++d) wall_u_(3 * x + d) = v[d];
+            }
 }
 
 void AALattice::set_wall_links(const std::vector<WallLink>& links_in, bool mass_correction)

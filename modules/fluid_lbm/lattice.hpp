@@ -17,11 +17,13 @@
 #pragma once
 #include "d3q19.hpp"
 
+#include "core/decomposition.hpp"
 #include "core/domain.hpp"
 
 #include <Kokkos_Core.hpp>
 
 #include <array>
+#include <functional>
 #include <cstdint>
 #include <vector>
 
@@ -41,8 +43,9 @@ struct WallLink {
 
 class AALattice {
 public:
-    /// `solid(i,j,k)` for the nodes of the domain (0 <= i < nx, ...).
-    AALattice(const Domain& domain, double rho0, std::array<double, 3> u0 = {0, 0, 0});
+    /// The slab of `decomp` (the whole domain without one) of `domain`, at rest at density rho0.
+    AALattice(const Domain& domain, double rho0, std::array<double, 3> u0 = {0, 0, 0},
+              const SlabDecomposition* decomp = nullptr);
     ~AALattice();
     AALattice(const AALattice&) = delete;
     AALattice& operator=(const AALattice&) = delete;
@@ -53,9 +56,10 @@ public:
     long steps() const { return steps_; }
     void set_steps(long s) { steps_ = s; links_ready_ = -1; }
 
-    /// Moving walls: (padded index of a solid node, u_x, u_y, u_z) in lattice units; the half-way
-    /// bounce-back off those nodes adds the wall's momentum (eqn:fsi1, with the reference density 1).
-    void set_wall_velocity(const std::vector<std::array<double, 4>>& nodes_u);
+    /// Moving walls: u(global i, j, k) in lattice units for every solid node (ghosts included, j and
+    /// k may be -1 or n); the half-way bounce-back off those nodes adds the wall's momentum
+    /// (eqn:fsi1, with the reference density 1).
+    void set_wall_velocity(const std::function<std::array<double, 3>(long, long, long)>& u);
     /// Interpolated (Bouzidi) bounce-back on these links; the other wall links stay half-way.
     /// With `mass_correction` the mass the interpolation adds or removes at a node is taken back
     /// from that node's rest population (local, so exact and independent of threads and ranks).
@@ -71,7 +75,9 @@ public:
     /// Set node (i,j,k) to a given population set (natural state); for tests and restarts.
     void set_populations(long i, long j, long k, const double (&f)[Q]);
 
-    std::array<long, 3> n() const { return n_; }
+    std::array<long, 3> n() const { return n_; }       ///< owned nodes (x: this slab's planes)
+    long x_offset() const { return x0_; }              ///< global index of the first owned plane
+    const SlabDecomposition& decomposition() const { return decomp_; }
     long padded() const { return padded_; }
     long fluid_nodes() const { return fluid_nodes_; }
     long rows_total() const { return long(rows_bulk_.extent(0) + rows_boundary_.extent(0)); }
@@ -89,10 +95,16 @@ public:
 private:
     void fill_ghosts();
     void fold_ghosts();
+    void pack_plane(long i, int sign, double* buf) const;
+    void unpack_plane(long i, int sign, const double* buf);
     void interpolate_links(bool before_odd);
     void prepare_links();
 
     std::array<long, 3> n_;
+    long x0_ = 0;
+    SlabDecomposition decomp_;
+    Kokkos::View<long* [3]> xfold_;                    ///< (padded j,k index, slot q, packed slot) of the x fold
+    std::vector<double> xbuf_;                         ///< x-plane exchange buffers
     long px_, py_, pz_, padded_;
     long fluid_nodes_ = 0;
     double* mem_ = nullptr;

@@ -1,13 +1,19 @@
 #!/usr/bin/env bash
-# compare_runs.sh HEMOSCALE DECK OUTDIR "ARGS A" "ARGS B" [extra run args...]
-# Runs DECK twice with different launch arguments and requires identical state hashes (bitwise).
+# compare_runs.sh HEMOSCALE DECK OUTDIR "LAUNCH A" "ARGS A" "LAUNCH B" "ARGS B"
+# Runs DECK twice (LAUNCH: "" or e.g. "mpirun -np 2 --oversubscribe") and requires identical state
+# hashes (bitwise fields) and time-series scalars equal to 1e-12 relative.
 set -euo pipefail
-exe=$1 deck=$2 out=$3 a=$4 b=$5
-shift 5
-ha=$($exe run "$deck" --quiet --state-hash --out "$out/a" $a "$@" | grep '^state hash')
-hb=$($exe run "$deck" --quiet --state-hash --out "$out/b" $b "$@" | grep '^state hash')
-echo "[$a] $ha"
-echo "[$b] $hb"
+exe=$1 deck=$2 out=$3 la=$4 a=$5 lb=$6 b=$7
+ha=$($la $exe run "$deck" --quiet --state-hash --out "$out/a" $a | grep '^state hash')
+hb=$($lb $exe run "$deck" --quiet --state-hash --out "$out/b" $b | grep '^state hash')
+echo "[$la $a] $ha"
+echo "[$lb $b] $hb"
 [ -n "$ha" ] || { echo "no state hash printed"; exit 1; }
-[ "$ha" = "$hb" ] || { echo "FAIL: states differ between '$a' and '$b'"; exit 1; }
-echo "bitwise identical"
+[ "$ha" = "$hb" ] || { echo "FAIL: states differ"; exit 1; }
+echo "fields bitwise identical"
+# Scalars: same rows and columns, every value within 1e-12 relative (absolute floor 1e-300).
+paste -d, "$out/a/series.csv" "$out/b/series.csv" | awk -F, 'NR == 1 { n = NF / 2; next }
+  { for (i = 1; i <= n; i++) { x = $i; y = $(i + n); d = x - y; if (d < 0) d = -d;
+      m = (x < 0 ? -x : x); if ((y < 0 ? -y : y) > m) m = (y < 0 ? -y : y);
+      if (d > 1e-12 * m + 1e-300) { printf "FAIL: row %d column %d: %s vs %s\n", NR, i, x, y; bad = 1 } } }
+  END { if (bad) exit 1; print "scalars agree to 1e-12" }'

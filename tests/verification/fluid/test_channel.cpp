@@ -93,10 +93,7 @@ TEST(ChannelCouette, LinearProfileToRoundOffForBgkAndTrt)
         const Domain d = Domain::make(Shape::Channel, 1.0, 2, 2, H);
         AALattice lat(d, 1.0);
         const double U = 0.01;
-        std::vector<std::array<double, 4>> uw;
-        for (long k = 0; k < 2; ++k)
-            for (long i = 0; i < 2; ++i) uw.push_back({double(lat.index(i, H + 1, k)), U, 0.0, 0.0});
-        lat.set_wall_velocity(uw);
+        lat.set_wall_velocity([&](long, long j, long) { return std::array<double, 3>{j > H ? U : 0.0, 0.0, 0.0}; });
         const double nu = (1.0 / c.omega_plus - 0.5) / 3.0;
         long steps = long(36.0 / (nu * (pi / H) * (pi / H)));
         steps += steps % 2;

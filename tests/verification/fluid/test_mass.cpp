@@ -62,13 +62,7 @@ TEST(Mass, ConservedToRoundOffWithMovingWalls)
 {
     const Domain d = Domain::make(Shape::Channel, 1.0, 4, 4, 16);
     AALattice lat(d, 1.0);
-    std::vector<std::array<double, 4>> uw;
-    for (long k = 0; k < 4; ++k)
-        for (long i = 0; i < 4; ++i) {
-            uw.push_back({double(lat.index(i, 17, k)), 0.02, 0.0, 0.0});
-            uw.push_back({double(lat.index(i, 0, k)), -0.01, 0.0, 0.0});
-        }
-    lat.set_wall_velocity(uw);
+    lat.set_wall_velocity([](long, long j, long) { return std::array<double, 3>{j >= 17 ? 0.02 : -0.01, 0.0, 0.0}; });
     const double m0 = total_mass(lat);
     for (long s = 0; s < steps; ++s) lat.step(Collision::bgk(0.8), {0, 0, 0}, {});
     const double drift = std::abs(total_mass(lat) / m0 - 1.0);

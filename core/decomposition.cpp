@@ -1,0 +1,93 @@
+// hemoscale — core/decomposition.cpp
+#include "decomposition.hpp"
+
+#include "error.hpp"
+
+#include <algorithm>
+#include <cstring>
+#include <string>
+
+namespace hemoscale {
+
+SlabDecomposition::SlabDecomposition(MPI_Comm comm, long nx, long min_planes) : comm_(comm), nx_(nx)
+{
+    MPI_Comm_rank(comm, &rank_);
+    MPI_Comm_size(comm, &size_);
+    if (nx / size_ < min_planes)
+        throw Error("the lattice has " + std::to_string(nx) + " planes along the flow axis, too few for " +
+                    std::to_string(size_) + " MPI ranks (each needs at least " + std::to_string(min_planes) +
+                    "); run on at most " + std::to_string(std::max(1L, nx / min_planes)) +
+                    " ranks or lengthen the domain");
+    offset_ = offset_of(rank_);
+    count_ = count_of(rank_);
+    left_ = (rank_ + size_ - 1) % size_;
+    right_ = (rank_ + 1) % size_;
+}
+
+long SlabDecomposition::count_of(int r) const { return nx_ / size_ + (r < nx_ % size_ ? 1 : 0); }
+long SlabDecomposition::offset_of(int r) const { return r * (nx_ / size_) + std::min<long>(r, nx_ % size_); }
+
+int SlabDecomposition::owner(long i) const
+{
+    for (int r = 0; r < size_; ++r)
+        if (i < offset_of(r) + count_of(r)) return r;
+    return size_ - 1;
+}
+
+void SlabDecomposition::exchange(const double* to_left, const double* to_right, double* from_left, double* from_right,
+                                 long n) const
+{
+    if (size_ == 1) {
+        // Periodic self-exchange: what goes out on the left comes back in on the right.
+        std::memcpy(from_right, to_left, sizeof(double) * n);
+        std::memcpy(from_left, to_right, sizeof(double) * n);
+        return;
+    }
+    // Counts above INT_MAX would need chunking; planes are far smaller.
+    MPI_Sendrecv(to_left, int(n), MPI_DOUBLE, left_, 11, from_right, int(n), MPI_DOUBLE, right_, 11, comm_,
+                 MPI_STATUS_IGNORE);
+    MPI_Sendrecv(to_right, int(n), MPI_DOUBLE, right_, 12, from_left, int(n), MPI_DOUBLE, left_, 12, comm_,
+                 MPI_STATUS_IGNORE);
+}
+
+double SlabDecomposition::sum(double v) const
+{
+    double out = v;
+    if (size_ > 1) MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_SUM, comm_);
+    return out;
+}
+
+double SlabDecomposition::max(double v) const
+{
+    double out = v;
+    if (size_ > 1) MPI_Allreduce(&v, &out, 1, MPI_DOUBLE, MPI_MAX, comm_);
+    return out;
+}
+
+long SlabDecomposition::sum(long v) const
+{
+    long out = v;
+    if (size_ > 1) MPI_Allreduce(&v, &out, 1, MPI_LONG, MPI_SUM, comm_);
+    return out;
+}
+
+std::vector<unsigned long long> SlabDecomposition::gather(const std::vector<unsigned long long>& mine) const
+{
+    const int n = int(mine.size());
+    std::vector<int> counts(size_), displs(size_);
+    MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
+    std::vector<unsigned long long> all;
+    if (rank_ == 0) {
+        int total = 0;
+        for (int r = 0; r < size_; ++r) {
+            displs[r] = total;
+            total += counts[r];
+        }
+        all.resize(total);
+    }
+    MPI_Gatherv(mine.data(), n, MPI_UNSIGNED_LONG_LONG, all.data(), counts.data(), displs.data(),
+                MPI_UNSIGNED_LONG_LONG, 0, comm_);
+    return all;
+}
+
+} // namespace hemoscale

@@ -1,0 +1,51 @@
+// hemoscale — core/decomposition.hpp
+/// \file
+/// \brief The split of the lattice into slabs of x-planes (the flow axis) over MPI ranks, and the
+/// only MPI calls a module makes: neighbour exchanges of planes and reductions.
+///
+/// Rank r owns planes [offset, offset + count); the first nx % size ranks own one plane more.
+/// Neighbours are periodic (the flow axis is periodic); with one rank both neighbours are itself and
+/// exchanges are plain copies.
+#pragma once
+#include <mpi.h>
+
+#include <vector>
+
+namespace hemoscale {
+
+class SlabDecomposition {
+public:
+    SlabDecomposition() = default;
+    /// Throws hemoscale::Error when a rank would own fewer than `min_planes` planes.
+    SlabDecomposition(MPI_Comm comm, long nx_global, long min_planes = 2);
+
+    MPI_Comm comm() const { return comm_; }
+    int rank() const { return rank_; }
+    int size() const { return size_; }
+    long nx_global() const { return nx_; }
+    long offset() const { return offset_; }
+    long count() const { return count_; }
+    int left() const { return left_; }
+    int right() const { return right_; }
+    /// Owner of global plane i (0 <= i < nx).
+    int owner(long i) const;
+    long offset_of(int rank) const;
+    long count_of(int rank) const;
+
+    /// Send `to_left` to the left neighbour and `to_right` to the right one; receive what they
+    /// send into `from_left` / `from_right`. All four buffers hold n doubles.
+    void exchange(const double* to_left, const double* to_right, double* from_left, double* from_right,
+                  long n) const;
+    double sum(double v) const;
+    double max(double v) const;
+    long sum(long v) const;
+    /// Gather n values per rank on rank 0, in rank order (others get an empty vector).
+    std::vector<unsigned long long> gather(const std::vector<unsigned long long>& mine) const;
+
+private:
+    MPI_Comm comm_ = MPI_COMM_SELF;
+    int rank_ = 0, size_ = 1, left_ = 0, right_ = 0;
+    long nx_ = 1, offset_ = 0, count_ = 1;
+};
+
+} // namespace hemoscale
