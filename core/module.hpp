@@ -21,6 +21,8 @@ namespace hemoscale {
 class Context;
 class OutputWriter;
 class Report;
+class CheckpointWriter;
+class CheckpointReader;
 
 /// The phases of one step, in the order the scheduler runs them.
 enum class Phase : int {
@@ -82,6 +84,10 @@ public:
                              std::vector<std::string>& /*units*/) {}
     /// Write this module's output for the current output time (collective).
     virtual void write_output(OutputWriter& /*out*/, const StepInfo& /*step*/) {}
+    /// Write everything needed to continue bitwise into the module's group `name()` (collective).
+    virtual void write_checkpoint(CheckpointWriter& /*w*/) {}
+    /// Restore from a checkpoint after setup() (collective); refuse a mismatching one with an Error.
+    virtual void read_checkpoint(const CheckpointReader& /*r*/) {}
     /// Bytes of memory this module holds (for `info`); an estimate before setup is fine.
     virtual double memory_bytes() const { return 0.0; }
     /// Work units done per step (fluid: node updates), for MLUPS in the progress line.

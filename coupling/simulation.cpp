@@ -1,6 +1,7 @@
 // hemoscale — coupling/simulation.cpp
 #include "simulation.hpp"
 
+#include "core/checkpoint.hpp"
 #include "core/environment.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -9,6 +10,7 @@
 #include <Kokkos_Core.hpp>
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -62,6 +64,13 @@ ParameterSchema output_schema()
         .default_value("100")
         .min(0, true, "cannot be negative")
         .max(10000000, true, "too many points");
+    s.integer("checkpoints", "Checkpoints over the run, evenly spaced, the last at the end (0: none). SIGINT "
+                             "and SIGTERM always write one.")
+        .default_value("1")
+        .min(0, true, "cannot be negative")
+        .max(100000, true, "too many checkpoints");
+    s.integer("keep_checkpoints", "How many of the newest checkpoints to keep.").default_value("3").min(1, true,
+        "at least the newest one is kept");
     return s;
 }
 
@@ -74,6 +83,9 @@ std::string fmt_time(double s)
     else std::snprintf(b, sizeof b, "%dh%02dm", int(s / 3600), int(s / 60) % 60);
     return b;
 }
+
+volatile std::sig_atomic_t g_signal = 0;
+extern "C" void on_signal(int sig) { g_signal = sig; }
 
 std::string json_escape(const std::string& s)
 {
@@ -179,7 +191,9 @@ Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunO
     duration_ = total_steps_ * dt;
     out_dir_ = !options_.out_dir.empty() ? options_.out_dir
                                          : (out.has("dir") ? out.string("dir") : "out/" + name_);
-    const long snaps = out.integer("snapshots"), pts = out.integer("series");
+    const long snaps = out.integer("snapshots"), pts = out.integer("series"), ckpts = out.integer("checkpoints");
+    checkpoint_every_ = ckpts > 0 ? std::max(1L, total_steps_ / ckpts) : 0;
+    keep_checkpoints_ = int(out.integer("keep_checkpoints"));
     write_fields_ = snaps > 0;
     output_every_ = snaps > 0 ? std::max(1L, total_steps_ / snaps) : 0;
     series_every_ = pts > 0 ? std::max(1L, total_steps_ / pts) : 0;
@@ -210,7 +224,40 @@ void Simulation::setup()
         cols.push_back(v[i].first);
         units.push_back(u[i]);
     }
-    if (series_every_ > 0) series_ = std::make_unique<TimeSeries>(comm_, out_dir_ + "/series", cols, units);
+    if (series_every_ > 0 && options_.restart.empty())
+        series_ = std::make_unique<TimeSeries>(comm_, out_dir_ + "/series", cols, units);
+    if (!options_.restart.empty()) {
+        restart(options_.restart);
+        // The continued run's scalars go beside the first run's, not over them.
+        if (series_every_ > 0)
+            series_ = std::make_unique<TimeSeries>(comm_, out_dir_ + "/series_from_" + std::to_string(step_), cols,
+                                                   units);
+    }
+}
+
+std::string Simulation::write_checkpoint()
+{
+    const auto t0 = std::chrono::steady_clock::now();
+    CheckpointWriter w(comm_, out_dir_, step_, step_ * units_.dt());
+    w.attribute("", "deck", deck_.resolved_yaml());
+    for (const auto& m : scheduler_.modules()) m->write_checkpoint(w);
+    const std::string path = w.commit(keep_checkpoints_);
+    scheduler_.add_timing("output", "checkpoint", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return path;
+}
+
+void Simulation::restart(const std::string& path)
+{
+    CheckpointReader r(comm_, path);
+    if (r.step() > total_steps_)
+        throw Error("checkpoint " + path + " is at step " + std::to_string(r.step()) + ", beyond the run's " +
+                    std::to_string(total_steps_) + " steps; lengthen time.* or use --steps");
+    if (!r.deck().empty() && r.deck() != deck_.resolved_yaml())
+        log::warn("the deck differs from the one checkpoint " + path +
+                  " was written with; continuing (modules check that their state fits)");
+    for (const auto& m : scheduler_.modules()) m->read_checkpoint(r);
+    step_ = r.step();
+    log::info(log::fmt("restarted from ", path, " at step ", step_, " (t = ", step_ * units_.dt(), " s)"));
 }
 
 void Simulation::write_output()
@@ -257,8 +304,14 @@ long Simulation::run()
     const bool tty = log::is_terminal();
     log::info(log::fmt("running ", total_steps_, " steps of dt = ", units_.dt(), " s (", duration_,
                        " s simulated) -> ", out_dir_));
-    if (write_fields_) write_output();
-    if (series_) write_series();
+    const bool fresh = options_.restart.empty();
+    if (write_fields_ && fresh) write_output();
+    if (series_ && fresh) write_series();
+    g_signal = 0;
+    auto old_int = std::signal(SIGINT, on_signal);
+    auto old_term = std::signal(SIGTERM, on_signal);
+    int nranks = 1;
+    MPI_Comm_size(comm_, &nranks);
     const auto t0 = clock::now();
     auto last = t0;
     const long start = step_;
@@ -269,6 +322,21 @@ long Simulation::run()
         const bool last_step = step_ == total_steps_;
         if (series_ && (step_ % series_every_ == 0 || last_step)) write_series();
         if (write_fields_ && (step_ % output_every_ == 0 || last_step)) write_output();
+        if (checkpoint_every_ > 0 && (step_ % checkpoint_every_ == 0 || last_step)) write_checkpoint();
+        // A signal stops every rank at the same step: agreed on every 8 steps (and at the end).
+        if (step_ % 8 == 0 || last_step) {
+            int sig = int(g_signal), any = sig;
+            if (nranks > 1) MPI_Allreduce(&sig, &any, 1, MPI_INT, MPI_MAX, comm_);
+            if (any && !last_step) {
+                const std::string path = write_checkpoint();
+                interrupted_ = any;
+                if (tty && options_.progress && log::rank() == 0) std::cout << std::endl;
+                log::info(log::fmt("stopped by signal ", any, " at step ", step_, "; checkpoint ", path,
+                                   "\ncontinue with: hemoscale run ", deck_.file(), " --restart ", path,
+                                   options_.out_dir.empty() ? "" : " --out " + options_.out_dir));
+                break;
+            }
+        }
         if (!options_.progress) continue;
         const auto now = clock::now();
         const double since = std::chrono::duration<double>(now - last).count();
@@ -289,13 +357,20 @@ long Simulation::run()
             while (next_log_pct <= pct) next_log_pct += 10;
         }
     }
+    std::signal(SIGINT, old_int);
+    std::signal(SIGTERM, old_term);
+    if (interrupted_) {
+        if (series_) series_->flush();
+        return step_ - start;
+    }
     if (tty && options_.progress && log::rank() == 0) std::cout << std::endl;
     if (series_) series_->flush();
     const double el = std::chrono::duration<double>(clock::now() - t0).count();
     log::info(log::fmt("done: ", step_ - start, " steps in ", el, " s (",
                        (step_ - start) * work / std::max(el, 1e-9) * 1e-6, " MLUPS)"));
     log::info(scheduler_.timing_table(step_ - start));
-    log::info("results in " + out_dir_ + ": fields.xmf (open in ParaView), fields_*.h5, series.csv, resolved.yaml");
+    log::info("results in " + out_dir_ + ": fields.xmf (open in ParaView), fields_*.h5, series.csv, resolved.yaml, "
+              "checkpoint_*.h5 (continue with --restart)");
     return step_ - start;
 }
 

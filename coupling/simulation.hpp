@@ -25,6 +25,7 @@ struct RunOptions {
     std::string out_dir;    ///< overrides output.dir
     long steps = -1;        ///< overrides the step count from time.*
     bool progress = true;   ///< progress line / log lines
+    std::string restart;    ///< checkpoint to continue from
 };
 
 class Simulation {
@@ -35,8 +36,14 @@ public:
 
     /// Allocate and set up the modules; print the schedule.
     void setup();
-    /// Run all steps; output and diagnostics on their trigger steps. Returns steps done.
+    /// Run all steps; output and diagnostics on their trigger steps. Returns steps done. A SIGINT
+    /// or SIGTERM writes a checkpoint and returns early (interrupted() then gives the signal).
     long run();
+    int interrupted() const { return interrupted_; }
+    /// Write a checkpoint of every module now (collective); returns its path.
+    std::string write_checkpoint();
+    /// Continue from a checkpoint (after setup; collective).
+    void restart(const std::string& path);
     /// Advance n steps without output or progress (tests).
     void advance(long n);
 
@@ -74,7 +81,8 @@ private:
     std::unique_ptr<Context> ctx_;
     std::unique_ptr<OutputWriter> writer_;
     std::unique_ptr<TimeSeries> series_;
-    long total_steps_ = 0, step_ = 0, output_every_ = 0, series_every_ = 0;
+    long total_steps_ = 0, step_ = 0, output_every_ = 0, series_every_ = 0, checkpoint_every_ = 0;
+    int keep_checkpoints_ = 3, interrupted_ = 0;
     bool write_fields_ = true;
     double duration_ = 0.0;
 };

@@ -48,7 +48,7 @@ int main(int argc, char** argv)
     // CLI first: a bad command line needs no MPI or Kokkos.
     CLI::App app{"hemoscale: cellular blood flow across scales (LBM plasma, spectrin-link RBCs, Langevin particles)"};
     app.require_subcommand(1);
-    std::string deck_path, out_dir;
+    std::string deck_path, out_dir, restart;
     std::vector<std::string> sets;
     long steps = -1;
     int threads = -1;
@@ -61,6 +61,7 @@ int main(int argc, char** argv)
     run->add_option("--steps", steps, "Run this many steps instead of the deck's duration");
     run->add_option("--threads", threads, "Kokkos threads (default: OMP_NUM_THREADS or all cores)");
     run->add_flag("--quiet", quiet, "No progress output");
+    run->add_option("--restart", restart, "Continue from this checkpoint (checkpoint_<step>.h5)");
     run->add_flag("--state-hash", hash, "Print a hash of every module's final state (reproducibility checks)");
 
     auto* info = app.add_subcommand("info", "Print the resolved scene, derived numbers and cost estimate");
@@ -112,6 +113,7 @@ int main(int argc, char** argv)
             opt.out_dir = out_dir;
             opt.steps = steps;
             opt.progress = !quiet;
+            opt.restart = restart;
             Simulation sim(deck, registry, env.comm(), opt);
             if (*info) {
                 if (env.rank() == 0) std::cout << sim.info(json);
@@ -119,6 +121,7 @@ int main(int argc, char** argv)
                 if (!quiet) log::info(sim.info(false));
                 sim.setup();
                 sim.run();
+                if (sim.interrupted()) rc = 128 + sim.interrupted();
                 if (hash) {
                     const std::string h = sim.state_hashes(); // collective
                     if (env.rank() == 0) std::cout << h << std::flush;

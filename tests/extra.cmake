@@ -24,3 +24,9 @@ set_tests_properties(deck_reference_is_current PROPERTIES LABELS "unit" ENVIRONM
 if(TARGET test_checkpoint)
   hemoscale_add_test(test_checkpoint SOURCES unit/core/test_checkpoint.cpp LABELS unit RANKS 2 THREADS 1)
 endif()
+
+# Checkpoint and restart: bitwise continuation across rank counts, refusal of corrupted files.
+add_test(NAME restart_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart "${mpi_launch}")
+set_tests_properties(restart_bitwise PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")

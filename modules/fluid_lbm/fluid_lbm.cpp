@@ -1,6 +1,7 @@
 // hemoscale — modules/fluid_lbm/fluid_lbm.cpp
 #include "fluid_lbm.hpp"
 
+#include "core/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
@@ -359,6 +360,39 @@ void FluidLBM::report(Report& r) const
     r.add(m, "fluid_nodes", double(fluid_nodes_estimate_), "", "lattice nodes in the fluid");
     r.add(m, "viscous_time", std::pow(0.5 * domain_.width(), 2) * rho_sim_ / mu_, "s",
           "R^2/nu: time to develop the flow");
+}
+
+void FluidLBM::write_checkpoint(CheckpointWriter& w)
+{
+    // Populations of the owned nodes in the AA layout of the current parity (the step count says
+    // which), global shape [Q][nz][ny][nx], so a checkpoint restarts on any number of ranks.
+    const auto n = lattice_->n(), ng = domain_.nodes();
+    const auto block = lattice_->pack_state();
+    w.attribute(name(), "steps", double(lattice_->steps()));
+    w.attribute(name(), "links_ready", lattice_->links_ready() ? 1.0 : 0.0);
+    w.attribute(name(), "lattice", log::fmt(ng[0], "x", ng[1], "x", ng[2], " ", params_.string("collision"), " ", wall_));
+    w.slab(name(), "populations", block.data(), {Q, ng[2], ng[1], ng[0]}, {0, 0, 0, lattice_->x_offset()},
+           {Q, n[2], n[1], n[0]});
+}
+
+void FluidLBM::read_checkpoint(const CheckpointReader& r)
+{
+    const auto n = lattice_->n(), ng = domain_.nodes();
+    const std::string expect = log::fmt(ng[0], "x", ng[1], "x", ng[2], " ", params_.string("collision"), " ", wall_);
+    if (!r.has(name(), "populations"))
+        throw Error("checkpoint " + r.path() + " has no state for module '" + name() + "'");
+    const std::string got = r.attribute_string(name(), "lattice");
+    if (got != expect)
+        throw Error("checkpoint " + r.path() + " holds a fluid '" + got + "', the deck builds '" + expect +
+                    "': restart with the deck the checkpoint was written with");
+    std::vector<double> block(std::size_t(Q) * n[0] * n[1] * n[2]);
+    r.slab(name(), "populations", block.data(), {Q, ng[2], ng[1], ng[0]}, {0, 0, 0, lattice_->x_offset()},
+           {Q, n[2], n[1], n[0]});
+    lattice_->set_steps(long(r.attribute_real(name(), "steps")));
+    lattice_->unpack_state(block);
+    lattice_->set_links_ready(r.attribute_real(name(), "links_ready") != 0.0);
+    macro_step_ = -1;
+    update_macroscopic();
 }
 
 double FluidLBM::memory_bytes() const

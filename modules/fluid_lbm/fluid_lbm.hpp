@@ -56,6 +56,8 @@ public:
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     void write_output(OutputWriter& out, const StepInfo& step) override;
     double memory_bytes() const override;
+    void write_checkpoint(CheckpointWriter& w) override;
+    void read_checkpoint(const CheckpointReader& r) override;
     double work_per_step() const override { return double(fluid_nodes_estimate_); }
     std::uint64_t state_hash() override { return lattice_ ? lattice_->hash() : 0; }
 

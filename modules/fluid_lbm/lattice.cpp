@@ -285,6 +285,27 @@ double AALattice::bytes() const
            24.0 * fold_triples_.extent(0);
 }
 
+std::vector<double> AALattice::pack_state() const
+{
+    std::vector<double> b(std::size_t(Q) * n_[0] * n_[1] * n_[2]);
+    std::size_t t = 0;
+    for (int q = 0; q < Q; ++q)
+        for (long k = 0; k < n_[2]; ++k)
+            for (long j = 0; j < n_[1]; ++j)
+                for (long i = 0; i < n_[0]; ++i) b[t++] = f_(q * padded_ + index(i, j, k));
+    return b;
+}
+
+void AALattice::unpack_state(const std::vector<double>& b)
+{
+    if (b.size() != std::size_t(Q) * n_[0] * n_[1] * n_[2]) throw Error("AALattice::unpack_state: wrong block size");
+    std::size_t t = 0;
+    for (int q = 0; q < Q; ++q)
+        for (long k = 0; k < n_[2]; ++k)
+            for (long j = 0; j < n_[1]; ++j)
+                for (long i = 0; i < n_[0]; ++i) f_(q * padded_ + index(i, j, k)) = b[t++];
+}
+
 std::uint64_t AALattice::hash() const
 {
     // One FNV-1a hash per owned x-plane, then a hash of the plane hashes in global plane order:

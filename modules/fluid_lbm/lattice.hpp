@@ -87,6 +87,11 @@ public:
     /// Population storage (AA layout) for checkpoints and tests.
     PopView populations() const { return f_; }
     double bytes() const;
+    /// Owned populations as a compact block [Q][nz][ny][nx_owned] (checkpoints), and back.
+    std::vector<double> pack_state() const;
+    void unpack_state(const std::vector<double>& block);
+    bool links_ready() const { return links_ready_ == steps_; }
+    void set_links_ready(bool ready) { links_ready_ = ready ? steps_ : -1; }
     /// FNV-1a hash of the populations of every fluid node (bit patterns) and the step count.
     std::uint64_t hash() const;
 

@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# restart.sh HEMOSCALE DECK OUTDIR "MPI LAUNCH"
+# Requirement: a run continued from a checkpoint is bitwise identical to an uninterrupted one, on
+# the same and on a different number of ranks (2 -> 1, 1 -> 2), from odd and even step counts; a
+# truncated or corrupted checkpoint is refused with a clear message offering the previous one.
+set -euo pipefail
+exe=$1 deck=$2 out=$3 mpi=$4
+rm -rf "$out"
+hash() { grep '^state hash' | sort; }
+ref=$($exe run "$deck" --quiet --state-hash --out "$out/one" --threads 1 | hash)
+$mpi $exe run "$deck" --quiet --out "$out/two" --threads 1 > /dev/null
+echo "uninterrupted: $ref"
+check() { # name, launcher, checkpoint
+  local got
+  got=$($2 $exe run "$deck" --quiet --state-hash --out "$out/$1" --threads 1 --restart "$3" | hash)
+  echo "$1: $got"
+  [ "$got" = "$ref" ] || { echo "FAIL: $1 differs from the uninterrupted run"; exit 1; }
+}
+check same_ranks_odd "" "$out/one/checkpoint_000000101.h5"
+check same_ranks_even "" "$out/one/checkpoint_000000202.h5"
+check two_to_one "" "$out/two/checkpoint_000000101.h5"
+check one_to_two "$mpi" "$out/one/checkpoint_000000202.h5"
+# Corruption: truncate the newest checkpoint; the restart must fail and offer the previous one.
+cp "$out/one/checkpoint_000000303.h5" "$out/bad.h5"
+truncate -s $(( $(stat -c %s "$out/one/checkpoint_000000303.h5") / 2 )) "$out/one/checkpoint_000000303.h5"
+if msg=$($exe run "$deck" --quiet --out "$out/x" --restart "$out/one/checkpoint_000000303.h5" 2>&1); then
+  echo "FAIL: a truncated checkpoint was accepted"; exit 1; fi
+echo "truncated: $msg"
+echo "$msg" | grep -q "checkpoint_000000202.h5" || { echo "FAIL: the previous checkpoint is not offered"; exit 1; }
+# Corruption inside the data: flip bytes in the middle of the file copy.
+printf '\xff\xff\xff\xff\xff\xff\xff\xff' | dd of="$out/bad.h5" bs=1 seek=$(( $(stat -c %s "$out/bad.h5") / 2 )) conv=notrunc status=none
+if msg=$($exe run "$deck" --quiet --out "$out/x" --restart "$out/bad.h5" 2>&1); then
+  echo "FAIL: a corrupted checkpoint was accepted"; exit 1; fi
+echo "corrupted: $msg"
+echo "$msg" | grep -qiE "corrupt|unreadable" || { echo "FAIL: no clear message"; exit 1; }
+# SIGINT: a long run stops cleanly with a checkpoint and says how to continue.
+$exe run "$deck" --quiet --out "$out/sig" --threads 1 --steps 100000000 > "$out/sig.log" 2>&1 &
+pid=$!
+sleep 3
+kill -INT $pid
+rc=0; wait $pid || rc=$?
+cat "$out/sig.log" | tail -3
+[ $rc -eq 130 ] || { echo "FAIL: exit status $rc after SIGINT (expected 130)"; exit 1; }
+grep -q "continue with: .* --restart " "$out/sig.log" || { echo "FAIL: no continuation hint"; exit 1; }
+ck=$(grep -o "checkpoint [^ ;]*checkpoint_[0-9]*\.h5" "$out/sig.log" | head -1 | cut -d' ' -f2)
+step=$(basename "$ck" .h5 | sed 's/checkpoint_0*//')
+$exe run "$deck" --quiet --out "$out/sig" --threads 1 --restart "$ck" --steps $((step + 2)) > /dev/null \
+  || { echo "FAIL: the checkpoint written at SIGINT does not restart"; exit 1; }
+echo "restart tests passed"
