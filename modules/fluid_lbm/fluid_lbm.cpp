@@ -5,6 +5,8 @@
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
+
+#include <string>
 #include "core/registry.hpp"
 
 #include <cmath>
@@ -332,6 +334,62 @@ void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
         for (long j = 0; j < n[1]; ++j)
             for (long i = 0; i < n[0]; ++i) mask[i + n[0] * (j + n[1] * k)] = lattice_->solid(i, j, k) ? 1 : 0;
     out.grid_mask("solid", mask.data(), slab, g);
+    if (domain_.shape() == Shape::Tube) write_radial_profile(out.dir(), out.current_file());
+}
+
+void FluidLBM::write_radial_profile(const std::string& dir, const std::string& h5file)
+{
+    // Axial velocity averaged over x and the angle in bins of width about dx, and the shear rate
+    // -du/dr by central differences of the binned profile, beside Poiseuille's. Sums over ranks in
+    // rank order (MPI reductions); the profile is output only and never feeds back.
+    const auto n = lattice_->n();
+    const double R = domain_.tube_radius();
+    const long nb = std::max(2L, std::lround(R / dx_));
+    const double w = R / nb, vel = dx_ / units_.dt();
+    std::vector<double> sum(nb, 0.0), cnt(nb, 0.0), r2sum(nb, 0.0);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j) {
+            const auto p = domain_.position(0, j, k);
+            const double r = std::sqrt(p[1] * p[1] + p[2] * p[2]);
+            const long b = std::min(nb - 1, long(r / w));
+            for (long i = 0; i < n[0]; ++i) {
+                const long c = i + n[0] * (j + n[1] * k);
+                if (fields_.rho(c) == 0.0) continue;
+                sum[b] += fields_.u(3 * c) * vel;
+                cnt[b] += 1.0;
+                r2sum[b] += r * r;
+            }
+        }
+    for (long b = 0; b < nb; ++b) {
+        sum[b] = decomp_.sum(sum[b]);
+        cnt[b] = decomp_.sum(cnt[b]);
+        r2sum[b] = decomp_.sum(r2sum[b]);
+    }
+    std::string base = h5file;
+    const auto slash = base.find_last_of('/');
+    base = base.substr(slash == std::string::npos ? 0 : slash + 1);
+    base = base.substr(0, base.size() - 3); // fields_<step>
+    TimeSeries prof(decomp_.comm(), dir + "/radial_" + base.substr(base.find('_') + 1),
+                    {"r", "u_x", "u_x_poiseuille", "r_shear", "shear_rate", "shear_rate_poiseuille", "nodes"},
+                    {"m", "m/s", "m/s", "m", "1/s", "1/s", "1"});
+    // r is the rms radius of a bin's nodes: the node mean of a parabola is its value there, so the
+    // comparison with Poiseuille is exact in the binning; the shear rate is the difference quotient
+    // of neighbouring bins, exact for a parabola at the midpoint r_shear.
+    std::vector<double> u(nb, 0.0), rr(nb, 0.0);
+    for (long b = 0; b < nb; ++b)
+        if (cnt[b] > 0) {
+            u[b] = sum[b] / cnt[b];
+            rr[b] = std::sqrt(r2sum[b] / cnt[b]);
+        }
+    const double G = gradient_;
+    for (long b = 0; b < nb; ++b) {
+        if (cnt[b] == 0) continue;
+        const long hi = (b + 1 < nb && cnt[b + 1] > 0) ? b + 1 : b, lo = hi == b ? b - 1 : b;
+        const double rs = lo >= 0 ? 0.5 * (rr[lo] + rr[hi]) : rr[b];
+        const double shear = lo >= 0 ? -(u[hi] - u[lo]) / (rr[hi] - rr[lo]) : 0.0;
+        prof.append({rr[b], u[b], G * (R * R - rr[b] * rr[b]) / (4.0 * mu_), rs, shear, G * rs / (2.0 * mu_), cnt[b]});
+    }
+    prof.flush();
 }
 
 void FluidLBM::report(Report& r) const

@@ -76,6 +76,7 @@ public:
 
 private:
     void gather_forces();
+    void write_radial_profile(const std::string& dir, const std::string& h5file);
 
     const Domain domain_;
     Parameters params_;

@@ -3,6 +3,7 @@
 // walls, 40 nodes across) reaches the analytic Poiseuille flow rate Q = pi G R^4 / (8 mu) within
 // 5 % (the foundation's bound; the Fluid verification tests tighten it), with mass conserved.
 #include "core/deck.hpp"
+#include "core/output.hpp"
 #include "coupling/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
@@ -10,6 +11,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 using namespace hemoscale;
 
@@ -35,4 +39,39 @@ TEST(DefaultTube, ReachesThePoiseuilleFlowRate)
     // Mass (entry 2 of the diagnostics): conserved to round-off over 4800 steps.
     ASSERT_EQ(v0[2].first, "fluid.mass");
     EXPECT_NEAR(v1[2].second / v0[2].second, 1.0, 1e-11);
+
+    // The radial profile written with the fields (CSV beside the HDF5): axial velocity within 1 % of
+    // u_max of Poiseuille's in every bin but the one at the wall (the staircase wall sits up to half
+    // a node off the circle), shear rate within 2 % of gamma_w r/R inside r < 0.8 R.
+    const std::string dir = (std::filesystem::temp_directory_path() / "hemoscale_default_tube").string();
+    {
+        OutputWriter out(MPI_COMM_WORLD, dir, "fields");
+        out.begin(sim.steps_done(), 0.0);
+        fluid->write_output(out, StepInfo{sim.steps_done(), 0.0, 0.0, 0, 1});
+        out.end();
+    }
+    std::ifstream csv(dir + "/radial_" + [&] {
+        char b[16];
+        std::snprintf(b, sizeof b, "%09ld", sim.steps_done());
+        return std::string(b);
+    }() + ".csv");
+    ASSERT_TRUE(csv.good());
+    std::string line;
+    std::getline(csv, line);
+    const double umax = 0.005, R = 10e-6;
+    int rows = 0;
+    std::vector<std::vector<double>> t;
+    while (std::getline(csv, line)) {
+        std::vector<double> v;
+        std::stringstream ss(line);
+        for (std::string c; std::getline(ss, c, ',');) v.push_back(std::stod(c));
+        t.push_back(v);
+    }
+    for (std::size_t b = 0; b + 1 < t.size(); ++b, ++rows) {
+        EXPECT_NEAR(t[b][1], t[b][2], 0.01 * umax) << "bin " << b;
+        if (t[b][3] < 0.8 * R && t[b][5] > 100.0) {
+            EXPECT_NEAR(t[b][4] / t[b][5], 1.0, 0.02) << "bin " << b;
+        }
+    }
+    EXPECT_GE(rows, 15);
 }
