@@ -1,6 +1,7 @@
 // hemoscale — drivers/bench.cpp
 #include "bench.hpp"
 
+#include "core/decomposition.hpp"
 #include "core/domain.hpp"
 #include "core/environment.hpp"
 #include "core/error.hpp"
@@ -48,9 +49,11 @@ struct Result {
     double best, median, worst;
 };
 
-Result fluid_mlups(const Domain& d, int repeats, int steps)
+Result fluid_mlups(const Domain& d, int repeats, int steps, MPI_Comm comm)
 {
-    fluid_lbm::AALattice lat(d, 1.0);
+    const SlabDecomposition dec(comm, d.nodes()[0]);
+    fluid_lbm::AALattice lat(d, 1.0, {0, 0, 0}, &dec);
+    const double nodes = dec.sum(double(lat.fluid_nodes()));
     const Kokkos::View<double*> none;
     const auto c = fluid_lbm::Collision::bgk(0.8);
     lat.step(c, {1e-6, 0, 0}, none);
@@ -58,11 +61,12 @@ Result fluid_mlups(const Domain& d, int repeats, int steps)
     Kokkos::fence();
     std::vector<double> v;
     for (int r = 0; r < repeats; ++r) {
+        MPI_Barrier(comm);
         const auto t0 = clk::now();
         for (int s = 0; s < steps; ++s) lat.step(c, {1e-6, 0, 0}, none);
         Kokkos::fence();
-        const double t = std::chrono::duration<double>(clk::now() - t0).count();
-        v.push_back(double(lat.fluid_nodes()) * steps / t * 1e-6);
+        const double t = dec.max(std::chrono::duration<double>(clk::now() - t0).count());
+        v.push_back(nodes * steps / t * 1e-6);
     }
     std::sort(v.begin(), v.end());
     return {v.back(), v[v.size() / 2], v.front()};
@@ -124,28 +128,35 @@ int run_bench_table(const BenchOptions& o, const std::string& exe)
     return 0;
 }
 
-int run_bench(const BenchOptions& o, MPI_Comm)
+int run_bench(const BenchOptions& o, MPI_Comm comm)
 {
     if (o.what != "fluid") throw Error("unknown benchmark '" + o.what + "' (known: fluid)");
     if (o.steps < 2 || o.steps % 2) throw Error("--steps must be even and >= 2 (the AA pattern pairs steps)");
     if (o.repeats < 1) throw Error("--repeats must be >= 1");
-    const double bw = triad_bandwidth(o.repeats);
+    int ranks = 1, rank = 0;
+    MPI_Comm_size(comm, &ranks);
+    MPI_Comm_rank(comm, &rank);
+    // Triad on every rank at once: the bandwidth the ranks share (summed).
+    MPI_Barrier(comm);
+    double bw = triad_bandwidth(o.repeats);
+    if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &bw, 1, MPI_DOUBLE, MPI_SUM, comm);
     const double roof = bw / 304.0 * 1e-6; // MLUPS at 304 B per node update
     const Domain box = Domain::make(Shape::Box, 1.0, o.box, o.box, o.box);
     const Domain tube = Domain::make(Shape::Tube, 0.5e-6, 64e-6, 20e-6, 20e-6);
-    const Result rb = fluid_mlups(box, o.repeats, o.steps);
-    const Result rt = fluid_mlups(tube, o.repeats, o.steps);
+    const Result rb = fluid_mlups(box, o.repeats, o.steps, comm);
+    const Result rt = fluid_mlups(tube, o.repeats, o.steps, comm);
     const int th = Environment::threads();
+    if (rank != 0) return 0;
     if (o.json) {
-        std::printf("{\"threads\": %d, \"triad_GBps\": %.3f, \"roofline_MLUPS_304B\": %.2f,\n"
+        std::printf("{\"ranks\": %d, \"threads\": %d, \"triad_GBps\": %.3f, \"roofline_MLUPS_304B\": %.2f,\n"
                     " \"box\": {\"nodes\": %ld, \"MLUPS\": [%.2f, %.2f, %.2f], \"roofline_fraction\": %.3f},\n"
                     " \"tube\": {\"fluid_nodes\": %ld, \"MLUPS\": [%.2f, %.2f, %.2f], \"roofline_fraction\": %.3f, "
                     "\"tube_over_box\": %.3f}}\n",
-                    th, bw * 1e-9, roof, box.node_count(), rb.best, rb.median, rb.worst, rb.best / roof,
+                    ranks, th, bw * 1e-9, roof, box.node_count(), rb.best, rb.median, rb.worst, rb.best / roof,
                     long(tube.fluid_volume() / std::pow(0.5e-6, 3)), rt.best, rt.median, rt.worst, rt.best / roof,
                     rt.best / rb.best);
     } else {
-        std::printf("threads: %d (Kokkos %s)\n", th, Environment::backend().c_str());
+        std::printf("MPI ranks: %d, threads per rank: %d (Kokkos %s)\n", ranks, th, Environment::backend().c_str());
         std::printf("triad bandwidth: %.1f GB/s -> roofline %.1f MLUPS at 304 B/node update\n", bw * 1e-9, roof);
         std::printf("box %ld^3 periodic:  best %.1f  median %.1f  worst %.1f MLUPS  (%.2f of roofline)\n", o.box,
                     rb.best, rb.median, rb.worst, rb.best / roof);
