@@ -205,7 +205,7 @@ void Simulation::setup()
 {
     ctx_ = std::make_unique<Context>(domain_, units_, physics_, fields_, comm_);
     scheduler_.setup(*ctx_);
-    log::info(scheduler_.schedule());
+    if (options_.progress) log::info(scheduler_.schedule());
     std::error_code ec;
     if (log::rank() == 0) std::filesystem::create_directories(out_dir_, ec);
     MPI_Barrier(comm_);
