@@ -202,7 +202,6 @@ AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0
             if (!imaged) continue;
             for (long i = 0; i < n_[0]; ++i) {
                 const long g = index(i, j, k), p = index(i, c[0], c[1]);
-                ghost_images_.push_back({g, p});
                 if (mask_h_(g)) continue;
                 pairs.push_back({g, p});
                 for (int q = 1; q < Q; ++q) {
@@ -361,10 +360,14 @@ void AALattice::initialise(double rho, std::array<double, 3> u)
     };
     touch(rows_bulk_);
     touch(rows_boundary_);
-    // Everything else (solid rows, ghosts): zero, then ghosts from their images.
-    for (long x = 0; x < P; ++x)
-        if (mask(x))
+    // Everything else (solid nodes, every ghost): zero, then ghosts from their images. Ghost slots
+    // that no exchange fills are never read, but they must not hold uninitialised memory.
+    for (long x = 0; x < P; ++x) {
+        const long i = x % px_ - 1, j = (x / px_) % py_ - 1, k = x / (px_ * py_) - 1;
+        const bool owned = i >= 0 && i < n_[0] && j >= 0 && j < n_[1] && k >= 0 && k < n_[2];
+        if (mask(x) || !owned)
             for (int q = 0; q < Q; ++q) f(q * P + x) = 0.0;
+    }
     fill_ghosts();
     Kokkos::fence();
     steps_ = 0;

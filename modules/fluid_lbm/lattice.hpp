@@ -120,7 +120,6 @@ private:
     Kokkos::View<long* [2]> ghost_pairs_;              ///< (ghost, image) for the fill
     Kokkos::View<long* [3]> fold_triples_;             ///< (ghost, image, slot) for the fold
     std::array<long, Q> offset_;                       ///< padded-index offset of e_q
-    std::vector<std::array<long, 2>> ghost_images_;    ///< (ghost, image) of every imaged ghost
     Kokkos::View<double*> wall_u_;                     ///< [padded][3], empty without moving walls
     Kokkos::View<long*> link_x_;                       ///< interpolated wall links
     Kokkos::View<int*> link_q_;
