@@ -2,8 +2,9 @@
 // Checkpoints: parallel HDF5 (MPI-IO, collective hyperslab writes) to `<name>.tmp`, renamed on
 // commit; every dataset carries an FNV-1a 64-bit hash of its bytes in global order.
 //
-// Error policy (as core/output.cpp): every HDF5 call is checked; a failure on any rank becomes
-// the same hemoscale::Error on every rank, so no rank is left waiting in a collective call.
+// Error policy (as core/output.cpp, shared helpers in core/h5_support.hpp): every HDF5 call is
+// checked; a failure on any rank becomes the same hemoscale::Error on every rank, so no rank is
+// left waiting in a collective call.
 // A refused checkpoint's message ends with the previous valid checkpoint of its folder.
 //
 // Hash: FNV-1a 64 over the little-endian bytes of the whole global array, row-major. It does not
@@ -18,6 +19,7 @@
 #include "core/checkpoint.hpp"
 
 #include "core/error.hpp"
+#include "core/h5_support.hpp"
 #include "core/log.hpp"
 
 #include <hdf5.h>
@@ -31,7 +33,6 @@
 #include <filesystem>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <set>
 #include <utility>
 
@@ -47,201 +48,27 @@ constexpr std::uint64_t fnv_prime = 1099511628211ULL;
 constexpr long slice_bytes = 64L << 20; ///< hash gather / read-back slice
 constexpr int hash_tag = 7301;
 
-// ---------------------------------------------------------------------------------------------
-// MPI helpers
-// ---------------------------------------------------------------------------------------------
-
-bool mpi_finalized()
-{
-    int fin = 0;
-    MPI_Finalized(&fin);
-    return fin != 0;
-}
-
-void bcast_string(MPI_Comm comm, int root, std::string& s)
-{
-    long len = static_cast<long>(s.size());
-    MPI_Bcast(&len, 1, MPI_LONG, root, comm);
-    s.resize(static_cast<size_t>(len));
-    if (len > 0) MPI_Bcast(s.data(), static_cast<int>(len), MPI_CHAR, root, comm);
-}
-
-/// The lowest failing rank's message on every rank ("" when no rank failed).
-std::string first_error(MPI_Comm comm, const std::string& local_error, int* from = nullptr)
-{
-    int rank = 0, size = 1;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &size);
-    int mine = local_error.empty() ? size : rank;
-    int first = size;
-    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
-    if (from) *from = first;
-    if (first == size) return {};
-    std::string msg = local_error;
-    bcast_string(comm, first, msg);
-    return msg;
-}
-
-/// All ranks throw the same Error when any rank failed (noting the failing rank on the others).
-void collective_check(MPI_Comm comm, const std::string& local_error)
-{
-    int first = 0;
-    std::string msg = first_error(comm, local_error, &first);
-    if (msg.empty()) return;
-    int rank = 0, size = 1;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &size);
-    if (size > 1 && rank != first) msg += " (on rank " + std::to_string(first) + ")";
-    throw Error(msg);
-}
-
-/// Runs `f`, returning the message of the exception it threw ("" when none).
-std::string attempt(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const Error& e) {
-        return *e.what() ? e.what() : "unknown error";
-    } catch (const std::exception& e) {
-        return std::string("internal error: ") + e.what();
-    }
-    return {};
-}
-
-// ---------------------------------------------------------------------------------------------
-// HDF5 errors and handles
-// ---------------------------------------------------------------------------------------------
-
-void h5_init()
-{
-    static std::once_flag once;
-    std::call_once(once, [] {
-        H5open();
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves
-    });
-}
-
-herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* client)
-{
-    auto* msgs = static_cast<std::vector<std::string>*>(client);
-    if (err && err->desc && *err->desc) msgs->push_back(err->desc);
-    return 0;
-}
-
-/// HDF5's reason for the last failure: the outermost and the innermost message of its stack.
-std::string h5_reason()
-{
-    std::vector<std::string> msgs;
-    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &msgs);
-    H5Eclear2(H5E_DEFAULT);
-    if (msgs.empty()) return "HDF5 gave no reason";
-    if (msgs.size() == 1 || msgs.front() == msgs.back()) return msgs.front();
-    return msgs.front() + " (" + msgs.back() + ")";
-}
-
-[[noreturn]] void h5_fail(const std::string& what) { throw Error(what + ": " + h5_reason()); }
-
-hid_t check_id(hid_t id, const std::string& what)
-{
-    if (id < 0) h5_fail(what);
-    return id;
-}
-
-void check(herr_t status, const std::string& what)
-{
-    if (status < 0) h5_fail(what);
-}
-
-/// Owning HDF5 identifier; closed (unchecked) on destruction, checked by close().
-class H5Id {
-public:
-    using Closer = herr_t (*)(hid_t);
-    H5Id() = default;
-    H5Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-    ~H5Id() { reset(); }
-    H5Id(H5Id&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
-    H5Id& operator=(H5Id&& o) noexcept
-    {
-        if (this != &o) {
-            reset();
-            id_ = o.id_;
-            closer_ = o.closer_;
-            o.id_ = -1;
-        }
-        return *this;
-    }
-    H5Id(const H5Id&) = delete;
-    H5Id& operator=(const H5Id&) = delete;
-
-    hid_t get() const { return id_; }
-    bool valid() const { return id_ >= 0; }
-    void reset()
-    {
-        if (id_ >= 0 && closer_) {
-            closer_(id_);
-            H5Eclear2(H5E_DEFAULT);
-        }
-        id_ = -1;
-    }
-    void release() { id_ = -1; } ///< forget without closing (HDF5 already shut down with MPI)
-    void close(const std::string& what)
-    {
-        if (id_ < 0) return;
-        const hid_t id = id_;
-        id_ = -1;
-        check(closer_(id), what);
-    }
-
-private:
-    hid_t id_ = -1;
-    Closer closer_ = nullptr;
-};
-
-H5Id make_plist(hid_t cls, const std::string& what) { return H5Id(check_id(H5Pcreate(cls), what), H5Pclose); }
+using h5support::attempt;
+using h5support::bcast_string;
+using h5support::check;
+using h5support::check_id;
+using h5support::check_name;
+using h5support::collective_check;
+using h5support::first_error;
+using h5support::h5_fail;
+using h5support::h5_init;
+using h5support::h5_reason;
+using h5support::H5Id;
+using h5support::make_directory;
+using h5support::make_plist;
+using h5support::mpi_finalized;
+using h5support::mpio_create_fapl;
+using h5support::mpio_fapl;
+using h5support::write_attribute;
 
 // ---------------------------------------------------------------------------------------------
 // Attributes
 // ---------------------------------------------------------------------------------------------
-
-void write_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const void* value,
-                     const std::string& where)
-{
-    const std::string what = where + ": cannot write attribute '" + name + "'";
-    const htri_t exists = H5Aexists(loc, name.c_str());
-    if (exists < 0) h5_fail(what);
-    if (exists > 0) check(H5Adelete(loc, name.c_str()), what);
-    H5Id space(check_id(H5Screate(H5S_SCALAR), what), H5Sclose);
-    H5Id attr(check_id(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), what),
-              H5Aclose);
-    check(H5Awrite(attr.get(), mem_type, value), what);
-    attr.close(what);
-}
-
-void write_attribute(hid_t loc, const std::string& name, double v, const std::string& where)
-{
-    write_attribute(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, where);
-}
-
-void write_attribute(hid_t loc, const std::string& name, std::int64_t v, const std::string& where)
-{
-    write_attribute(loc, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, where);
-}
-
-void write_attribute(hid_t loc, const std::string& name, std::uint64_t v, const std::string& where)
-{
-    write_attribute(loc, name, H5T_STD_U64LE, H5T_NATIVE_UINT64, &v, where);
-}
-
-/// Variable-length UTF-8 (the text lives in the global heap, so a whole deck fits).
-void write_attribute(hid_t loc, const std::string& name, const std::string& v, const std::string& where)
-{
-    const std::string what = where + ": cannot write attribute '" + name + "'";
-    H5Id type(check_id(H5Tcopy(H5T_C_S1), what), H5Tclose);
-    check(H5Tset_size(type.get(), H5T_VARIABLE), what);
-    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), what);
-    const char* p = v.c_str();
-    write_attribute(loc, name, type.get(), type.get(), &p, where);
-}
 
 enum class AttrKind { missing, number, string, other };
 
@@ -302,14 +129,6 @@ std::string read_string(hid_t loc, const std::string& name, const std::string& w
 std::string label(const std::string& group, const std::string& name)
 {
     return group.empty() ? name : group + "/" + name;
-}
-
-std::string check_name(const std::string& name, const std::string& what)
-{
-    if (name.empty()) return what + ": empty name";
-    if (name == "." || name.find('/') != std::string::npos)
-        return what + " '" + name + "': a name must not contain '/' or be '.'";
-    return {};
 }
 
 std::string check_names(const std::string& group, const std::string& name, const std::string& what)
@@ -688,26 +507,13 @@ CheckpointWriter::CheckpointWriter(MPI_Comm comm, const std::string& dir, long s
     std::snprintf(name, sizeof name, "checkpoint_%09ld.h5", step);
     m.final_path = (fs::path(m.dir) / name).string();
 
-    // Rank 0 creates the folder; the check below is the barrier.
-    if (m.rank == 0) {
-        std::error_code ec;
-        fs::create_directories(m.dir, ec);
-        if (ec)
-            err = "cannot create checkpoint directory " + m.dir + ": " + ec.message();
-        else if (!fs::is_directory(m.dir, ec))
-            err = "cannot create checkpoint directory " + m.dir + ": a file of that name exists";
-    }
-    collective_check(comm, err);
+    make_directory(comm, m.dir, "checkpoint");
 
     MPI_Comm_dup(comm, &m.p2p);
     m.tmp = m.final_path + ".tmp";
     err = attempt([&] {
         const std::string what = "cannot create checkpoint " + m.tmp;
-        H5Id fapl = make_plist(H5P_FILE_ACCESS, what);
-        check(H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL), what + ": cannot set MPI-IO driver");
-        check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), what);
-        check(H5Pset_all_coll_metadata_ops(fapl.get(), true), what);
-        check(H5Pset_coll_metadata_write(fapl.get(), true), what);
+        H5Id fapl = mpio_create_fapl(comm, what);
         m.file = H5Id(check_id(H5Fcreate(m.tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), what), H5Fclose);
         write_attribute(m.file.get(), "format", std::string(format_name), m.where());
         write_attribute(m.file.get(), "step", static_cast<std::int64_t>(step), m.where());
@@ -923,8 +729,7 @@ CheckpointReader::CheckpointReader(MPI_Comm comm, const std::string& path) : imp
     if (!msg.empty()) refuse(comm, msg, path);
 
     err = attempt([&] {
-        H5Id fapl = make_plist(H5P_FILE_ACCESS, "cannot open " + cp);
-        check(H5Pset_fapl_mpio(fapl.get(), comm, MPI_INFO_NULL), "cannot open " + cp + ": cannot set MPI-IO driver");
+        H5Id fapl = mpio_fapl(comm, "cannot open " + cp);
         const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
         if (id < 0) throw Error(cp + " is unreadable (truncated or corrupted: " + h5_reason() + ")");
         m.file = H5Id(id, H5Fclose);

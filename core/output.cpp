@@ -5,10 +5,11 @@
 // file and the step that failed, followed by HDF5's own reason (innermost message of its error
 // stack). Every public collective call ends with collective_check(): when any rank failed, all
 // ranks throw the same message (the lowest failing rank's), so no rank is left waiting in the
-// next collective call.
+// next collective call. The helpers are shared with core/checkpoint.cpp (core/h5_support.hpp).
 #include "core/output.hpp"
 
 #include "core/error.hpp"
+#include "core/h5_support.hpp"
 #include "core/log.hpp"
 
 #include <hdf5.h>
@@ -24,7 +25,6 @@
 #include <fstream>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <sstream>
 #include <variant>
 
@@ -33,6 +33,19 @@ namespace hemoscale {
 namespace fs = std::filesystem;
 
 namespace {
+
+using h5support::attempt;
+using h5support::check;
+using h5support::check_id;
+using h5support::check_name;
+using h5support::collective_check;
+using h5support::h5_fail;
+using h5support::h5_init;
+using h5support::H5Id;
+using h5support::make_directory;
+using h5support::make_plist;
+using h5support::mpi_finalized;
+using h5support::mpio_create_fapl;
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers
@@ -73,176 +86,15 @@ std::string step_name(const std::string& prefix, long step)
     return prefix + buf;
 }
 
-bool mpi_finalized()
-{
-    int fin = 0;
-    MPI_Finalized(&fin);
-    return fin != 0;
-}
-
-/// All ranks throw the same Error when any rank has a non-empty `local_error`; the message is the
-/// lowest failing rank's (prefixed with its rank when the communicator has more than one rank).
-void collective_check(MPI_Comm comm, const std::string& local_error)
-{
-    int rank = 0, size = 1;
-    MPI_Comm_rank(comm, &rank);
-    MPI_Comm_size(comm, &size);
-    int mine = local_error.empty() ? size : rank;
-    int first = size;
-    MPI_Allreduce(&mine, &first, 1, MPI_INT, MPI_MIN, comm);
-    if (first == size) return;
-    std::string msg = local_error;
-    int len = static_cast<int>(msg.size());
-    MPI_Bcast(&len, 1, MPI_INT, first, comm);
-    msg.resize(static_cast<size_t>(len));
-    MPI_Bcast(msg.data(), len, MPI_CHAR, first, comm);
-    if (size > 1 && rank != first) msg += " (on rank " + std::to_string(first) + ")";
-    throw Error(msg);
-}
-
-/// Runs `f`, returning the message of the hemoscale::Error (or other exception) it threw.
-std::string attempt(const std::function<void()>& f)
-{
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    } catch (const std::exception& e) {
-        return std::string("internal error: ") + e.what();
-    }
-    return {};
-}
-
-// ---------------------------------------------------------------------------------------------
-// HDF5 error handling and handles
-// ---------------------------------------------------------------------------------------------
-
-void h5_init()
-{
-    static std::once_flag once;
-    std::call_once(once, [] {
-        H5open();
-        H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); // we report errors ourselves
-    });
-}
-
-herr_t collect_error(unsigned /*n*/, const H5E_error2_t* err, void* client)
-{
-    auto* msgs = static_cast<std::vector<std::string>*>(client);
-    if (err && err->desc && *err->desc) msgs->push_back(err->desc);
-    return 0;
-}
-
-/// HDF5's reason for the last failure: the outermost and the innermost message of its stack.
-std::string h5_reason()
-{
-    std::vector<std::string> msgs;
-    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collect_error, &msgs);
-    H5Eclear2(H5E_DEFAULT);
-    if (msgs.empty()) return "HDF5 gave no reason";
-    if (msgs.size() == 1 || msgs.front() == msgs.back()) return msgs.front();
-    return msgs.front() + " (" + msgs.back() + ")";
-}
-
-[[noreturn]] void h5_fail(const std::string& what) { throw Error(what + ": " + h5_reason()); }
-
-hid_t check_id(hid_t id, const std::string& what)
-{
-    if (id < 0) h5_fail(what);
-    return id;
-}
-
-void check(herr_t status, const std::string& what)
-{
-    if (status < 0) h5_fail(what);
-}
-
-/// Owning HDF5 identifier; closed (unchecked) on destruction, checked by close().
-class H5Id {
-public:
-    using Closer = herr_t (*)(hid_t);
-    H5Id() = default;
-    H5Id(hid_t id, Closer closer) : id_(id), closer_(closer) {}
-    ~H5Id() { reset(); }
-    H5Id(H5Id&& o) noexcept : id_(o.id_), closer_(o.closer_) { o.id_ = -1; }
-    H5Id& operator=(H5Id&& o) noexcept
-    {
-        if (this != &o) {
-            reset();
-            id_ = o.id_;
-            closer_ = o.closer_;
-            o.id_ = -1;
-        }
-        return *this;
-    }
-    H5Id(const H5Id&) = delete;
-    H5Id& operator=(const H5Id&) = delete;
-
-    hid_t get() const { return id_; }
-    bool valid() const { return id_ >= 0; }
-    void reset()
-    {
-        if (id_ >= 0 && closer_) {
-            closer_(id_);
-            H5Eclear2(H5E_DEFAULT);
-        }
-        id_ = -1;
-    }
-    /// Close and report failure (H5Fclose is where buffered data reach the disk).
-    void close(const std::string& what)
-    {
-        if (id_ < 0) return;
-        const hid_t id = id_;
-        id_ = -1;
-        check(closer_(id), what);
-    }
-
-private:
-    hid_t id_ = -1;
-    Closer closer_ = nullptr;
-};
-
-H5Id make_plist(hid_t cls, const std::string& what) { return H5Id(check_id(H5Pcreate(cls), what), H5Pclose); }
-
-void delete_attribute_if_exists(hid_t loc, const std::string& name, const std::string& where)
+/// Output names the replace step in its messages (query, replace); the shared writer then finds
+/// no attribute of that name.
+template <class T>
+void write_attribute(hid_t loc, const std::string& name, const T& v, const std::string& where)
 {
     const htri_t exists = H5Aexists(loc, name.c_str());
     if (exists < 0) h5_fail(where + ": cannot query attribute '" + name + "'");
     if (exists > 0) check(H5Adelete(loc, name.c_str()), where + ": cannot replace attribute '" + name + "'");
-}
-
-void write_attribute(hid_t loc, const std::string& name, hid_t file_type, hid_t mem_type, const void* value,
-                     const std::string& where)
-{
-    delete_attribute_if_exists(loc, name, where);
-    const std::string what = where + ": cannot write attribute '" + name + "'";
-    H5Id space(check_id(H5Screate(H5S_SCALAR), what), H5Sclose);
-    H5Id attr(check_id(H5Acreate2(loc, name.c_str(), file_type, space.get(), H5P_DEFAULT, H5P_DEFAULT), what),
-              H5Aclose);
-    check(H5Awrite(attr.get(), mem_type, value), what);
-    attr.close(what);
-}
-
-void write_attribute(hid_t loc, const std::string& name, double v, const std::string& where)
-{
-    write_attribute(loc, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &v, where);
-}
-
-void write_attribute(hid_t loc, const std::string& name, std::int64_t v, const std::string& where)
-{
-    write_attribute(loc, name, H5T_STD_I64LE, H5T_NATIVE_INT64, &v, where);
-}
-
-/// Variable-length UTF-8 string: h5py reads it as str, and its size is not limited by the
-/// 64 KiB object header (the text lives in the global heap), so a whole deck fits.
-void write_attribute(hid_t loc, const std::string& name, const std::string& v, const std::string& where)
-{
-    const std::string what = where + ": cannot write attribute '" + name + "'";
-    H5Id type(check_id(H5Tcopy(H5T_C_S1), what), H5Tclose);
-    check(H5Tset_size(type.get(), H5T_VARIABLE), what);
-    check(H5Tset_cset(type.get(), H5T_CSET_UTF8), what);
-    const char* p = v.c_str();
-    write_attribute(loc, name, type.get(), type.get(), &p, where);
+    h5support::write_attribute(loc, name, v, where);
 }
 
 /// Writes `text` to `path` through a temporary file and a rename, so a reader (ParaView polling
@@ -263,32 +115,6 @@ void write_text_atomic(const fs::path& path, const std::string& text, const std:
         fs::remove(tmp, ec);
         throw Error("cannot write " + kind + " " + path.string() + ": rename failed: " + ec.message());
     }
-}
-
-/// Rank 0 creates `dir` and its parents; every rank throws when it failed.
-void make_directory(MPI_Comm comm, const fs::path& dir, const std::string& kind)
-{
-    int rank = 0;
-    MPI_Comm_rank(comm, &rank);
-    std::string err;
-    if (rank == 0 && !dir.empty()) {
-        std::error_code ec;
-        fs::create_directories(dir, ec);
-        if (ec)
-            err = "cannot create " + kind + " directory " + dir.string() + ": " + ec.message();
-        else if (!fs::is_directory(dir, ec))
-            err = "cannot create " + kind + " directory " + dir.string() + ": a file of that name exists";
-    }
-    collective_check(comm, err);
-}
-
-/// Names become HDF5 link names and XDMF attribute names: no '/', not empty, not "." .
-std::string check_name(const std::string& name, const std::string& what)
-{
-    if (name.empty()) return what + ": empty name";
-    if (name == "." || name.find('/') != std::string::npos)
-        return what + " '" + name + "': a name must not contain '/' or be '.'";
-    return {};
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -449,12 +275,7 @@ void OutputWriter::begin(long step, double time_si)
     H5Id file;
     err = attempt([&] {
         const std::string what = "cannot create HDF5 file " + path;
-        H5Id fapl = make_plist(H5P_FILE_ACCESS, what);
-        check(H5Pset_fapl_mpio(fapl.get(), m.comm, MPI_INFO_NULL), what + ": cannot set MPI-IO driver");
-        // 1.8 file format: compact/dense attribute storage, so large attributes (the deck) fit.
-        check(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_LATEST), what);
-        check(H5Pset_all_coll_metadata_ops(fapl.get(), true), what);
-        check(H5Pset_coll_metadata_write(fapl.get(), true), what);
+        H5Id fapl = mpio_create_fapl(m.comm, what);
         file = H5Id(check_id(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.get()), what), H5Fclose);
         const std::string where = "output file " + path;
         write_attribute(file.get(), "step", static_cast<std::int64_t>(step), where);
