@@ -3,6 +3,8 @@
 
 #include "model.hpp"
 
+#include "core/error.hpp"
+
 #include <cmath>
 
 namespace hemoscale::membrane_sl {
@@ -25,13 +27,24 @@ KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1),
 
 } // namespace
 
-Workspace::Workspace(const Cells& c, const Moduli& mod)
+Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
     : link_f("membrane_sl::link_f", c.nl), tri_f("membrane_sl::tri_f", c.nt), dih_f("membrane_sl::dih_f", c.nd),
       tri_area("membrane_sl::tri_area", c.nt), tri_vol("membrane_sl::tri_vol", c.nt),
       e_link("membrane_sl::e_link", c.nl), e_tri("membrane_sl::e_tri", c.nt), e_dih("membrane_sl::e_dih", c.nd),
       theta("membrane_sl::theta", c.nd), cell_area("membrane_sl::cell_area", c.ncells),
-      cell_vol("membrane_sl::cell_vol", c.ncells), lm("membrane_sl::lm", c.nl), kp("membrane_sl::kp", c.nl)
+      cell_vol("membrane_sl::cell_vol", c.ncells), lm("membrane_sl::lm", c.nl), kp("membrane_sl::kp", c.nl),
+      theta0("membrane_sl::theta0", c.nd)
 {
+    if (mod.theta0_reference) {
+        if (x_ref.extent(0) != std::size_t(c.nv)) throw Error("membrane_sl: stress-free bending needs the reference positions");
+        Moduli m0 = mod;
+        m0.theta0_reference = false;
+        Workspace w0(c, m0);
+        compute_energy(c, m0, w0, Bending, x_ref);
+        Kokkos::deep_copy(theta0, w0.theta);
+    } else {
+        Kokkos::deep_copy(theta0, mod.theta0);
+    }
     // Stress-free links: l_m,i = l0,i/x0 and k_p,i = ks l0,i^m B(x0) (zero tension at l0,i).
     auto hl0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.l0);
     auto hlm = Kokkos::create_mirror_view(lm);
@@ -77,37 +90,94 @@ ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsig
     const bool do_links = terms & InPlane, do_dih = terms & Bending;
     const bool do_tri = terms & (AreaGlobal | AreaLocal | Volume);
 
-    if (do_links) {
+    // Pass 1, one kernel over links, dihedrals and triangles (few launches: the kernels are short
+    // for a few cells): link forces, dihedral forces, triangle areas and volume contributions.
+    {
         auto link = c.link;
         auto lm = w.lm, kp = w.kp;
         auto lf = w.link_f;
         const double ks = mod.ks, m = mod.m;
         const bool m2 = mod.m == 2.0;
-        double xmax = 0.0;
+        auto dih = c.dih;
+        auto df = w.dih_f;
+        auto th0v = w.theta0;
+        const double kb = mod.kb;
+        auto tri = c.tri;
+        auto tri_cell = c.tri_cell;
+        auto cvo = c.cell_vert_off;
+        auto ta = w.tri_area, tv = w.tri_vol;
+        const int nl = do_links ? c.nl : 0, nd = do_dih ? c.nd : 0, nt = do_tri ? c.nt : 0;
+        // Min and max are exact in any order: the extensions are bitwise independent of the threads.
+        Kokkos::MinMaxScalar<double> ext;
         Kokkos::parallel_reduce(
-            "membrane_sl::links", Kokkos::RangePolicy<Exec>(exec, 0, c.nl),
-            KOKKOS_LAMBDA(const int l, double& mx) {
-                const V3 d = load(x, link(l, 1)) - load(x, link(l, 0));
-                const double len = std::sqrt(dot(d, d));
-                if (len / lm(l) > mx) mx = len / lm(l);
-                double t, e;
-                wlc_pow(len, lm(l), kp(l), ks, m, m2, t, e);
-                const V3 fa = (t / len) * d; // force on the first vertex
-                lf(l, 0) = fa.x;
-                lf(l, 1) = fa.y;
-                lf(l, 2) = fa.z;
+            "membrane_sl::elements", Kokkos::RangePolicy<Exec>(exec, 0, nl + nd + nt),
+            KOKKOS_LAMBDA(const int e, Kokkos::MinMaxScalar<double>& mm) {
+                if (e < nl) { // WLC-POW link
+                    const int l = e;
+                    const V3 d = load(x, link(l, 1)) - load(x, link(l, 0));
+                    const double len = std::sqrt(dot(d, d));
+                    if (len / lm(l) > mm.max_val) mm.max_val = len / lm(l);
+                    if (len / lm(l) < mm.min_val) mm.min_val = len / lm(l);
+                    double t, en;
+                    wlc_pow(len, lm(l), kp(l), ks, m, m2, t, en);
+                    const V3 fa = (t / len) * d; // force on the first vertex
+                    lf(l, 0) = fa.x;
+                    lf(l, 1) = fa.y;
+                    lf(l, 2) = fa.z;
+                } else if (e < nl + nd) { // dihedral
+                    const int d = e - nl;
+                    const V3 a = load(x, dih(d, 0)), b = load(x, dih(d, 1)), cc = load(x, dih(d, 2)),
+                             dd = load(x, dih(d, 3));
+                    const V3 ed = b - a;
+                    const double el2 = dot(ed, ed), el = std::sqrt(el2);
+                    const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
+                    const double n1s = dot(N1, N1), n2s = dot(N2, N2);
+                    const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
+                    const double th = std::atan2(dot(cross(n1, n2), ed) / el, dot(n1, n2)); // > 0 convex
+                    const double dEdth = kb * std::sin(th - th0v(d));
+                    // Gradients of theta (the hinge formulas): c and d move along their normals,
+                    // a and b share the opposite, split by where c and d project onto the edge.
+                    const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
+                    const double ac = dot(cc - a, ed) / el2, ad = dot(dd - a, ed) / el2;
+                    const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
+                    const V3 gb = (-ac) * gc + (-ad) * gd;
+                    const V3 g[4] = {ga, gb, gc, gd};
+                    for (int k = 0; k < 4; ++k) {
+                        df(d, 3 * k + 0) = -dEdth * g[k].x;
+                        df(d, 3 * k + 1) = -dEdth * g[k].y;
+                        df(d, 3 * k + 2) = -dEdth * g[k].z;
+                    }
+                } else { // triangle geometry
+                    const int t = e - nl - nd;
+                    const V3 r = load(x, cvo(tri_cell(t))); // volume origin: the cell's first vertex
+                    const V3 p0 = load(x, tri(t, 0)) - r, p1 = load(x, tri(t, 1)) - r, p2 = load(x, tri(t, 2)) - r;
+                    const V3 n = cross(p1 - p0, p2 - p0);
+                    ta(t) = 0.5 * std::sqrt(dot(n, n));
+                    tv(t) = dot(p0, cross(p1, p2)) / 6.0;
+                }
             },
-            Kokkos::Max<double>(xmax));
-        stats.max_extension = xmax;
+            Kokkos::MinMax<double>(ext));
+        if (do_links) {
+            stats.max_extension = ext.max_val;
+            stats.min_extension = ext.min_val;
+        }
     }
 
     if (do_tri) {
-        cell_area_volume(c, w, x, exec);
+        // Pass 2: cell totals in a fixed order; pass 3: triangle forces.
+        auto cto = c.cell_tri_off;
+        auto ta = w.tri_area, tv = w.tri_vol, ca = w.cell_area, cv = w.cell_vol;
+        Kokkos::parallel_for(
+            "membrane_sl::cell_totals", Kokkos::RangePolicy<Exec>(exec, 0, c.ncells), KOKKOS_LAMBDA(const int ci) {
+                double a = 0.0, v = 0.0;
+                for (int t = cto(ci); t < cto(ci + 1); ++t) { a += ta(t); v += tv(t); }
+                ca(ci) = a;
+                cv(ci) = v;
+            });
         auto tri = c.tri;
         auto tri_cell = c.tri_cell;
         auto cvo = c.cell_vert_off;
         auto A0 = c.A0, A0c = c.A0_cell, V0c = c.V0_cell;
-        auto ta = w.tri_area, ca = w.cell_area, cv = w.cell_vol;
         auto tf = w.tri_f;
         const double ka = (terms & AreaGlobal) ? mod.ka : 0.0;
         const double kd = (terms & AreaLocal) ? mod.kd : 0.0;
@@ -125,40 +195,11 @@ ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsig
                 for (int k = 0; k < 3; ++k) {
                     const V3& pj = p[(k + 1) % 3];
                     const V3& pl = p[(k + 2) % 3];
-                    const V3 dA = 0.5 * cross(nh, pl - pj);          // dA_j/dx_k
+                    const V3 dA = 0.5 * cross(nh, pl - pj);            // dA_j/dx_k
                     const V3 dV = (1.0 / 6.0) * cross(pj - r, pl - r); // dV_j/dx_k
                     tf(t, 3 * k + 0) = -cA * dA.x - cV * dV.x;
                     tf(t, 3 * k + 1) = -cA * dA.y - cV * dV.y;
                     tf(t, 3 * k + 2) = -cA * dA.z - cV * dV.z;
-                }
-            });
-    }
-
-    if (do_dih) {
-        auto dih = c.dih;
-        auto df = w.dih_f;
-        const double kb = mod.kb, th0 = mod.theta0;
-        Kokkos::parallel_for(
-            "membrane_sl::dihedrals", Kokkos::RangePolicy<Exec>(exec, 0, c.nd), KOKKOS_LAMBDA(const int d) {
-                const V3 a = load(x, dih(d, 0)), b = load(x, dih(d, 1)), cc = load(x, dih(d, 2)), dd = load(x, dih(d, 3));
-                const V3 e = b - a;
-                const double el2 = dot(e, e), el = std::sqrt(el2);
-                const V3 N1 = cross(e, cc - a), N2 = cross(a - b, dd - b);
-                const double n1s = dot(N1, N1), n2s = dot(N2, N2);
-                const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
-                const double th = std::atan2(dot(cross(n1, n2), e) / el, dot(n1, n2)); // > 0 convex
-                const double dEdth = kb * std::sin(th - th0);
-                // Gradients of theta (the hinge formulas): c and d move along their normals,
-                // a and b share the opposite, split by where c and d project onto the edge.
-                const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
-                const double ac = dot(cc - a, e) / el2, ad = dot(dd - a, e) / el2;
-                const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
-                const V3 gb = (-ac) * gc + (-ad) * gd;
-                const V3 g[4] = {ga, gb, gc, gd};
-                for (int k = 0; k < 4; ++k) {
-                    df(d, 3 * k + 0) = -dEdth * g[k].x;
-                    df(d, 3 * k + 1) = -dEdth * g[k].y;
-                    df(d, 3 * k + 2) = -dEdth * g[k].z;
                 }
             });
     }
@@ -222,7 +263,8 @@ Energy compute_energy(const Cells& c, const Moduli& mod, Workspace& w, unsigned 
     if (terms & Bending) {
         auto dih = c.dih;
         auto ed = w.e_dih, th = w.theta;
-        const double kb = mod.kb, th0 = mod.theta0;
+        auto th0v = w.theta0;
+        const double kb = mod.kb;
         Kokkos::parallel_for(
             "membrane_sl::dihedral_energy", Kokkos::RangePolicy<Exec>(exec, 0, c.nd), KOKKOS_LAMBDA(const int d) {
                 const V3 a = load(x, dih(d, 0)), b = load(x, dih(d, 1)), cc = load(x, dih(d, 2)), dd = load(x, dih(d, 3));
@@ -231,7 +273,7 @@ Energy compute_energy(const Cells& c, const Moduli& mod, Workspace& w, unsigned 
                 const V3 n1 = (1.0 / std::sqrt(dot(N1, N1))) * N1, n2 = (1.0 / std::sqrt(dot(N2, N2))) * N2;
                 const double t = std::atan2(dot(cross(n1, n2), e) / std::sqrt(dot(e, e)), dot(n1, n2));
                 th(d) = t;
-                ed(d) = kb * (1.0 - std::cos(t - th0));
+                ed(d) = kb * (1.0 - std::cos(t - th0v(d)));
             });
     }
     cell_area_volume(c, w, x, exec);

@@ -25,6 +25,7 @@ struct Moduli {
     double m = 2.0;        ///< POW exponent
     double kb = 0.0;       ///< dihedral constant (J)
     double theta0 = 0.0;   ///< spontaneous dihedral angle (rad)
+    bool theta0_reference = false; ///< per-edge spontaneous angle = the reference mesh's angle (stress-free bending)
     double ka = 0.0;       ///< global area (N/m)
     double kd = 0.0;       ///< local area (N/m)
     double kv = 0.0;       ///< global volume (Pa)
@@ -56,17 +57,20 @@ KOKKOS_INLINE_FUNCTION void wlc_pow(double l, double lm, double kp, double ks, d
 /// Per-element scratch and per-link constants (l_m,i, k_p,i), sized for one Cells.
 struct Workspace {
     Workspace() = default;
-    Workspace(const Cells& c, const Moduli& mod);
+    /// `x_ref`: the reference positions, needed when mod.theta0_reference is set.
+    Workspace(const Cells& c, const Moduli& mod, Positions x_ref = Positions());
     Kokkos::View<double* [3]> link_f;   ///< force on the link's first vertex (second: minus)
     Kokkos::View<double* [9]> tri_f;    ///< per corner
     Kokkos::View<double* [12]> dih_f;   ///< per role a, b, c, d
     Kokkos::View<double*> tri_area, tri_vol, e_link, e_tri, e_dih, theta;
     Kokkos::View<double*> cell_area, cell_vol;
     Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient
+    Kokkos::View<double*> theta0;       ///< per dihedral spontaneous angle (uniform or the reference's)
 };
 
 struct ForceStats {
     double max_extension = 0.0; ///< max over links of l/l_m (the WLC diverges at 1)
+    double min_extension = 0.0; ///< min over links of l/l_m (the POW term stiffens as l -> 0)
 };
 
 struct Energy {

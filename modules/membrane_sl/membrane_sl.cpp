@@ -56,11 +56,11 @@ ParameterSchema MembraneSL::schema()
     s.quantity("mesh.file_unit", dim::length, "um", "Length of one coordinate unit of mesh.file.")
         .default_value("1 um")
         .min(0.0, false, "a length unit must be positive");
-    s.real("mesh.perturbation", "Random initial displacement of every vertex, as a fraction of the mean edge length "
-                                "(the reference stays the unperturbed mesh).")
+    s.real("mesh.perturbation", "Random initial displacement of every vertex, uniform in a ball of this radius in "
+                                "units of the mean edge length (the reference stays the unperturbed mesh).")
         .default_value("0")
         .min(0.0, true, "cannot be negative")
-        .max(0.3, true, "beyond 30 % of an edge, triangles may start inverted");
+        .max(0.3, true, "beyond 30 % of an edge, links can start collapsed");
     s.integer("mesh.seed", "Seed of mesh.perturbation.").default_value("1");
     s.integer("cells.count", "Number of cells, centred along x at cells.spacing (ignored with cells.centres).")
         .default_value("1")
@@ -84,8 +84,9 @@ ParameterSchema MembraneSL::schema()
                                                     "(Fedosov 2010: 2.4e-19 J, about 56 kT at 310 K).")
         .default_value("2.4e-19 J")
         .min(0.0, true, "cannot be negative");
-    s.string("theta0", "Spontaneous dihedral angle: 'formula' (the sphere's angle for Nv vertices, "
-                       "validation-data.md section 3; 6.275 deg at 613) or an angle in degrees.")
+    s.string("theta0", "Spontaneous dihedral angle: 'formula' (validation-data.md section 3; 6.275 deg at 613), "
+                       "'reference' (each edge keeps the reference mesh's angle: stress-free bending) or an angle "
+                       "in degrees.")
         .default_value("formula");
     s.quantity("area_modulus", dim::tension, "uN/m",
                "Global area constraint k_a: k_a (A - A0)^2/(2 A0). Default 22.0 mu0 (Mirheo's tested set, "
@@ -119,9 +120,10 @@ ParameterSchema MembraneSL::schema()
              "when stretched links stiffen the network), refuse (stop with the bound), unchecked (run anyway; for "
              "verification of the bound only).")
         .default_value("substep");
-    s.real("stability_safety", "The stable step used is this fraction of the linear stability limit at the "
-                               "reference state (margin for the shape relaxing away from the mesh).")
-        .default_value("0.9")
+    s.real("stability_safety", "The stable step used is this fraction of the linear stability limit. 0.5 keeps the "
+                               "symplectic Euler's amplitude distortion of the stiffest modes, 1/sqrt(1 - (omega dt/2)^2), "
+                               "below 1.15 at 0.9x the bound (docs/membrane.md).")
+        .default_value("0.5")
         .min(0.0, false, "must be positive")
         .max(1.0, true, "above 1 the step exceeds the linear limit");
     s.quantity("load.force", dim::force, "pN",
@@ -148,9 +150,9 @@ double link_stiffness_ratio(double x, double x0, double m)
         const double q = 1.0 - y;
         return 1.0 / (2.0 * q * q * q) + 1.0 + m * wlc_b(x0) * std::pow(x0, m) / std::pow(y, m + 1.0);
     };
-    if (!(x > x0)) return 1.0;
     if (!(x < 1.0)) return 1e300;
-    return k(x) / k(x0);
+    if (!(x > 0.0)) return 1e300;
+    return std::max(1.0, k(x) / k(x0)); // compressed links stiffen through the POW term
 }
 
 double stable_time_step(Integrator integ, double omega, double gamma)
@@ -238,11 +240,13 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     const std::string th = p.string("theta0");
     if (th == "formula") {
         mod_.theta0 = spontaneous_angle(ref.nv());
+    } else if (th == "reference") {
+        mod_.theta0_reference = true;
     } else {
         char* end = nullptr;
         const double deg = std::strtod(th.c_str(), &end);
         if (end == th.c_str() || *end != '\0' || !std::isfinite(deg) || std::abs(deg) >= 90.0)
-            p.fail("theta0", "is 'formula' or an angle in degrees between -90 and 90 (got '" + th + "')");
+            p.fail("theta0", "is 'formula', 'reference' or an angle in degrees between -90 and 90 (got '" + th + "')");
         mod_.theta0 = deg * pi / 180.0;
     }
     mod_.ka = p.real("area_modulus");
@@ -262,7 +266,7 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     f_ = Positions("membrane_sl::f", nv);
     f_ext_ = Positions("membrane_sl::f_ext", nv);
     positions_from_meshes(meshes_m, x_);
-    work_ = std::make_unique<Workspace>(cells_, mod_);
+    work_ = std::make_unique<Workspace>(cells_, mod_, x_);
     inv_mass_ = Kokkos::View<double*>("membrane_sl::inv_mass", nv);
     {
         auto hm = Kokkos::create_mirror_view(inv_mass_);
@@ -286,9 +290,9 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
                                                           {Volume, "volume"}};
         std::vector<TriMesh> one{meshes_m[0]};
         Cells c0 = build_cells(one);
-        Workspace w0(c0, mod_);
         Positions x0("membrane_sl::x0", c0.nv);
         positions_from_meshes(one, x0);
+        Workspace w0(c0, mod_, x0);
         for (const auto& [t, n] : terms) {
             const bool on = (t == InPlane) || (t == Bending && mod_.kb > 0) || (t == AreaGlobal && mod_.ka > 0) ||
                             (t == AreaLocal && mod_.kd > 0) || (t == Volume && mod_.kv > 0);
@@ -297,19 +301,29 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
         }
         omega_in_plane_ = omega_terms_[0].second;
     }
-    gamma_ = zeta_ / *std::max_element(mass_.begin(), mass_.end());
-    dt_linear_ = stable_time_step(integrator_, omega_max_, gamma_);
-    safety_ = p.real("stability_safety");
-    dt_bound_ = safety_ * dt_linear_;
-
     // Perturbed start (the reference stays the generated mesh): the hard cases.
     if (p.real("mesh.perturbation") > 0.0) {
         std::mt19937_64 rng(std::uint64_t(p.integer("mesh.seed")));
         std::uniform_real_distribution<double> u(-1.0, 1.0);
         const double a = p.real("mesh.perturbation") * cells_.mean_l0;
-        for (int i = 0; i < nv; ++i)
-            for (int k = 0; k < 3; ++k) x_(i, k) += a * u(rng);
+        for (int i = 0; i < nv; ++i) {
+            double d[3], r2;
+            do { // uniform in the ball of radius a
+                for (double& q : d) q = u(rng);
+                r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+            } while (r2 > 1.0);
+            for (int k = 0; k < 3; ++k) x_(i, k) += a * d[k];
+        }
+        // A rough start is stiffer than the reference (short links, small triangles): the bound
+        // takes the larger omega_max of the two states.
+        omega_start_ = std::sqrt(std::max(0.0, max_frequency_squared(cells_, mod_, *work_, AllTerms, x_, mass_, 200)));
+        omega_max_ = std::max(omega_max_, omega_start_);
     }
+    gamma_ = zeta_ / *std::max_element(mass_.begin(), mass_.end());
+    dt_linear_ = stable_time_step(integrator_, omega_max_, gamma_);
+    safety_ = p.real("stability_safety");
+    dt_bound_ = safety_ * dt_linear_;
+
     set_load(load_);
 }
 
@@ -448,10 +462,11 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
 int MembraneSL::inner_steps(double h)
 {
     if (stability_ == "unchecked") return 1;
-    // Stretched links stiffen (the WLC diverges at l_m): scale the in-plane part of omega_max^2 by
-    // the stiffness ratio of the most extended link (an upper estimate; omega^2 of the other terms
-    // is kept). Refresh the estimate from the last force evaluation.
-    const double r = link_stiffness_ratio(stats_.max_extension, mod_.x0, mod_.m);
+    // Stretched links stiffen (the WLC diverges at l_m), compressed ones too (POW ~ 1/l^(m+1)):
+    // scale the in-plane part of omega_max^2 by the stiffness ratio of the most extended or most
+    // compressed link (an upper estimate; the other terms keep their omega^2), from the last forces.
+    const double r = std::max(link_stiffness_ratio(stats_.max_extension, mod_.x0, mod_.m),
+                              link_stiffness_ratio(stats_.min_extension, mod_.x0, mod_.m));
     const double w2 = omega_max_ * omega_max_ + omega_in_plane_ * omega_in_plane_ * (r - 1.0);
     const double limit = safety_ * stable_time_step(integrator_, std::sqrt(w2), gamma_);
     if (h <= limit) return 1;
@@ -459,7 +474,12 @@ int MembraneSL::inner_steps(double h)
         throw Error(log::fmt("module '", name(), "': stretched links (l/l_m = ", stats_.max_extension,
                              ") lowered the stable step to ", limit, " s, below the step ", h,
                              " s (stability: refuse); lower time.dt or use stability: substep"));
-    return int(std::ceil(h / limit * (1.0 + 1e-12)));
+    const double n = std::ceil(h / limit * (1.0 + 1e-12));
+    if (n > 1000.0)
+        throw Error(log::fmt("module '", name(), "': links at l/l_m = ", stats_.min_extension, " .. ",
+                             stats_.max_extension, " would need ", n, " inner sub-steps of ", h,
+                             " s; the state is too far from the reference (lower time.dt or the perturbation)"));
+    return int(n);
 }
 
 void MembraneSL::advance(long n, double dt)
@@ -587,7 +607,8 @@ void MembraneSL::report(Report& r) const
     for (const auto& [t, w] : omega_terms_)
         if (w > wmax) { wmax = w; stiffest = t; }
     r.text(m, "stiffest_term", stiffest);
-    r.add(m, "omega_max", omega_max_, "1/s", "all terms, all cells (power iteration)");
+    r.add(m, "omega_max", omega_max_, "1/s", "all terms, all cells (power iteration; the larger of reference and start)");
+    if (omega_start_ > 0) r.add(m, "omega_max_start", omega_start_, "1/s", "at the perturbed start");
     r.add(m, "dt_linear_limit", dt_linear_, "s", "linear stability limit with the drag, reference state");
     r.add(m, "dt_stable", dt_bound_, "s", "stability_safety x the linear limit: the bound sub-stepping uses");
     r.text(m, "integrator", integrator_ == Integrator::SymplecticEuler ? "symplectic_euler" : "velocity_verlet");

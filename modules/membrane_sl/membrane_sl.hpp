@@ -110,7 +110,7 @@ private:
     int axis_ = 0;
     Integrator integrator_ = Integrator::SymplecticEuler;
     std::string stability_;
-    double omega_max_ = 0, omega_in_plane_ = 0, dt_bound_ = 0, dt_linear_ = 0, dt_ = 0, gamma_ = 0, safety_ = 0.9;
+    double omega_max_ = 0, omega_start_ = 0, omega_in_plane_ = 0, dt_bound_ = 0, dt_linear_ = 0, dt_ = 0, gamma_ = 0, safety_ = 0.5;
     int max_inner_ = 1;
     std::vector<std::pair<std::string, double>> omega_terms_;
     int substeps_ = 1;

@@ -358,6 +358,8 @@ void relax_on_surface(TriMesh& m, const Surface& s, int iterations, double beta)
     const int nv = m.nv();
     std::vector<Vec3> nrm(nv), f(nv);
     std::vector<double> w(nv, 1.0);
+    std::vector<char> on_axis(nv, 0);
+    for (int i = 0; i < nv; ++i) on_axis[i] = std::abs(m.x[i][0]) + std::abs(m.x[i][1]) < 1e-12;
     auto normals = [&] {
         for (int i = 0; i < nv; ++i) {
             nrm[i] = s.normal(m.x[i]);
@@ -383,6 +385,7 @@ void relax_on_surface(TriMesh& m, const Surface& s, int iterations, double beta)
             f[e[1]] = sub(f[e[1]], fe);
         }
         for (int i = 0; i < nv; ++i) {
+            if (on_axis[i]) continue; // vertices on the symmetry axis stay there (exact centre thickness)
             const Vec3 ft = sub(f[i], scale(nrm[i], dot(f[i], nrm[i])));
             m.x[i] = s.project(add(m.x[i], scale(ft, 0.1)));
         }
@@ -618,21 +621,25 @@ ShapeMetrics shape_metrics(const TriMesh& m)
     for (int i = 0; i < m.nv(); ++i)
         for (int j = i + 1; j < m.nv(); ++j) dmax = std::max(dmax, norm(sub(q[i], q[j])));
     s.diameter = dmax;
-    // Centre thickness: the thinnest line parallel to the axis near it (through the centroid and
-    // through every vertex within 0.1 D of the axis), so a vertex on the axis is found exactly.
+    // Centre thickness: the thinnest line parallel to the axis within 0.1 D of it (a 41 x 41 grid of
+    // lines), so a slightly tilted or off-centre axis still finds the dimples' closest approach.
     std::vector<double> hits;
     double tc = 0.0;
     bool found = false;
-    auto consider = [&](const Vec3& o) {
-        line_hits(m, o, axis, hits);
-        if (hits.size() < 2) return;
-        const double t = *std::max_element(hits.begin(), hits.end()) - *std::min_element(hits.begin(), hits.end());
-        if (!found || t < tc) tc = t;
-        found = true;
-    };
-    consider(centre);
-    for (int i = 0; i < m.nv(); ++i)
-        if (norm(q[i]) < 0.1 * dmax) consider(add(centre, q[i]));
+    Vec3 e1 = std::abs(axis[0]) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+    e1 = normalized(sub(e1, scale(axis, dot(e1, axis))));
+    const Vec3 e2 = cross(axis, e1);
+    const int ng = 20;
+    for (int i = -ng; i <= ng; ++i)
+        for (int j = -ng; j <= ng; ++j) {
+            const double u = 0.1 * dmax * i / ng, v = 0.1 * dmax * j / ng;
+            if (u * u + v * v > 0.01 * dmax * dmax) continue;
+            line_hits(m, add(centre, add(scale(e1, u), scale(e2, v))), axis, hits);
+            if (hits.size() < 2) continue;
+            const double t = *std::max_element(hits.begin(), hits.end()) - *std::min_element(hits.begin(), hits.end());
+            if (!found || t < tc) tc = t;
+            found = true;
+        }
     s.centre_thickness = tc;
     // Max thickness: lines parallel to the axis through every vertex (slightly inside the rim).
     double tmax = 0.0;

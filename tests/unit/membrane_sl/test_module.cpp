@@ -164,12 +164,16 @@ TEST(MembraneModule, AboveTheBoundIsSubSteppedOrRefused)
         Scene r(deck(lines + "    stability: refuse\n", t.str()));
         EXPECT_THROW(r.sim->setup(), Error);
     }
-    // Unchecked at 1.3x the bound (1.17x the linear limit): the run must stop with an error (the
-    // extension guard), not continue with garbage. This shows the bound is not merely conservative.
+    // Unchecked at 1.1x the linear limit (the bound is stability_safety = 0.5 of it): the run must
+    // stop with an error (the extension guard), not continue with garbage. This shows the linear
+    // limit is real, not merely conservative.
     {
+        Scene probe(deck(lines));
+        const double limit = probe.m->dt_linear_limit();
+        EXPECT_NEAR(b, 0.5 * limit, 1e-12 * limit);
         std::ostringstream t2;
         t2.precision(17);
-        t2 << "dt: " << 1.3 * b << " s, steps: 3000";
+        t2 << "dt: " << 1.1 * limit << " s, steps: 3000";
         Scene r(deck(lines + "    stability: unchecked\n", t2.str()));
         r.sim->setup();
         bool stopped = false;
@@ -178,7 +182,7 @@ TEST(MembraneModule, AboveTheBoundIsSubSteppedOrRefused)
         } catch (const Error& e) {
             stopped = std::string(e.what()).find("maximum length") != std::string::npos;
         }
-        EXPECT_TRUE(stopped) << "1.3x the bound was expected to go unstable";
+        EXPECT_TRUE(stopped) << "1.1x the linear limit was expected to go unstable";
     }
 }
 

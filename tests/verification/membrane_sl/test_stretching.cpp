@@ -4,7 +4,9 @@
  *
  *  Set-up: no fluid; the module's own dynamics (symplectic Euler, eqn:sl2) with a vertex drag of
  *  3e-12 N s/m, chosen only to reach each equilibrium quickly (about critical damping of the
- *  cell-scale modes; the equilibrium does not depend on it), dt = 0.9 x the stable step. Load: the
+ *  cell-scale modes; the equilibrium does not depend on it), dt = 0.9 x the stable step with
+ *  stability_safety 0.9 (the quasi-static continuation barely excites the stiffest modes, so the
+ *  default margin of 0.5 is not needed; the module still sub-steps as links stiffen). Load: the
  *  total force F on each side, shared equally by the 2 % most extreme vertices along x on each side
  *  (12 of 613 per side, Fedosov 2010's epsilon = 0.02; a cap about 2 um across, like the beads'
  *  contact). Diameters: D_A the extent along x, D_T the extent along y (the disc plane), of the
@@ -66,7 +68,7 @@ TEST(MembraneStretching, Mills2004OpticalTweezers)
                                "domain: {shape: box, length: 24 um, height: 12 um, width: 12 um, dx: 0.5 um}\n"
                                "time: {dt: 1e-7 s, steps: 1}\n"
                                "modules:\n  rbc:\n    type: membrane_sl\n    mesh: {vertices: 613}\n"
-                               "    drag: 3e-12 N*s/m\n    load: {fraction: 0.02}\n    write_meshes: false\n"
+                               "    drag: 3e-12 N*s/m\n    load: {fraction: 0.02}\n    stability_safety: 0.9\n    write_meshes: false\n"
                                "output: {snapshots: 0, series: 0}\n");
     Registry reg;
     register_all(reg);
