@@ -3,11 +3,13 @@
 
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
+#include "modules/brownian_ld/brownian_ld.hpp"
 
 namespace hemoscale {
 void register_all(Registry& r)
 {
     register_fluid_lbm(r);
     register_membrane_sl(r);
+    register_brownian_ld(r);
 }
 } // namespace hemoscale

@@ -1,0 +1,536 @@
+// hemoscale — modules/brownian_ld/brownian_ld.cpp
+#include "brownian_ld.hpp"
+
+#include "core/checkpoint.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/output.hpp"
+#include "core/registry.hpp"
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace hemoscale {
+
+void register_brownian_ld(Registry& r)
+{
+    r.add("langevin_ld",
+          {"particles",
+           "Langevin-dynamics point particles, overdamped or inertial (exact Ornstein-Uhlenbeck); eqn:ld1-ld5",
+           &brownian_ld::BrownianLD::schema,
+           [](const std::string& name, const Parameters& p, const Domain& d) {
+               return std::make_unique<brownian_ld::BrownianLD>(name, p, d);
+           }});
+}
+
+} // namespace hemoscale
+
+namespace hemoscale::brownian_ld {
+
+namespace {
+constexpr Dimension drag_dim{0, 1, -1, 0}; // N s/m = kg/s
+constexpr double two_pi = 2.0 * pi;
+} // namespace
+
+OUCoefficients ou_coefficients(double gamma, double h)
+{
+    // Exact OU step (eqn:ld1, eqn:ld3, eqn:ld5 with u + C/zeta constant over h), variances in kT/m:
+    //   <dv^2> = 1 - e^{-2y},  <dx dv> = (1 - e^{-y})^2 / gamma,
+    //   <dx^2> = (2y - 3 + 4e^{-y} - e^{-2y}) / gamma^2,  y = gamma h.
+    const double y = gamma * h;
+    OUCoefficients c{};
+    c.decay = std::exp(-y);
+    const double om = -std::expm1(-y);
+    c.one_minus_decay_over_gamma = om / gamma;
+    c.s_vv = -std::expm1(-2.0 * y);
+    c.s_xv = om * om / gamma;
+    // Below y = 1e-2 the closed form cancels (terms ~3, result ~y^3): its Taylor series to y^7
+    // (truncation ~0.01 y^5 relative).
+    const double sx = y < 1e-2 ? y * y * y * (2.0 / 3.0 - y * (0.5 - y * (7.0 / 30.0 - y * (1.0 / 12.0 - y * 31.0 / 1260.0))))
+                               : 2.0 * y - 3.0 + 4.0 * c.decay - c.decay * c.decay;
+    c.s_xx = sx / (gamma * gamma);
+    return c;
+}
+
+ParameterSchema BrownianLD::schema()
+{
+    ParameterSchema s("langevin_ld",
+                      "Langevin-dynamics point particles (the paper's eqn:ld1-eqn:ld5): overdamped (the paper's "
+                      "choice) or inertial with an exact Ornstein-Uhlenbeck update; Stokes friction 3 pi mu d_p at "
+                      "physics.temperature; counter-based (Philox) noise keyed by (seed, id, step, sub-step).");
+    s.integer("count", "Number of particles (placement.region: uniform or point).")
+        .default_value("1000")
+        .min(1, true, "at least one particle")
+        .max(100000000, true, "particles are replicated on every rank for now");
+    s.quantity("diameter", dim::length, "nm", "Particle diameter d_p (paper: 10 nm to 2.5 um).")
+        .default_value("100 nm")
+        .min(0.0, false, "a diameter must be positive");
+    s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Viscosity mu of the solvent in zeta = 3 pi mu d_p.")
+        .default_value("1.2 cP")
+        .min(0.0, false, "a viscosity must be positive");
+    s.quantity("density", dim::density, "kg/m^3", "Particle density (mass m_p of the inertial integrator).")
+        .default_value("1050 kg/m^3")
+        .min(0.0, false, "a density must be positive");
+    s.choice("integrator", {"overdamped", "inertial"},
+             "overdamped: dx = [u + C/zeta] dt + sqrt(2 kT dt/zeta) xi (paper); inertial: exact Ornstein-Uhlenbeck "
+             "update of (x, v) for m_p dv/dt = C - zeta (v - u) + S (a verification swap).")
+        .default_value("overdamped");
+    s.boolean("noise", "Stochastic force S_p on (off: the paper's RESID runs with S_p = 0).").default_value("true");
+    s.integer("seed", "Key of the counter-based random numbers (placement and noise).")
+        .default_value("1")
+        .min(0, true, "seeds are unsigned");
+    s.integer("substeps", "Integrate sub-steps per time step.").default_value("1").min(1, true, "at least one")
+        .max(1000000, true, "too many");
+    s.choice("placement.region", {"uniform", "point", "file"},
+             "uniform: at random in the fluid (tube: 2r/d_v <= radius_fraction; channel: 2|y|/h <= radius_fraction); "
+             "point: all at placement.point; file: placement.file.")
+        .default_value("uniform");
+    s.real("placement.radius_fraction", "Tube/channel: seed at 2r/d_v (2|y|/h) up to this fraction (paper: 0.6).")
+        .default_value("0.6")
+        .min(0.0, true, "a fraction")
+        .max(1.0, true, "a fraction of the vessel");
+    s.real_list("placement.point", 3, "Position (um, domain coordinates: tube axis at y = z = 0) for region: point.");
+    s.string("placement.file", "CSV of x, y, z in um (one particle a line; a non-numeric first line is a header).");
+    s.real_list("external_force", 3, "Constant external force on every particle, pN (part of C_p).")
+        .default_value("[0, 0, 0]");
+    s.quantity("trap.stiffness", dim::tension, "N/m",
+               "Harmonic trap U = k |x - c|^2 / 2 on every particle (verification; 0: none).")
+        .default_value("0 N/m")
+        .min(0.0, true, "a stiffness cannot be negative");
+    s.real_list("trap.center", 3, "Trap centre (um, domain coordinates); default the box centre.");
+    return s;
+}
+
+BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domain& domain)
+    : Module(name), params_(p), domain_(domain)
+{
+    dp_ = p.real("diameter");
+    mu_ = p.real("viscosity");
+    rho_p_ = p.real("density");
+    integrator_ = p.string("integrator") == "inertial" ? Integrator::Inertial : Integrator::Overdamped;
+    noise_ = p.boolean("noise");
+    seed_ = static_cast<std::uint64_t>(p.integer("seed"));
+    substeps_ = int(p.integer("substeps"));
+    zeta_si_ = 3.0 * pi * mu_ * dp_;                 // Stokes friction (eqn:ld3)
+    mass_si_ = rho_p_ * pi * dp_ * dp_ * dp_ / 6.0;
+    dx_ = domain.dx();
+    const double a = 0.5 * dp_;
+    if (domain.shape() == Shape::Tube && a >= domain.tube_radius())
+        p.fail("diameter", "the particle (d_p = " + log::fmt(dp_) + " m) does not fit in the tube");
+    if (domain.shape() == Shape::Channel && a >= 0.5 * domain.channel_height())
+        p.fail("diameter", "the particle (d_p = " + log::fmt(dp_) + " m) does not fit in the channel");
+    const std::string region = p.string("placement.region");
+    if (region == "point" && !p.has("placement.point")) p.fail("placement.region", "region: point needs placement.point");
+    if (region == "file" && !p.has("placement.file")) p.fail("placement.region", "region: file needs placement.file");
+    const double frac = p.real("placement.radius_fraction");
+    if (region == "uniform") {
+        const double half = domain.shape() == Shape::Tube ? domain.tube_radius()
+                            : domain.shape() == Shape::Channel ? 0.5 * domain.channel_height() : 0.0;
+        if (half > 0 && frac * half > half - a)
+            p.fail("placement.radius_fraction",
+                   log::fmt("particles seeded out to ", frac, " of the vessel would overlap the wall (d_p/2 = ", a,
+                            " m, wall at ", half, " m); use at most ", (half - a) / half));
+    }
+    if (region == "file") {
+        std::ifstream in(p.string("placement.file"));
+        if (!in) p.fail("placement.file", "cannot open '" + p.string("placement.file") + "'");
+        std::string line;
+        bool first = true;
+        long row = 0;
+        while (std::getline(in, line)) {
+            ++row;
+            if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+            for (char& c : line)
+                if (c == ',' || c == ';') c = ' ';
+            std::istringstream ls(line);
+            double x, y, z;
+            if (!(ls >> x >> y >> z)) {
+                if (first) { first = false; continue; } // header
+                p.fail("placement.file", "line " + std::to_string(row) + " of '" + p.string("placement.file") +
+                                             "' is not three numbers x, y, z (um)");
+            }
+            first = false;
+            x0_si_.insert(x0_si_.end(), {x * 1e-6, y * 1e-6, z * 1e-6});
+        }
+        if (x0_si_.empty()) p.fail("placement.file", "'" + p.string("placement.file") + "' holds no particle");
+        n_ = long(x0_si_.size() / 3);
+    } else {
+        n_ = p.integer("count");
+    }
+    const auto& fe = p.list("external_force");
+    for (int d = 0; d < 3; ++d) fext_[d] = fe[d] * 1e-12;
+    trap_k_ = p.real("trap.stiffness");
+}
+
+std::vector<FieldDecl> BrownianLD::provides() const
+{
+    return {{name() + ".particles", "Langevin particles: positions, conservative forces, fluid velocity at them"}};
+}
+
+void BrownianLD::setup(Context& ctx)
+{
+    MPI_Comm_rank(ctx.comm(), &rank_);
+    const UnitSystem& u = ctx.units();
+    kT_si_ = ctx.physics().kT();
+    kT_ = u.to_lattice(kT_si_, dim::energy);
+    zeta_ = u.to_lattice(zeta_si_, drag_dim);
+    mass_ = u.to_lattice(mass_si_, dim::mass);
+    radius_ = 0.5 * dp_ / dx_;
+    for (int d = 0; d < 3; ++d) fext_[d] = u.to_lattice(fext_[d], dim::force);
+    trap_k_ = u.to_lattice(trap_k_, dim::tension);
+    const auto o = domain_.origin();
+    const auto nn = domain_.nodes();
+    if (params_.has("trap.center")) {
+        const auto& c = params_.list("trap.center");
+        for (int d = 0; d < 3; ++d) trap_c_[d] = (c[d] * 1e-6 - o[d]) / dx_;
+    } else {
+        for (int d = 0; d < 3; ++d) trap_c_[d] = 0.5 * (nn[d] - 1);
+    }
+    pf_.x = Vec3View("brownian_ld::x", n_);
+    pf_.f = Vec3View("brownian_ld::f", n_);
+    pf_.u = Vec3View("brownian_ld::u", n_);
+    pf_.id = Kokkos::View<std::int64_t*>("brownian_ld::id", n_);
+    pf_.radius = radius_;
+    pf_.zeta = zeta_;
+    v_ = Vec3View("brownian_ld::v", integrator_ == Integrator::Inertial ? n_ : 0);
+    img_ = Kokkos::View<std::int64_t* [3]>("brownian_ld::img", n_);
+    seed();
+    x0_si_ = unwrapped_si();
+    compute_forces();
+}
+
+void BrownianLD::seed()
+{
+    const auto id = pf_.id;
+    Kokkos::parallel_for("brownian_ld::ids", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) { id(i) = i; });
+    const auto x = pf_.x;
+    const auto o = domain_.origin();
+    const auto nn = domain_.nodes();
+    const std::string region = params_.string("placement.region");
+    const double dx = dx_;
+    if (region == "file") {
+        for (long i = 0; i < n_; ++i)
+            for (int d = 0; d < 3; ++d) x(i, d) = (x0_si_[3 * i + d] - o[d]) / dx;
+        x0_si_.clear();
+    } else if (region == "point") {
+        const auto& c = params_.list("placement.point");
+        const double p0 = (c[0] * 1e-6 - o[0]) / dx, p1 = (c[1] * 1e-6 - o[1]) / dx, p2 = (c[2] * 1e-6 - o[2]) / dx;
+        Kokkos::parallel_for("brownian_ld::seed_point", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+            x(i, 0) = p0;
+            x(i, 1) = p1;
+            x(i, 2) = p2;
+        });
+    } else {
+        // Uniform in the region, one Philox draw per particle keyed by its id (step 0, purpose Seed).
+        const std::uint64_t seed = seed_;
+        const int shape = int(domain_.shape());
+        const double frac = params_.real("placement.radius_fraction");
+        const double rmax = shape == int(Shape::Tube) ? frac * domain_.tube_radius() / dx
+                                                      : 0.5 * frac * domain_.channel_height() / dx;
+        const double yc = -o[1] / dx, zc = -o[2] / dx;
+        const double lx = double(nn[0]), ly = double(nn[1]), lz = double(nn[2]);
+        Kokkos::parallel_for("brownian_ld::seed_uniform", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+            double r[4];
+            uniforms4(seed, std::uint64_t(i), 0, 0, Purpose::Seed, r);
+            x(i, 0) = r[0] * lx;
+            if (shape == int(Shape::Tube)) {
+                const double rho = rmax * std::sqrt(r[1]), th = two_pi * r[2];
+                x(i, 1) = yc + rho * std::cos(th);
+                x(i, 2) = zc + rho * std::sin(th);
+            } else if (shape == int(Shape::Channel)) {
+                x(i, 1) = yc + rmax * (2.0 * r[1] - 1.0);
+                x(i, 2) = r[2] * lz;
+            } else {
+                x(i, 1) = r[1] * ly;
+                x(i, 2) = r[2] * lz;
+            }
+        });
+    }
+    Kokkos::fence();
+    // Checks of placed particles (file and point may put them anywhere).
+    const auto bad = wall_clearance();
+    if (bad.second > 0) params_.fail("placement.region", "a particle position is not finite");
+    if (bad.first < -1e-12 * dx_)
+        params_.fail("placement.region", log::fmt("a particle overlaps the wall (its centre is ", -bad.first,
+                                                  " m closer to the wall than d_p/2)"));
+    if (integrator_ == Integrator::Inertial && noise_) {
+        // Maxwell-Boltzmann initial velocities (purpose Velocity).
+        const auto v = v_;
+        const std::uint64_t seed = seed_;
+        const double sv = std::sqrt(kT_ / mass_);
+        Kokkos::parallel_for("brownian_ld::seed_v", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+            double g[4];
+            normals4(seed, std::uint64_t(i), 0, 0, Purpose::Velocity, g);
+            for (int d = 0; d < 3; ++d) v(i, d) = sv * g[d];
+        });
+    }
+    Kokkos::fence();
+}
+
+std::pair<double, long> BrownianLD::wall_clearance() const
+{
+    const auto o = domain_.origin();
+    double best = std::numeric_limits<double>::infinity();
+    long nan = 0;
+    for (long i = 0; i < n_; ++i) {
+        const std::array<double, 3> p{o[0] + pf_.x(i, 0) * dx_, o[1] + pf_.x(i, 1) * dx_, o[2] + pf_.x(i, 2) * dx_};
+        if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) { ++nan; continue; }
+        best = std::min(best, domain_.wall_distance(p) - 0.5 * dp_);
+    }
+    return {best, nan};
+}
+
+void BrownianLD::compute_forces()
+{
+    // C_p (eqn:ld2): external load + harmonic trap -k (x - c), minimum image on periodic axes.
+    const auto x = pf_.x;
+    const auto f = pf_.f;
+    const double k = trap_k_;
+    const auto fe = fext_, c = trap_c_;
+    const auto nn = domain_.nodes();
+    const auto per = domain_.periodic();
+    const double L[3] = {double(nn[0]), double(nn[1]), double(nn[2])};
+    const bool P[3] = {per[0], per[1], per[2]};
+    Kokkos::parallel_for("brownian_ld::forces", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+        for (int d = 0; d < 3; ++d) {
+            double r = x(i, d) - c[d];
+            if (P[d]) r -= L[d] * std::nearbyint(r / L[d]);
+            f(i, d) = fe[d] - k * r;
+        }
+    });
+    Kokkos::fence();
+}
+
+void BrownianLD::run(Phase phase, const StepInfo& step)
+{
+    if (phase == Phase::Forces) compute_forces();
+    if (phase == Phase::Integrate) {
+        integrate(step);
+        if (step.substep == step.substeps - 1) ++steps_;
+    }
+}
+
+void BrownianLD::integrate(const StepInfo& step)
+{
+    const auto x = pf_.x, f = pf_.f, u = pf_.u, v = v_;
+    const auto img = img_;
+    const double h = 1.0 / substeps_; // lattice time units
+    const double zeta = zeta_;
+    const std::uint64_t seed = seed_, st = std::uint64_t(step.step), sub = std::uint64_t(step.substep);
+    const bool noise = noise_;
+    const auto nn = domain_.nodes();
+    const auto per = domain_.periodic();
+    const double L[3] = {double(nn[0]), double(nn[1]), double(nn[2])};
+    const bool P[3] = {per[0], per[1], per[2]};
+    const int shape = int(domain_.shape());
+    const auto o = domain_.origin();
+    const double yc = -o[1] / dx_, zc = -o[2] / dx_;
+    // Wall stand-in: the centre stays d_p/2 inside the wall (reflected back).
+    const double lim = shape == int(Shape::Tube)      ? domain_.tube_radius() / dx_ - radius_
+                       : shape == int(Shape::Channel) ? 0.5 * domain_.channel_height() / dx_ - radius_
+                                                      : 0.0;
+    if (integrator_ == Integrator::Overdamped) {
+        const double sigma = noise ? std::sqrt(2.0 * kT_ * h / zeta) : 0.0;
+        Kokkos::parallel_for("brownian_ld::overdamped", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+            double g[4] = {0, 0, 0, 0};
+            if (noise) normals4(seed, std::uint64_t(i), st, sub, Purpose::Noise, g);
+            // eqn:ld1 overdamped with eqn:ld3, eqn:ld5: dx = [u + C/zeta] h + sqrt(2 kT h/zeta) xi
+            for (int d = 0; d < 3; ++d) x(i, d) += (u(i, d) + f(i, d) / zeta) * h + sigma * g[d];
+        });
+    } else {
+        const double gamma = zeta / mass_;
+        const OUCoefficients c = ou_coefficients(gamma, h);
+        const double kTm = noise ? kT_ / mass_ : 0.0;
+        const double sv = std::sqrt(kTm * c.s_vv);
+        const double a_xv = sv > 0 ? kTm * c.s_xv / sv : 0.0;
+        const double s_x = std::sqrt(std::max(0.0, kTm * c.s_xx - a_xv * a_xv));
+        const double E = c.decay, B = c.one_minus_decay_over_gamma;
+        Kokkos::parallel_for("brownian_ld::inertial", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+            double g1[4] = {0, 0, 0, 0}, g2[4] = {0, 0, 0, 0};
+            if (noise) {
+                normals4(seed, std::uint64_t(i), st, 2 * sub, Purpose::Noise, g1);
+                normals4(seed, std::uint64_t(i), st, 2 * sub + 1, Purpose::Noise, g2);
+            }
+            for (int d = 0; d < 3; ++d) {
+                // Exact OU step about the terminal velocity w = u + C/zeta (eqn:ld1, eqn:ld3, eqn:ld5).
+                const double w = u(i, d) + f(i, d) / zeta, dv = v(i, d) - w;
+                x(i, d) += w * h + dv * B + a_xv * g1[d] + s_x * g2[d];
+                v(i, d) = w + dv * E + sv * g1[d];
+            }
+        });
+    }
+    Kokkos::parallel_for("brownian_ld::boundaries", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
+        for (int d = 0; d < 3; ++d)
+            if (P[d]) {
+                const double k = std::floor(x(i, d) / L[d]);
+                if (k != 0.0) {
+                    x(i, d) -= k * L[d];
+                    if (x(i, d) >= L[d]) x(i, d) -= L[d]; // round-off at the upper face
+                    img(i, d) += std::int64_t(k);
+                }
+            }
+        if (shape == int(Shape::Tube)) {
+            const double dy = x(i, 1) - yc, dz = x(i, 2) - zc, r = std::sqrt(dy * dy + dz * dz);
+            if (r > lim) {
+                double rn = 2.0 * lim - r;
+                if (rn < 0.0) rn = lim; // a step longer than the diameter: back onto the limit
+                x(i, 1) = yc + dy * (rn / r);
+                x(i, 2) = zc + dz * (rn / r);
+            }
+        } else if (shape == int(Shape::Channel)) {
+            const double dy = x(i, 1) - yc, ady = std::abs(dy);
+            if (ady > lim) {
+                double an = 2.0 * lim - ady;
+                if (an < 0.0) an = lim;
+                x(i, 1) = yc + (dy > 0 ? an : -an);
+            }
+        }
+    });
+    Kokkos::fence();
+}
+
+std::vector<double> BrownianLD::unwrapped_si() const
+{
+    const auto nn = domain_.nodes();
+    std::vector<double> out(3 * n_);
+    for (long i = 0; i < n_; ++i)
+        for (int d = 0; d < 3; ++d) out[3 * i + d] = (pf_.x(i, d) + double(img_(i, d)) * nn[d]) * dx_;
+    return out;
+}
+
+void BrownianLD::report(Report& r) const
+{
+    const std::string& m = name();
+    r.add(m, "count", double(n_));
+    r.add(m, "diameter", dp_, "m");
+    r.add(m, "friction", zeta_si_, "N s/m", "zeta = 3 pi mu d_p");
+    r.add(m, "diffusivity", kT_si_ > 0 ? kT_si_ / zeta_si_ : 0.0, "m^2/s", "Stokes-Einstein D_B = kT/zeta");
+    r.add(m, "relaxation_time", mass_si_ / zeta_si_, "s", "m_p/zeta");
+    r.text(m, "integrator", integrator_ == Integrator::Inertial ? "inertial" : "overdamped");
+    r.text(m, "wall", "reflection at d_p/2 from the wall (stand-in until the Contact module)");
+}
+
+void BrownianLD::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
+{
+    // Mean square displacement of unwrapped positions and mean axial displacement (id order).
+    double msd = 0.0, mx = 0.0;
+    if (n_ > 0 && !x0_si_.empty()) {
+        const auto xu = unwrapped_si();
+        for (long i = 0; i < n_; ++i) {
+            for (int d = 0; d < 3; ++d) {
+                const double dd = xu[3 * i + d] - x0_si_[3 * i + d];
+                msd += dd * dd;
+            }
+            mx += xu[3 * i] - x0_si_[3 * i];
+        }
+        msd /= double(n_);
+        mx /= double(n_);
+    }
+    values.emplace_back(name() + ".msd", msd);
+    units.push_back("m^2");
+    values.emplace_back(name() + ".mean_dx", mx);
+    units.push_back("m");
+}
+
+std::uint64_t BrownianLD::state_hash()
+{
+    // FNV-1a over the bit patterns in id order: step, positions, images, velocities.
+    std::uint64_t h = 1469598103934665603ULL;
+    auto mix = [&h](std::uint64_t v) {
+        for (int b = 0; b < 8; ++b) {
+            h ^= (v >> (8 * b)) & 0xffu;
+            h *= 1099511628211ULL;
+        }
+    };
+    auto mixd = [&mix](double d) {
+        std::uint64_t u;
+        std::memcpy(&u, &d, sizeof u);
+        mix(u);
+    };
+    mix(std::uint64_t(steps_));
+    for (long i = 0; i < n_; ++i) {
+        mix(std::uint64_t(pf_.id(i)));
+        for (int d = 0; d < 3; ++d) {
+            mixd(pf_.x(i, d));
+            mix(std::uint64_t(img_(i, d)));
+            if (v_.extent(0)) mixd(v_(i, d));
+        }
+    }
+    return h;
+}
+
+void BrownianLD::write_output(OutputWriter& out, const StepInfo& step)
+{
+    if (rank_ != 0) return;
+    const auto o = domain_.origin();
+    std::vector<double> x(3 * n_), u(3 * n_);
+    std::vector<std::int64_t> id(n_);
+    const double us = dx_ / (step.dt > 0 ? step.dt : 1.0);
+    for (long i = 0; i < n_; ++i) {
+        id[i] = pf_.id(i);
+        for (int d = 0; d < 3; ++d) {
+            x[3 * i + d] = (o[d] + pf_.x(i, d) * dx_) * 1e6;
+            u[3 * i + d] = pf_.u(i, d) * us;
+        }
+    }
+    write_particle_output(out.dir(), name(), step.step, step.time, x, id, u, written_, written_times_);
+}
+
+void BrownianLD::write_checkpoint(CheckpointWriter& w)
+{
+    // Global layout by id; rank 0 writes (particles are replicated). The RNG position is the step
+    // (the counter of every draw), restored by the simulation; `steps` is checked against it.
+    const long mine = rank_ == 0 ? n_ : 0;
+    w.attribute(name(), "count", double(n_));
+    w.attribute(name(), "steps", double(steps_));
+    w.attribute(name(), "seed", double(seed_));
+    std::vector<std::int64_t> ids(n_), img(3 * n_);
+    std::vector<double> x(3 * n_), v(3 * n_, 0.0);
+    for (long i = 0; i < n_; ++i) {
+        ids[i] = pf_.id(i);
+        for (int d = 0; d < 3; ++d) {
+            x[3 * i + d] = pf_.x(i, d);
+            img[3 * i + d] = img_(i, d);
+            if (v_.extent(0)) v[3 * i + d] = v_(i, d);
+        }
+    }
+    w.slab(name(), "id", ids.data(), {n_}, {0}, {mine});
+    w.slab(name(), "position_lattice", x.data(), {n_, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "images", img.data(), {n_, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "velocity_lattice", v.data(), {n_, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "initial_position", x0_si_.data(), {n_, 3}, {0, 0}, {mine, 3});
+}
+
+void BrownianLD::read_checkpoint(const CheckpointReader& r)
+{
+    if (!r.has(name(), "position_lattice"))
+        throw Error("checkpoint '" + r.path() + "' has no particles of module '" + name() + "'");
+    const double n = r.attribute_real(name(), "count");
+    if (long(n) != n_)
+        throw Error(log::fmt("checkpoint '", r.path(), "' holds ", long(n), " particles of '", name(),
+                             "'; the deck makes ", n_));
+    if (std::uint64_t(r.attribute_real(name(), "seed")) != seed_)
+        throw Error("checkpoint '" + r.path() + "': module '" + name() + "' was run with another seed");
+    std::vector<std::int64_t> ids(n_), img(3 * n_);
+    std::vector<double> x(3 * n_), v(3 * n_);
+    r.slab(name(), "id", ids.data(), {n_}, {0}, {n_});
+    r.slab(name(), "position_lattice", x.data(), {n_, 3}, {0, 0}, {n_, 3});
+    r.slab(name(), "images", img.data(), {n_, 3}, {0, 0}, {n_, 3});
+    r.slab(name(), "velocity_lattice", v.data(), {n_, 3}, {0, 0}, {n_, 3});
+    r.slab(name(), "initial_position", x0_si_.data(), {n_, 3}, {0, 0}, {n_, 3});
+    for (long i = 0; i < n_; ++i) {
+        pf_.id(i) = ids[i];
+        for (int d = 0; d < 3; ++d) {
+            pf_.x(i, d) = x[3 * i + d];
+            img_(i, d) = img[3 * i + d];
+            if (v_.extent(0)) v_(i, d) = v[3 * i + d];
+        }
+    }
+    steps_ = long(r.attribute_real(name(), "steps"));
+    compute_forces();
+}
+
+} // namespace hemoscale::brownian_ld

@@ -1,0 +1,107 @@
+// hemoscale — modules/brownian_ld/brownian_ld.hpp
+/// \file
+/// \brief Langevin-dynamics point particles (the paper's eqn:ld1-eqn:ld5) behind the module
+/// interface: overdamped (the paper's choice) or inertial with an exact Ornstein-Uhlenbeck update.
+///
+/// Phases: Forces (conservative force C_p: external load and harmonic trap for verification; the
+/// Contact module's forces will arrive through a field later), Integrate (sub-stepped on request).
+/// Provides `<name>.particles` (ParticleFields). A coupler (coupling/particle_fluid) fills the
+/// fluid velocity at the particles; without one u = 0 (a quiescent, unresolved solvent).
+/// Walls (tube, channel): a particle centre closer than d_p/2 to the wall is reflected back, a
+/// documented stand-in until the Contact module. Particles are replicated on every rank for now.
+#pragma once
+#include "particles.hpp"
+
+#include "core/context.hpp"
+#include "core/module.hpp"
+
+#include <string>
+#include <vector>
+
+namespace hemoscale {
+class Registry;
+void register_brownian_ld(Registry& r);
+} // namespace hemoscale
+
+namespace hemoscale::brownian_ld {
+
+enum class Integrator { Overdamped, Inertial };
+
+/// Per-component variances of the exact OU step of length h at rate gamma, in units of kT/m:
+/// s_vv, s_xv, s_xx (eqn:ld1 with eqn:ld3, eqn:ld5 and a drift constant over the step).
+struct OUCoefficients {
+    double decay, one_minus_decay_over_gamma, s_vv, s_xv, s_xx;
+};
+OUCoefficients ou_coefficients(double gamma, double h);
+
+class BrownianLD final : public Module {
+public:
+    static ParameterSchema schema();
+    BrownianLD(const std::string& name, const Parameters& p, const Domain& domain);
+
+    std::string type() const override { return "langevin_ld"; }
+    std::vector<FieldDecl> provides() const override;
+    std::vector<Phase> phases() const override { return {Phase::Forces, Phase::Integrate}; }
+    void setup(Context& ctx) override;
+    void run(Phase phase, const StepInfo& step) override;
+    int substeps() const override { return substeps_; }
+    void report(Report& r) const override;
+    void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
+    void write_output(OutputWriter& out, const StepInfo& step) override;
+    void write_checkpoint(CheckpointWriter& w) override;
+    void read_checkpoint(const CheckpointReader& r) override;
+    double memory_bytes() const override { return double(n_) * (12 * 8 + 3 * 8 + 8); }
+    double work_per_step() const override { return double(n_); }
+    std::uint64_t state_hash() override;
+
+    // For tests and verification (lattice units unless said otherwise).
+    long count() const { return n_; }
+    const ParticleFields& fields() const { return pf_; }
+    Vec3View velocities() const { return v_; }
+    /// Unwrapped positions in metres relative to the domain origin, [n][3], host copy.
+    std::vector<double> unwrapped_si() const;
+    /// Unwrapped initial positions, same layout.
+    const std::vector<double>& initial_si() const { return x0_si_; }
+    double zeta_si() const { return zeta_si_; }
+    double diffusivity_si() const { return kT_si_ / zeta_si_; } ///< Stokes-Einstein D_B = kT / (3 pi mu d_p)
+    double mass_si() const { return mass_si_; }
+    double kT_si() const { return kT_si_; }
+    Integrator integrator() const { return integrator_; }
+    /// Smallest wall distance minus the radius over the particles (m; +inf in a box), and NaN count.
+    std::pair<double, long> wall_clearance() const;
+
+private:
+    void seed();
+    void compute_forces();
+    void integrate(const StepInfo& step);
+
+    Parameters params_;
+    const Domain domain_;
+    long n_ = 0;
+    double dp_ = 0, mu_ = 0, rho_p_ = 0, kT_si_ = 0, zeta_si_ = 0, mass_si_ = 0;
+    Integrator integrator_ = Integrator::Overdamped;
+    bool noise_ = true;
+    std::uint64_t seed_ = 1;
+    int substeps_ = 1;
+    // lattice units
+    double kT_ = 0, zeta_ = 0, mass_ = 0, radius_ = 0, dx_ = 0;
+    std::array<double, 3> fext_{0, 0, 0}, trap_c_{0, 0, 0};
+    double trap_k_ = 0;
+    ParticleFields pf_;
+    Vec3View v_;                            ///< particle velocity (inertial integrator only)
+    Kokkos::View<std::int64_t* [3]> img_;   ///< periodic images crossed (unwrapped = x + img * n)
+    std::vector<double> x0_si_;
+    long steps_ = 0;
+    std::vector<std::string> written_;
+    std::vector<double> written_times_;
+    int rank_ = 0;
+};
+
+/// Write particles (positions um, ids, velocity m/s) as `<dir>/<prefix>_<step>.h5` with an XDMF
+/// Polyvertex companion, and rewrite the temporal collection `<dir>/<prefix>.xmf` (rank 0 only).
+void write_particle_output(const std::string& dir, const std::string& prefix, long step, double time,
+                           const std::vector<double>& x_um, const std::vector<std::int64_t>& id,
+                           const std::vector<double>& u_ms, std::vector<std::string>& files,
+                           std::vector<double>& times);
+
+} // namespace hemoscale::brownian_ld
