@@ -33,7 +33,8 @@ Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
       e_link("membrane_sl::e_link", c.nl), e_tri("membrane_sl::e_tri", c.nt), e_dih("membrane_sl::e_dih", c.nd),
       theta("membrane_sl::theta", c.nd), cell_area("membrane_sl::cell_area", c.ncells),
       cell_vol("membrane_sl::cell_vol", c.ncells), lm("membrane_sl::lm", c.nl), kp("membrane_sl::kp", c.nl),
-      theta0("membrane_sl::theta0", c.nd)
+      theta0("membrane_sl::theta0", c.nd), cos_theta0("membrane_sl::cos_theta0", c.nd),
+      sin_theta0("membrane_sl::sin_theta0", c.nd)
 {
     if (mod.theta0_reference) {
         if (x_ref.extent(0) != std::size_t(c.nv)) throw Error("membrane_sl: stress-free bending needs the reference positions");
@@ -45,6 +46,15 @@ Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
     } else {
         Kokkos::deep_copy(theta0, mod.theta0);
     }
+    auto h0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), theta0);
+    auto hc = Kokkos::create_mirror_view(cos_theta0);
+    auto hs = Kokkos::create_mirror_view(sin_theta0);
+    for (int d = 0; d < c.nd; ++d) {
+        hc(d) = std::cos(h0(d));
+        hs(d) = std::sin(h0(d));
+    }
+    Kokkos::deep_copy(cos_theta0, hc);
+    Kokkos::deep_copy(sin_theta0, hs);
     // Stress-free links: l_m,i = l0,i/x0 and k_p,i = ks l0,i^m B(x0) (zero tension at l0,i).
     auto hl0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.l0);
     auto hlm = Kokkos::create_mirror_view(lm);
@@ -100,7 +110,7 @@ ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsig
         const bool m2 = mod.m == 2.0;
         auto dih = c.dih;
         auto df = w.dih_f;
-        auto th0v = w.theta0;
+        auto cos0 = w.cos_theta0, sin0 = w.sin_theta0;
         const double kb = mod.kb;
         auto tri = c.tri;
         auto tri_cell = c.tri_cell;
@@ -133,8 +143,10 @@ ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsig
                     const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
                     const double n1s = dot(N1, N1), n2s = dot(N2, N2);
                     const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
-                    const double th = std::atan2(dot(cross(n1, n2), ed) / el, dot(n1, n2)); // > 0 convex
-                    const double dEdth = kb * std::sin(th - th0v(d));
+                    // cos and sin of theta (> 0 convex) from the normals: no atan2/sin in the hot loop,
+                    // dE/dtheta = kb sin(theta - theta0) = kb (sin cos0 - cos sin0).
+                    const double cth = dot(n1, n2), sth = dot(cross(n1, n2), ed) / el;
+                    const double dEdth = kb * (sth * cos0(d) - cth * sin0(d));
                     // Gradients of theta (the hinge formulas): c and d move along their normals,
                     // a and b share the opposite, split by where c and d project onto the edge.
                     const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;

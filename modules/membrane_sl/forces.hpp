@@ -66,6 +66,7 @@ struct Workspace {
     Kokkos::View<double*> cell_area, cell_vol;
     Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient
     Kokkos::View<double*> theta0;       ///< per dihedral spontaneous angle (uniform or the reference's)
+    Kokkos::View<double*> cos_theta0, sin_theta0;
 };
 
 struct ForceStats {
