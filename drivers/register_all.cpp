@@ -4,6 +4,7 @@
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
+#include "coupling/particle_fluid.hpp"
 
 namespace hemoscale {
 void register_all(Registry& r)
@@ -11,5 +12,6 @@ void register_all(Registry& r)
     register_fluid_lbm(r);
     register_membrane_sl(r);
     register_brownian_ld(r);
+    register_particle_fluid(r);
 }
 } // namespace hemoscale

@@ -192,14 +192,17 @@ void BrownianLD::setup(Context& ctx)
     pf_.x = Vec3View("brownian_ld::x", n_);
     pf_.f = Vec3View("brownian_ld::f", n_);
     pf_.u = Vec3View("brownian_ld::u", n_);
+    pf_.reaction = Vec3View("brownian_ld::reaction", n_);
     pf_.id = Kokkos::View<std::int64_t*>("brownian_ld::id", n_);
     pf_.radius = radius_;
     pf_.zeta = zeta_;
     v_ = Vec3View("brownian_ld::v", integrator_ == Integrator::Inertial ? n_ : 0);
+    dmv_ = Vec3View("brownian_ld::dmv", integrator_ == Integrator::Inertial ? n_ : 0);
     img_ = Kokkos::View<std::int64_t* [3]>("brownian_ld::img", n_);
     seed();
     x0_si_ = unwrapped_si();
     compute_forces();
+    ctx.fields().publish(name() + ".particles", pf_, name());
 }
 
 void BrownianLD::seed()
@@ -287,7 +290,8 @@ void BrownianLD::compute_forces()
 {
     // C_p (eqn:ld2): external load + harmonic trap -k (x - c), minimum image on periodic axes.
     const auto x = pf_.x;
-    const auto f = pf_.f;
+    const auto f = pf_.f, rf = pf_.reaction, dmv = dmv_;
+    const bool inertial = integrator_ == Integrator::Inertial;
     const double k = trap_k_;
     const auto fe = fext_, c = trap_c_;
     const auto nn = domain_.nodes();
@@ -299,6 +303,8 @@ void BrownianLD::compute_forces()
             double r = x(i, d) - c[d];
             if (P[d]) r -= L[d] * std::nearbyint(r / L[d]);
             f(i, d) = fe[d] - k * r;
+            // -F^H: overdamped C + F^H = 0; inertial m dv/dt = C + F^H (last step's dv, per unit time).
+            rf(i, d) = inertial ? f(i, d) - dmv(i, d) : f(i, d);
         }
     });
     Kokkos::fence();
@@ -341,6 +347,9 @@ void BrownianLD::integrate(const StepInfo& step)
             for (int d = 0; d < 3; ++d) x(i, d) += (u(i, d) + f(i, d) / zeta) * h + sigma * g[d];
         });
     } else {
+        const auto dmv = dmv_;
+        const double m = mass_;
+        const bool first = step.substep == 0;
         const double gamma = zeta / mass_;
         const OUCoefficients c = ou_coefficients(gamma, h);
         const double kTm = noise ? kT_ / mass_ : 0.0;
@@ -358,7 +367,9 @@ void BrownianLD::integrate(const StepInfo& step)
                 // Exact OU step about the terminal velocity w = u + C/zeta (eqn:ld1, eqn:ld3, eqn:ld5).
                 const double w = u(i, d) + f(i, d) / zeta, dv = v(i, d) - w;
                 x(i, d) += w * h + dv * B + a_xv * g1[d] + s_x * g2[d];
-                v(i, d) = w + dv * E + sv * g1[d];
+                const double vn = w + dv * E + sv * g1[d];
+                dmv(i, d) = (first ? 0.0 : dmv(i, d)) + m * (vn - v(i, d));
+                v(i, d) = vn;
             }
         });
     }
@@ -488,19 +499,21 @@ void BrownianLD::write_checkpoint(CheckpointWriter& w)
     w.attribute(name(), "steps", double(steps_));
     w.attribute(name(), "seed", double(seed_));
     std::vector<std::int64_t> ids(n_), img(3 * n_);
-    std::vector<double> x(3 * n_), v(3 * n_, 0.0);
+    std::vector<double> x(3 * n_), v(3 * n_, 0.0), dmv(3 * n_, 0.0);
     for (long i = 0; i < n_; ++i) {
         ids[i] = pf_.id(i);
         for (int d = 0; d < 3; ++d) {
             x[3 * i + d] = pf_.x(i, d);
             img[3 * i + d] = img_(i, d);
             if (v_.extent(0)) v[3 * i + d] = v_(i, d);
+            if (dmv_.extent(0)) dmv[3 * i + d] = dmv_(i, d);
         }
     }
     w.slab(name(), "id", ids.data(), {n_}, {0}, {mine});
     w.slab(name(), "position_lattice", x.data(), {n_, 3}, {0, 0}, {mine, 3});
     w.slab(name(), "images", img.data(), {n_, 3}, {0, 0}, {mine, 3});
     w.slab(name(), "velocity_lattice", v.data(), {n_, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "momentum_change_lattice", dmv.data(), {n_, 3}, {0, 0}, {mine, 3}); // -> the reaction
     w.slab(name(), "initial_position", x0_si_.data(), {n_, 3}, {0, 0}, {mine, 3});
 }
 
@@ -515,11 +528,12 @@ void BrownianLD::read_checkpoint(const CheckpointReader& r)
     if (std::uint64_t(r.attribute_real(name(), "seed")) != seed_)
         throw Error("checkpoint '" + r.path() + "': module '" + name() + "' was run with another seed");
     std::vector<std::int64_t> ids(n_), img(3 * n_);
-    std::vector<double> x(3 * n_), v(3 * n_);
+    std::vector<double> x(3 * n_), v(3 * n_), dmv(3 * n_);
     r.slab(name(), "id", ids.data(), {n_}, {0}, {n_});
     r.slab(name(), "position_lattice", x.data(), {n_, 3}, {0, 0}, {n_, 3});
     r.slab(name(), "images", img.data(), {n_, 3}, {0, 0}, {n_, 3});
     r.slab(name(), "velocity_lattice", v.data(), {n_, 3}, {0, 0}, {n_, 3});
+    r.slab(name(), "momentum_change_lattice", dmv.data(), {n_, 3}, {0, 0}, {n_, 3});
     r.slab(name(), "initial_position", x0_si_.data(), {n_, 3}, {0, 0}, {n_, 3});
     for (long i = 0; i < n_; ++i) {
         pf_.id(i) = ids[i];
@@ -527,6 +541,7 @@ void BrownianLD::read_checkpoint(const CheckpointReader& r)
             pf_.x(i, d) = x[3 * i + d];
             img_(i, d) = img[3 * i + d];
             if (v_.extent(0)) v_(i, d) = v[3 * i + d];
+            if (dmv_.extent(0)) dmv_(i, d) = dmv[3 * i + d];
         }
     }
     steps_ = long(r.attribute_real(name(), "steps"));

@@ -89,6 +89,7 @@ private:
     double trap_k_ = 0;
     ParticleFields pf_;
     Vec3View v_;                            ///< particle velocity (inertial integrator only)
+    Vec3View dmv_;                          ///< m_p (v_new - v_old) of the last step (inertial)
     Kokkos::View<std::int64_t* [3]> img_;   ///< periodic images crossed (unwrapped = x + img * n)
     std::vector<double> x0_si_;
     long steps_ = 0;

@@ -23,10 +23,12 @@ struct ParticleFields {
     Vec3View x;                      ///< node coordinates (wrapped into the periodic box)
     Vec3View f;                      ///< conservative force C_p (eqn:ld2), set in Forces
     Vec3View u;                      ///< fluid velocity at the particle (eqn:ld3), set in Interpolate
+    /// Force the fluid receives, -F^H (eqn:fsi3, eqn:fsi4), set in Forces: C_p when overdamped
+    /// (C + F^H = 0); C_p - m_p dv/dt of the previous step for the inertial integrator.
+    Vec3View reaction;
     Kokkos::View<std::int64_t*> id;  ///< global ids (== index)
     double radius = 0.0;             ///< d_p / 2, lattice units
     double zeta = 0.0;               ///< friction 3 pi mu d_p, lattice units
-    bool two_way_ready = false;      ///< set by a coupler that spreads C_p (for reports)
 };
 
 /// What a random draw is for (the last word of the Philox counter).

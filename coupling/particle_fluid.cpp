@@ -1,0 +1,232 @@
+// hemoscale — coupling/particle_fluid.cpp
+#include "particle_fluid.hpp"
+
+#include "core/decomposition.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/registry.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace hemoscale {
+
+void register_particle_fluid(Registry& r)
+{
+    r.add("particle_fluid",
+          {"coupling", "Fluid-particle coupling: trilinear interpolation and spreading (eqn:fsi3, eqn:fsi4)",
+           &coupling::ParticleFluid::schema,
+           [](const std::string& name, const Parameters& p, const Domain& d) {
+               return std::make_unique<coupling::ParticleFluid>(name, p, d);
+           }});
+}
+
+} // namespace hemoscale
+
+namespace hemoscale::coupling {
+
+namespace {
+
+/// The 8 corners of the trilinear stencil of a particle at node coordinates X: global node index
+/// per axis (-1: outside a non-periodic axis) and the weights (eqn:fsi4's w(r, r_p)).
+struct Stencil {
+    long i[2], j[2], k[2];
+    double wx[2], wy[2], wz[2];
+};
+
+KOKKOS_INLINE_FUNCTION long wrap_index(long a, long n, bool periodic)
+{
+    if (periodic) return ((a % n) + n) % n;
+    return (a < 0 || a >= n) ? -1 : a;
+}
+
+KOKKOS_INLINE_FUNCTION Stencil stencil(double X, double Y, double Z, const long n[3], const bool per[3])
+{
+    Stencil s{};
+    const double c[3] = {X, Y, Z};
+    long* idx[3] = {s.i, s.j, s.k};
+    double* w[3] = {s.wx, s.wy, s.wz};
+    for (int d = 0; d < 3; ++d) {
+        const double fl = std::floor(c[d]), fr = c[d] - fl;
+        const long a = long(fl);
+        idx[d][0] = wrap_index(a, n[d], per[d]);
+        idx[d][1] = wrap_index(a + 1, n[d], per[d]);
+        w[d][0] = 1.0 - fr;
+        w[d][1] = fr;
+    }
+    return s;
+}
+
+} // namespace
+
+ParameterSchema ParticleFluid::schema()
+{
+    ParameterSchema s("particle_fluid",
+                      "Couples Langevin particles to the lattice-Boltzmann fluid: the fluid velocity interpolated "
+                      "trilinearly at each particle (eqn:fsi3) and, two-way, the force the fluid receives spread back "
+                      "with the same weights (eqn:fsi4). Overdamped particles give the fluid C_p (C_p + F^H = 0): a "
+                      "free Brownian particle gives it nothing. List this module before the fluid in two-way decks.");
+    s.string("particles", "Name of the particle module (its `<name>.particles`).").default_value("particles");
+    s.string("fluid", "Name of the fluid module (its `<name>.velocity`).").default_value("fluid");
+    s.choice("mode", {"two_way", "one_way"},
+             "two_way: the fluid receives the particles' reaction force; one_way: passive particles (verification).")
+        .default_value("two_way");
+    return s;
+}
+
+ParticleFluid::ParticleFluid(const std::string& name, const Parameters& p, const Domain& domain)
+    : Module(name), params_(p), domain_(domain)
+{
+    particles_ = p.string("particles");
+    fluid_ = p.string("fluid");
+    two_way_ = p.string("mode") == "two_way";
+}
+
+std::vector<FieldDecl> ParticleFluid::provides() const
+{
+    if (!two_way_) return {};
+    return {{name() + ".node_force", "particle reaction forces spread onto the fluid nodes (eqn:fsi4)"}};
+}
+
+std::vector<FieldDecl> ParticleFluid::needs() const
+{
+    return {{particles_ + ".particles", "Langevin particles to couple"},
+            {fluid_ + ".velocity", "fluid velocity to interpolate at the particles"}};
+}
+
+std::vector<Phase> ParticleFluid::phases() const
+{
+    if (two_way_) return {Phase::Spread, Phase::Interpolate};
+    return {Phase::Interpolate};
+}
+
+void ParticleFluid::setup(Context& ctx)
+{
+    ctx_ = &ctx;
+    const SlabDecomposition dec(ctx.comm(), domain_.nodes()[0]);
+    if (dec.size() > 1)
+        throw Error("module '" + name() + "' (particle_fluid) runs on one rank for now: particles are replicated and "
+                    "the interpolation stencil does not yet cross slab faces; run without mpirun");
+    pf_ = ctx.fields().get<brownian_ld::ParticleFields>(particles_ + ".particles");
+    n_ = {dec.count(), domain_.nodes()[1], domain_.nodes()[2]};
+    const long nodes = n_[0] * n_[1] * n_[2];
+    solid_ = Kokkos::View<unsigned char*>("particle_fluid::solid", nodes);
+    for (long k = 0; k < n_[2]; ++k)
+        for (long j = 0; j < n_[1]; ++j)
+            for (long i = 0; i < n_[0]; ++i)
+                solid_((k * n_[1] + j) * n_[0] + i) = domain_.solid(i + dec.offset(), j, k) ? 1 : 0;
+    if (two_way_) {
+        // The fluid takes `*.node_force` providers in its own set-up: it must come after us.
+        if (ctx.fields().has(fluid_ + ".velocity"))
+            throw Error("module '" + name() + "' (two-way particle_fluid) was set up after the fluid '" + fluid_ +
+                        "', which therefore ignores its node force (the two modules need each other, and deck "
+                        "order decides); list '" + name() + "' before '" + fluid_ + "' under modules:");
+        force_.f = Kokkos::View<double*>("particle_fluid::node_force", 3 * nodes);
+        ctx.fields().publish(name() + ".node_force", force_, name());
+    }
+}
+
+void ParticleFluid::run(Phase phase, const StepInfo&)
+{
+    if (phase == Phase::Spread) spread();
+    if (phase == Phase::Interpolate) interpolate();
+}
+
+void ParticleFluid::interpolate()
+{
+    if (!have_fluid_) {
+        ff_ = ctx_->fields().get<fluid_lbm::FluidFields>(fluid_ + ".velocity");
+        have_fluid_ = true;
+    }
+    const auto x = pf_.x, u = pf_.u;
+    const auto uf = ff_.u;
+    const auto solid = solid_;
+    const long n[3] = {n_[0], n_[1], n_[2]};
+    const auto p = domain_.periodic();
+    const bool per[3] = {p[0], p[1], p[2]};
+    // eqn:fsi3's u(r_p, t): trilinear; solid (or outside) corners carry the wall velocity 0 (no slip).
+    Kokkos::parallel_for("particle_fluid::interpolate", Kokkos::RangePolicy<>(0, x.extent(0)),
+                         KOKKOS_LAMBDA(const long q) {
+        const Stencil s = stencil(x(q, 0), x(q, 1), x(q, 2), n, per);
+        double acc[3] = {0, 0, 0};
+        for (int c = 0; c < 8; ++c) {
+            const int a = c & 1, b = (c >> 1) & 1, e = c >> 2;
+            if (s.i[a] < 0 || s.j[b] < 0 || s.k[e] < 0) continue;
+            const long node = (s.k[e] * n[1] + s.j[b]) * n[0] + s.i[a];
+            if (solid(node)) continue;
+            const double w = s.wx[a] * s.wy[b] * s.wz[e];
+            for (int d = 0; d < 3; ++d) acc[d] += w * uf(3 * node + d);
+        }
+        for (int d = 0; d < 3; ++d) u(q, d) = acc[d];
+    });
+    Kokkos::fence();
+}
+
+void ParticleFluid::spread()
+{
+    // eqn:fsi4: the fluid receives -F^H_p w(r, r_p) per node (lattice force density: dx^3 = 1).
+    // A serial loop over particles in id order makes the sums bitwise reproducible; its cost is
+    // O(particles) on one thread per step (a binned gather over nodes is the parallel successor).
+    const auto f = force_.f;
+    Kokkos::deep_copy(f, 0.0);
+    const long nodes = n_[0] * n_[1] * n_[2];
+    const long n[3] = {n_[0], n_[1], n_[2]};
+    const auto p = domain_.periodic();
+    const bool per[3] = {p[0], p[1], p[2]};
+    const auto x = pf_.x, r = pf_.reaction;
+    for (long q = 0; q < long(x.extent(0)); ++q) {
+        const double F[3] = {r(q, 0), r(q, 1), r(q, 2)};
+        if (F[0] == 0.0 && F[1] == 0.0 && F[2] == 0.0) continue; // a free overdamped particle gives nothing
+        const Stencil s = stencil(x(q, 0), x(q, 1), x(q, 2), n, per);
+        long node[8];
+        double w[8], wsum = 0.0;
+        for (int c = 0; c < 8; ++c) {
+            const int a = c & 1, b = (c >> 1) & 1, e = c >> 2;
+            node[c] = -1;
+            w[c] = 0.0;
+            if (s.i[a] < 0 || s.j[b] < 0 || s.k[e] < 0) continue;
+            const long id = (s.k[e] * n[1] + s.j[b]) * n[0] + s.i[a];
+            if (solid_(id)) continue;
+            node[c] = id;
+            w[c] = s.wx[a] * s.wy[b] * s.wz[e];
+            wsum += w[c];
+        }
+        if (wsum > 0.0) {
+            // Solid corners' share goes to the fluid corners (weights renormalised): no momentum is lost.
+            for (int c = 0; c < 8; ++c)
+                if (node[c] >= 0)
+                    for (int d = 0; d < 3; ++d) f(d * nodes + node[c]) += F[d] * (w[c] / wsum);
+            continue;
+        }
+        // Every corner solid (the particle sits in a staircase notch): the nearest fluid node of the
+        // 4x4x4 block around the stencil takes the whole force (first in index order on ties).
+        ++fallbacks_;
+        long best = -1;
+        double bd = std::numeric_limits<double>::infinity();
+        const long i0 = long(std::floor(x(q, 0))), j0 = long(std::floor(x(q, 1))), k0 = long(std::floor(x(q, 2)));
+        for (long dk = -1; dk <= 2; ++dk)
+            for (long dj = -1; dj <= 2; ++dj)
+                for (long di = -1; di <= 2; ++di) {
+                    const long ii = wrap_index(i0 + di, n[0], per[0]), jj = wrap_index(j0 + dj, n[1], per[1]),
+                               kk = wrap_index(k0 + dk, n[2], per[2]);
+                    if (ii < 0 || jj < 0 || kk < 0) continue;
+                    const long id = (kk * n[1] + jj) * n[0] + ii;
+                    if (solid_(id)) continue;
+                    const double ddx = x(q, 0) - double(i0 + di), ddy = x(q, 1) - double(j0 + dj),
+                                 ddz = x(q, 2) - double(k0 + dk), d2 = ddx * ddx + ddy * ddy + ddz * ddz;
+                    if (d2 < bd) { bd = d2; best = id; }
+                }
+        if (best < 0)
+            throw Error(log::fmt("module '", name(), "': particle ", q, " has no fluid node within two nodes"));
+        for (int d = 0; d < 3; ++d) f(d * nodes + best) += F[d];
+    }
+}
+
+void ParticleFluid::report(Report& r) const
+{
+    r.text(name(), "mode", two_way_ ? "two_way" : "one_way");
+    r.text(name(), "solid_stencil", "interpolation: wall velocity 0 at solid corners; spreading: weights "
+                                    "renormalised over fluid corners");
+}
+
+} // namespace hemoscale::coupling

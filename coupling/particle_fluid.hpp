@@ -1,0 +1,59 @@
+// hemoscale — coupling/particle_fluid.hpp
+/// \file
+/// \brief Fluid-particle coupling (the paper's eqn:fsi3, eqn:fsi4): the fluid velocity interpolated
+/// trilinearly at each Langevin particle, and (two-way) the force the fluid receives spread back
+/// with the same weights as a node force density.
+///
+/// Needs `<particles>.particles` (brownian_ld::ParticleFields) and `<fluid>.velocity`; provides
+/// `<name>.node_force` in two-way mode. Phases: Spread (two-way), Interpolate.
+/// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
+/// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
+/// the fluid receives every particle's force exactly and solid nodes receive none.
+#pragma once
+#include "core/context.hpp"
+#include "core/module.hpp"
+#include "modules/brownian_ld/particles.hpp"
+#include "modules/fluid_lbm/fluid_lbm.hpp"
+
+namespace hemoscale {
+class Registry;
+void register_particle_fluid(Registry& r);
+} // namespace hemoscale
+
+namespace hemoscale::coupling {
+
+class ParticleFluid final : public Module {
+public:
+    static ParameterSchema schema();
+    ParticleFluid(const std::string& name, const Parameters& p, const Domain& domain);
+
+    std::string type() const override { return "particle_fluid"; }
+    std::vector<FieldDecl> provides() const override;
+    std::vector<FieldDecl> needs() const override;
+    std::vector<Phase> phases() const override;
+    void setup(Context& ctx) override;
+    void run(Phase phase, const StepInfo& step) override;
+    void report(Report& r) const override;
+
+    bool two_way() const { return two_way_; }
+    const fluid_lbm::NodeForce& node_force() const { return force_; }
+    /// Interpolate now (tests).
+    void interpolate();
+    void spread();
+
+private:
+    Parameters params_;
+    const Domain domain_;
+    std::string particles_, fluid_;
+    bool two_way_ = true;
+    brownian_ld::ParticleFields pf_;
+    fluid_lbm::FluidFields ff_;
+    bool have_fluid_ = false;
+    Context* ctx_ = nullptr;
+    fluid_lbm::NodeForce force_;
+    Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx] of this slab
+    std::array<long, 3> n_{0, 0, 0};
+    long fallbacks_ = 0;
+};
+
+} // namespace hemoscale::coupling

@@ -1,0 +1,21 @@
+# Two-way coupled Brownian particles in tube Poiseuille flow (bitwise 1-vs-2-thread check with
+# `hemoscale run --state-hash`; one rank: the coupler does not cross slab faces yet). 2000 particles
+# of 200 nm seeded at 2r/d_v <= 0.9, pushed across the flow by 0.05 pN so the fluid feels them.
+# The coupler is listed before the fluid: the fluid takes node-force providers in its set-up.
+scene: {name: particles_tube}
+domain: {shape: tube, diameter: 8 um, length: 6 um, dx: 0.5 um}
+physics: {temperature: 310 K}
+time: {steps: 200}
+modules:
+  particles:
+    type: langevin_ld
+    count: 2000
+    diameter: 200 nm
+    placement: {region: uniform, radius_fraction: 0.9}
+    external_force: [0.05, 0.05, 0]
+  coupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: two_way}
+  fluid:
+    type: fluid_lbm
+    collision: trt
+    drive: {wall_shear_rate: 1000 1/s}
+output: {snapshots: 2, series: 10, checkpoints: 0}
