@@ -3,6 +3,7 @@
 
 #include "model.hpp"
 
+#include "core/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
@@ -266,6 +267,8 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     f_ = Positions("membrane_sl::f", nv);
     f_ext_ = Positions("membrane_sl::f_ext", nv);
     positions_from_meshes(meshes_m, x_);
+    x_ref_ = Positions("membrane_sl::x_ref", nv);
+    Kokkos::deep_copy(x_ref_, x_);
     work_ = std::make_unique<Workspace>(cells_, mod_, x_);
     inv_mass_ = Kokkos::View<double*>("membrane_sl::inv_mass", nv);
     {
@@ -623,6 +626,42 @@ double MembraneSL::memory_bytes() const
     const double nv = cells_.nv, nl = cells_.nl, nt = cells_.nt, nd = cells_.nd;
     return nv * (6 * 3 * 8.0 + 8 + 3 * 4 * 6) + nl * (2 * 4 + 4 * 8 + 3 * 8) + nt * (3 * 4 + 4 + 8 * 4 + 9 * 8) +
            nd * (4 * 4 + 8 * 3 + 12 * 8);
+}
+
+void MembraneSL::write_checkpoint(CheckpointWriter& w)
+{
+    // Cells are replicated on every rank for now: rank 0 writes them all.
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    const long nv = cells_.nv, mine = rank == 0 ? nv : 0;
+    w.attribute(name(), "steps", double(steps_));
+    w.attribute(name(), "cells", double(cells_.ncells));
+    w.attribute(name(), "vertices", double(nv));
+    Kokkos::fence();
+    w.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {mine, 3});
+    w.slab(name(), "reference_position", x_ref_.data(), {nv, 3}, {0, 0}, {mine, 3});
+}
+
+void MembraneSL::read_checkpoint(const CheckpointReader& r)
+{
+    if (!r.has(name(), "position"))
+        throw Error("checkpoint '" + r.path() + "' has no membrane state of module '" + name() + "'");
+    const long nv = cells_.nv;
+    if (long(r.attribute_real(name(), "vertices")) != nv || long(r.attribute_real(name(), "cells")) != cells_.ncells)
+        throw Error(log::fmt("checkpoint '", r.path(), "' holds ", long(r.attribute_real(name(), "cells")), " cells of ",
+                             long(r.attribute_real(name(), "vertices")), " vertices for '", name(),
+                             "'; the deck makes ", cells_.ncells, " cells of ", nv, " vertices"));
+    // The reference geometry comes from the deck (generator or file): it must be the checkpoint's, bit for bit.
+    Positions ref("membrane_sl::ref_read", nv);
+    r.slab(name(), "reference_position", ref.data(), {nv, 3}, {0, 0}, {nv, 3});
+    if (std::memcmp(ref.data(), x_ref_.data(), sizeof(double) * 3 * nv) != 0)
+        throw Error("checkpoint '" + r.path() + "': the reference mesh of '" + name() +
+                    "' differs from the one this deck builds (another mesh, generator or cell layout)");
+    r.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {nv, 3});
+    r.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {nv, 3});
+    steps_ = long(r.attribute_real(name(), "steps"));
+    forces_current_ = false; // recomputed from the restored positions: the same bits as before
 }
 
 std::uint64_t MembraneSL::state_hash()

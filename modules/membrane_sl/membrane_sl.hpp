@@ -58,6 +58,8 @@ public:
     double memory_bytes() const override;
     double work_per_step() const override { return double(cells_.nv); }
     std::uint64_t state_hash() override;
+    void write_checkpoint(CheckpointWriter& w) override;
+    void read_checkpoint(const CheckpointReader& r) override;
 
     // For tests and verification.
     const Cells& cells() const { return cells_; }
@@ -103,6 +105,7 @@ private:
     Moduli mod_;
     std::unique_ptr<Workspace> work_;
     Positions x_, v_, f_, f_ext_;
+    Positions x_ref_;                  ///< reference (stress-free) positions, for checkpoints
     Kokkos::View<double*> inv_mass_;   ///< per vertex (1/kg)
     std::vector<double> mass_;         ///< per-cell vertex mass (kg)
     std::vector<int> loaded_;

@@ -253,3 +253,41 @@ TEST(MembraneModule, StateHashIsReproducible)
     EXPECT_NE(a.m->state_hash(), h0);
     EXPECT_EQ(a.m->state_hash(), b.m->state_hash());
 }
+
+TEST(MembraneModule, CheckpointRestartIsBitwise)
+{
+    // 40 steps straight vs 20 steps, checkpoint, a new simulation restarted from it, 20 steps.
+    for (const char* integ : {"symplectic_euler", "velocity_verlet"}) {
+        const std::string lines = std::string("    mesh: {vertices: 162, perturbation: 0.05}\n    drag: 1e-12 N*s/m\n"
+                                              "    load: {force: 30 pN}\n    integrator: ") + integ + "\n";
+        const std::string dir = ::testing::TempDir() + "membrane_ckpt_" + integ;
+        std::filesystem::remove_all(dir);
+        const std::string text = deck(lines, "dt: 1e-7 s, steps: 40");
+        Scene a(text, dir + "/a");
+        a.sim->setup();
+        a.sim->advance(40);
+        Scene b(text, dir + "/b");
+        b.sim->setup();
+        b.sim->advance(20);
+        const std::string ck = b.sim->write_checkpoint();
+        Deck d2 = Deck::from_string(text, "test.yaml");
+        Registry reg;
+        register_all(reg);
+        RunOptions o;
+        o.progress = false;
+        o.out_dir = dir + "/c";
+        o.restart = ck;
+        Simulation c(d2, reg, MPI_COMM_WORLD, o);
+        c.setup();
+        c.advance(20);
+        auto* mc = dynamic_cast<MembraneSL*>(c.scheduler().find("rbc"));
+        EXPECT_EQ(mc->state_hash(), a.m->state_hash()) << integ;
+        // A deck that builds another mesh is refused.
+        Deck d3 = Deck::from_string(deck("    mesh: {vertices: 162, method: spiral, perturbation: 0.05}\n",
+                                         "dt: 1e-7 s, steps: 40"),
+                                    "test.yaml");
+        o.out_dir = dir + "/d";
+        Simulation e(d3, reg, MPI_COMM_WORLD, o);
+        EXPECT_THROW(e.setup(), Error) << integ;
+    }
+}
