@@ -13,7 +13,7 @@ domain:
 physics:
   temperature: 310 K
 time:
-  dt: 5e-8 s
+  dt: 2.5e-8 s
   duration: 2e-4 s
 modules:
   rbc:
