@@ -2,8 +2,11 @@
 set(compare ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_runs.sh)
 set(mpi_launch "${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe")
 set(test_env "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
-foreach(scene bitwise_tube bitwise_box)
-  set(deck ${CMAKE_CURRENT_SOURCE_DIR}/decks/${scene}.yaml)
+set(deck_bitwise_tube ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_tube.yaml)
+set(deck_bitwise_box ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_box.yaml)
+set(deck_membrane_bitwise ${PROJECT_SOURCE_DIR}/inputs/membrane_bitwise.yaml)
+foreach(scene bitwise_tube bitwise_box membrane_bitwise)
+  set(deck ${deck_${scene}})
   add_test(NAME ${scene}_threads_1_vs_2
            COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t
                    "" "--threads 1" "" "--threads 2")
