@@ -103,18 +103,16 @@ std::vector<Phase> ParticleFluid::phases() const
 void ParticleFluid::setup(Context& ctx)
 {
     ctx_ = &ctx;
-    const SlabDecomposition dec(ctx.comm(), domain_.nodes()[0]);
-    if (dec.size() > 1)
-        throw Error("module '" + name() + "' (particle_fluid) runs on one rank for now: particles are replicated and "
-                    "the interpolation stencil does not yet cross slab faces; run without mpirun");
+    dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
     pf_ = ctx.fields().get<brownian_ld::ParticleFields>(particles_ + ".particles");
-    n_ = {dec.count(), domain_.nodes()[1], domain_.nodes()[2]};
+    nxg_ = domain_.nodes()[0];
+    n_ = {dec_.count(), domain_.nodes()[1], domain_.nodes()[2]};
     const long nodes = n_[0] * n_[1] * n_[2];
-    solid_ = Kokkos::View<unsigned char*>("particle_fluid::solid", nodes);
+    solid_ = Kokkos::View<unsigned char*>("particle_fluid::solid", nxg_ * n_[1] * n_[2]);
     for (long k = 0; k < n_[2]; ++k)
         for (long j = 0; j < n_[1]; ++j)
-            for (long i = 0; i < n_[0]; ++i)
-                solid_((k * n_[1] + j) * n_[0] + i) = domain_.solid(i + dec.offset(), j, k) ? 1 : 0;
+            for (long i = 0; i < nxg_; ++i) solid_((k * n_[1] + j) * nxg_ + i) = domain_.solid(i, j, k) ? 1 : 0;
+    ghost_ = Kokkos::View<double*>("particle_fluid::ghost", 3 * n_[1] * n_[2]);
     if (two_way_) {
         // The fluid takes `*.node_force` providers in its own set-up: it must come after us.
         if (ctx.fields().has(fluid_ + ".velocity"))
@@ -141,25 +139,51 @@ void ParticleFluid::interpolate()
     const auto x = pf_.x, u = pf_.u;
     const auto uf = ff_.u;
     const auto solid = solid_;
-    const long n[3] = {n_[0], n_[1], n_[2]};
+    const long n[3] = {n_[0], n_[1], n_[2]}, ng[3] = {nxg_, n_[1], n_[2]};
+    const long off = dec_.offset();
     const auto p = domain_.periodic();
     const bool per[3] = {p[0], p[1], p[2]};
+    // The right neighbour's first plane (its left face) for stencils based on our last plane.
+    {
+        const long plane = n[1] * n[2];
+        std::vector<double> first(3 * plane), last(3 * plane), from_left(3 * plane), from_right(3 * plane);
+        for (long c = 0; c < plane; ++c)
+            for (int d = 0; d < 3; ++d) {
+                first[3 * c + d] = uf(3 * (c * n[0]) + d);
+                last[3 * c + d] = uf(3 * (c * n[0] + n[0] - 1) + d);
+            }
+        dec_.exchange(first.data(), last.data(), from_left.data(), from_right.data(), 3 * plane);
+        for (long c = 0; c < 3 * plane; ++c) ghost_(c) = from_right[c];
+    }
+    const auto ghost = ghost_;
     // eqn:fsi3's u(r_p, t): trilinear; solid (or outside) corners carry the wall velocity 0 (no slip).
     Kokkos::parallel_for("particle_fluid::interpolate", Kokkos::RangePolicy<>(0, x.extent(0)),
                          KOKKOS_LAMBDA(const long q) {
-        const Stencil s = stencil(x(q, 0), x(q, 1), x(q, 2), n, per);
+        const Stencil s = stencil(x(q, 0), x(q, 1), x(q, 2), ng, per);
         double acc[3] = {0, 0, 0};
-        for (int c = 0; c < 8; ++c) {
-            const int a = c & 1, b = (c >> 1) & 1, e = c >> 2;
-            if (s.i[a] < 0 || s.j[b] < 0 || s.k[e] < 0) continue;
-            const long node = (s.k[e] * n[1] + s.j[b]) * n[0] + s.i[a];
-            if (solid(node)) continue;
-            const double w = s.wx[a] * s.wy[b] * s.wz[e];
-            for (int d = 0; d < 3; ++d) acc[d] += w * uf(3 * node + d);
+        const long base = s.i[0] - off;
+        if (s.i[0] >= 0 && base >= 0 && base < n[0]) { // this rank owns the stencil's lower plane
+            for (int c = 0; c < 8; ++c) {
+                const int a = c & 1, b = (c >> 1) & 1, e = c >> 2;
+                if (s.i[a] < 0 || s.j[b] < 0 || s.k[e] < 0) continue;
+                if (solid((s.k[e] * ng[1] + s.j[b]) * ng[0] + s.i[a])) continue;
+                const double w = s.wx[a] * s.wy[b] * s.wz[e];
+                const long li = s.i[a] - off;
+                if (li >= 0 && li < n[0]) {
+                    const long node = (s.k[e] * n[1] + s.j[b]) * n[0] + li;
+                    for (int d = 0; d < 3; ++d) acc[d] += w * uf(3 * node + d);
+                } else {
+                    const long g = s.k[e] * n[1] + s.j[b];
+                    for (int d = 0; d < 3; ++d) acc[d] += w * ghost(3 * g + d);
+                }
+            }
         }
         for (int d = 0; d < 3; ++d) u(q, d) = acc[d];
     });
     Kokkos::fence();
+    // Exactly one rank holds a particle's value, the others 0: the sum is exact in any order.
+    if (dec_.size() > 1)
+        MPI_Allreduce(MPI_IN_PLACE, u.data(), int(3 * u.extent(0)), MPI_DOUBLE, MPI_SUM, dec_.comm());
 }
 
 void ParticleFluid::spread()
@@ -170,10 +194,16 @@ void ParticleFluid::spread()
     const auto f = force_.f;
     Kokkos::deep_copy(f, 0.0);
     const long nodes = n_[0] * n_[1] * n_[2];
-    const long n[3] = {n_[0], n_[1], n_[2]};
+    const long n[3] = {nxg_, n_[1], n_[2]}; // global: every rank sees the whole stencil
+    const long off = dec_.offset(), nxl = n_[0];
     const auto p = domain_.periodic();
     const bool per[3] = {p[0], p[1], p[2]};
     const auto x = pf_.x, r = pf_.reaction;
+    // Global node index -> this rank's node force entry (or -1 when another rank owns it).
+    auto local = [&](long g) {
+        const long i = g % n[0], jk = g / n[0];
+        return (i - off >= 0 && i - off < nxl) ? jk * nxl + (i - off) : -1L;
+    };
     for (long q = 0; q < long(x.extent(0)); ++q) {
         const double F[3] = {r(q, 0), r(q, 1), r(q, 2)};
         if (F[0] == 0.0 && F[1] == 0.0 && F[2] == 0.0) continue; // a free overdamped particle gives nothing
@@ -194,8 +224,8 @@ void ParticleFluid::spread()
         if (wsum > 0.0) {
             // Solid corners' share goes to the fluid corners (weights renormalised): no momentum is lost.
             for (int c = 0; c < 8; ++c)
-                if (node[c] >= 0)
-                    for (int d = 0; d < 3; ++d) f(d * nodes + node[c]) += F[d] * (w[c] / wsum);
+                if (node[c] >= 0 && local(node[c]) >= 0)
+                    for (int d = 0; d < 3; ++d) f(d * nodes + local(node[c])) += F[d] * (w[c] / wsum);
             continue;
         }
         // Every corner solid (the particle sits in a staircase notch): the nearest fluid node of the
@@ -218,7 +248,8 @@ void ParticleFluid::spread()
                 }
         if (best < 0)
             throw Error(log::fmt("module '", name(), "': particle ", q, " has no fluid node within two nodes"));
-        for (int d = 0; d < 3; ++d) f(d * nodes + best) += F[d];
+        if (local(best) >= 0)
+            for (int d = 0; d < 3; ++d) f(d * nodes + local(best)) += F[d];
     }
 }
 

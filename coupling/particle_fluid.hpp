@@ -9,8 +9,12 @@
 /// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
 /// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
 /// the fluid receives every particle's force exactly and solid nodes receive none.
+/// MPI: particles are replicated; the rank owning a particle's lower stencil plane interpolates it
+/// (with one ghost velocity plane from the right neighbour) and a sum over ranks hands u to all;
+/// every rank spreads every particle in id order onto its own nodes, so sums match one rank bitwise.
 #pragma once
 #include "core/context.hpp"
+#include "core/decomposition.hpp"
 #include "core/module.hpp"
 #include "modules/brownian_ld/particles.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
@@ -51,8 +55,11 @@ private:
     bool have_fluid_ = false;
     Context* ctx_ = nullptr;
     fluid_lbm::NodeForce force_;
-    Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx] of this slab
-    std::array<long, 3> n_{0, 0, 0};
+    Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
+    Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]
+    SlabDecomposition dec_;
+    std::array<long, 3> n_{0, 0, 0};     ///< local extents (x: owned planes)
+    long nxg_ = 0;
     long fallbacks_ = 0;
 };
 

@@ -1,5 +1,5 @@
-# Two-way coupled Brownian particles in tube Poiseuille flow (bitwise 1-vs-2-thread check with
-# `hemoscale run --state-hash`; one rank: the coupler does not cross slab faces yet). 2000 particles
+# Two-way coupled Brownian particles in tube Poiseuille flow, for bitwise 1-vs-2-thread and
+# 1-vs-2-rank checks with `hemoscale run --state-hash` (stencils cross the slab faces). 2000 particles
 # of 200 nm seeded at 2r/d_v <= 0.9, pushed across the flow by 0.05 pN so the fluid feels them.
 # The coupler is listed before the fluid: the fluid takes node-force providers in its set-up.
 scene: {name: particles_tube}
