@@ -58,6 +58,8 @@ public:
     long count() const { return n_; }
     const ParticleFields& fields() const { return pf_; }
     Vec3View velocities() const { return v_; }
+    /// m_p (v_new - v_old) of the last step (inertial; lattice units): the reaction still to be spread.
+    Vec3View momentum_change() const { return dmv_; }
     /// Unwrapped positions in metres relative to the domain origin, [n][3], host copy.
     std::vector<double> unwrapped_si() const;
     /// Unwrapped initial positions, same layout.

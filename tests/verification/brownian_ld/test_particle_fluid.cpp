@@ -128,6 +128,40 @@ TEST(ParticleFluid, TwoWayMomentumEqualsTheAppliedImpulse)
     }
 }
 
+TEST(ParticleFluid, TwoWayInertialMomentumOfFluidAndParticlesEqualsTheImpulse)
+{
+    // Inertial particles with noise: the fluid receives C - m dv/dt of the previous step, so
+    // fluid + particles change by exactly the impulse, less the last step's dm v still to be spread.
+    std::string text = with_force("0.3, -0.1, 0.05");
+    text.replace(text.find("diameter: 200 nm"), 16, "diameter: 200 nm, integrator: inertial");
+    CRun r(text);
+    const auto v = r.ld->velocities();
+    const double m = r.sim->units().to_lattice(r.ld->mass_si(), dim::mass);
+    double p0[3] = {0, 0, 0};
+    for (long q = 0; q < r.ld->count(); ++q)
+        for (int d = 0; d < 3; ++d) p0[d] += m * v(q, d);
+    const long n = 50;
+    r.sim->advance(n);
+    const auto mu = r.fluid_momentum();
+    const auto react = r.ld->fields().reaction;
+    const auto dmv = r.ld->momentum_change();
+    const double fl = r.sim->units().to_lattice(1e-12, dim::force);
+    const double F[3] = {0.3 * fl * 200, -0.1 * fl * 200, 0.05 * fl * 200};
+    for (int d = 0; d < 3; ++d) {
+        double half = 0, pp = 0, pending = 0;
+        for (long q = 0; q < r.ld->count(); ++q) {
+            half += 0.5 * react(q, d); // the half-force part of the fluid's u (last step's force)
+            pp += m * v(q, d);
+            pending += dmv(q, d);
+        }
+        const double total = (mu[d] - half) + pp - pending, expect = n * F[d] + p0[d];
+        std::printf("[ measured ] inertial momentum[%d] / impulse - 1 = %+.2e (particles' share %.2e)\n", d,
+                    total / expect - 1.0, pp / expect);
+        // Round-off as in the overdamped case; the particles hold 1-12 % of it, so omitting m dv/dt fails.
+        EXPECT_NEAR(total / expect, 1.0, 1e-10) << "component " << d;
+    }
+}
+
 TEST(ParticleFluid, FreeBrownianParticlesGiveTheFluidNothing)
 {
     CRun r(with_force("0, 0, 0"));
