@@ -418,7 +418,8 @@ void BrownianLD::report(Report& r) const
     r.add(m, "count", double(n_));
     r.add(m, "diameter", dp_, "m");
     r.add(m, "friction", zeta_si_, "N s/m", "zeta = 3 pi mu d_p");
-    r.add(m, "diffusivity", kT_si_ > 0 ? kT_si_ / zeta_si_ : 0.0, "m^2/s", "Stokes-Einstein D_B = kT/zeta");
+    // kT comes with the context (physics.temperature): known after set-up.
+    if (kT_si_ > 0) r.add(m, "diffusivity", kT_si_ / zeta_si_, "m^2/s", "Stokes-Einstein D_B = kT/zeta");
     r.add(m, "relaxation_time", mass_si_ / zeta_si_, "s", "m_p/zeta");
     r.text(m, "integrator", integrator_ == Integrator::Inertial ? "inertial" : "overdamped");
     r.text(m, "wall", "reflection at d_p/2 from the wall (stand-in until the Contact module)");
