@@ -33,3 +33,14 @@ add_test(NAME restart_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart "${mpi_launch}")
 set_tests_properties(restart_bitwise PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+
+# Particles (brownian_ld + particle_fluid): bitwise 1 vs 2 threads and 1 vs 2 ranks.
+foreach(scene particles_box particles_tube)
+  set(deck ${PROJECT_SOURCE_DIR}/inputs/${scene}.yaml)
+  add_test(NAME ${scene}_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
+           ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t "" "--threads 1" "" "--threads 2")
+  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  add_test(NAME ${scene}_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
+           ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r "" "--threads 1" "${mpi_launch}" "--threads 1")
+  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+endforeach()
