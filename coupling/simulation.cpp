@@ -135,9 +135,8 @@ Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunO
             throw DeckError(deck.where(path + ".type"), path + ".type",
                             "unknown module type '" + type + "'" + registry.suggestion(type) + registry.known());
         const auto& entry = registry.at(type);
-        static std::vector<std::unique_ptr<ParameterSchema>> schemas; // Parameters keep a pointer
-        schemas.push_back(std::make_unique<ParameterSchema>(entry.schema()));
-        const Parameters p = deck.validate(path, *schemas.back(), {"type"});
+        schemas_.push_back(std::make_unique<ParameterSchema>(entry.schema())); // Parameters keep a pointer
+        const Parameters p = deck.validate(path, *schemas_.back(), {"type"});
         scheduler_.add(entry.factory(mname, p, domain_));
     }
     deck.check_consumed(sections());

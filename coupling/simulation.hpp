@@ -15,6 +15,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace hemoscale {
 
@@ -77,6 +78,7 @@ private:
     Physics physics_;
     UnitSystem units_;
     FieldRegistry fields_;
+    std::vector<std::unique_ptr<ParameterSchema>> schemas_; ///< outlive the modules (declared first)
     Scheduler scheduler_;
     std::unique_ptr<Context> ctx_;
     std::unique_ptr<OutputWriter> writer_;
