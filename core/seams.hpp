@@ -1,0 +1,137 @@
+// hemoscale — core/seams.hpp
+/// \file
+/// \brief The data that crosses between modules: the only types one module may read from another.
+///
+/// **One unit convention for every seam type: lattice units.** Positions are node coordinates
+/// (node (i,j,k) of the global lattice at X = (i,j,k), so X = (x - origin)/dx with x in metres);
+/// velocities in dx/dt; forces in m_u dx/dt^2 with m_u = rho_ref dx^3 (UnitSystem); stiffnesses in
+/// m_u/dt^2; force densities on nodes in m_u/(dx^2 dt^2) (per node volume dx^3 = 1). A module whose
+/// internal state is in SI (membrane_sl) keeps a lattice-unit copy for publication and converts
+/// what it receives.
+///
+/// **Published and looked up the same way:** the owner publishes a pointer to its own struct under
+/// "<instance>.<what>" (`ctx.fields().publish<T*>(name, &member, provider)`), in Module::setup
+/// (the publish stage); consumers look it up in Module::connect with `get<T*>` and read the views
+/// through the pointer at each use, since an owner may resize them (migration bumps
+/// `layout_version`). Nothing is copied at publication.
+///
+/// | type | name | owner | typical consumers |
+/// |---|---|---|---|
+/// | PointSet | `<particles>.points` | brownian_ld | particle_fluid, contact_morse, radial_analysis |
+/// | SurfaceMesh | `<membrane>.mesh` | membrane_sl | contact_morse, fluid-membrane couplers |
+/// | LatticeFields | `<fluid>.lattice` | fluid_lbm | couplers |
+/// | NodeForce | `<coupler>.node_force` | a coupler | fluid_lbm (every `*.node_force`) |
+/// | LinkSet | `<coupler>.links` | a fluid-membrane coupler | fluid_lbm (every `*.links`) |
+/// | EntityForces | `<provider>.particle_force`, `.vertex_force` | contact_morse | brownian_ld, membrane_sl |
+#pragma once
+#include "kokkos_types.hpp"
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+namespace hemoscale {
+
+/// Point particles (brownian_ld). A rank holds points [0, n) of the views, in ascending global id.
+/// `distributed` false: every rank holds every point (n == n_global, index == id); true: each point
+/// is held by exactly one rank (the owner of its slab) and any sum over points must gather by id.
+struct PointSet {
+    Vec3View x;         ///< positions (node coordinates, wrapped into the periodic box)
+    Vec3View v;         ///< velocities (dx/dt); zero for the overdamped integrator
+    Vec3View f;         ///< conservative force on each point (eqn:ld2's C_p), set in Forces by the owner
+    Vec3View u;         ///< fluid velocity at each point (eqn:ld3), written by a coupler in Interpolate
+    Vec3View reaction;  ///< force the fluid receives, -F^H (eqn:fsi3, eqn:fsi4), set in Forces by the owner
+    IdView id;          ///< global ids, ascending over [0, n)
+    long n = 0;         ///< points held by this rank
+    long n_global = 0;  ///< points in the scene
+    bool distributed = false;
+    double radius = 0.0;  ///< hydrodynamic radius (dx)
+    double zeta = 0.0;    ///< Stokes friction 3 pi mu d (m_u/dt)
+    long layout_version = 0; ///< changes whenever indices are permuted or the views resized
+};
+
+/// Closed triangulated surfaces (membrane_sl's cells). Cells are contiguous vertex ranges
+/// vert_off[c]..vert_off[c+1] and triangle ranges tri_off[c]..tri_off[c+1]; triangles are outward
+/// (counter-clockwise seen from outside) and index vertices globally.
+struct SurfaceMesh {
+    Vec3View x;         ///< vertex positions (node coordinates)
+    Vec3View v;         ///< vertex velocities (dx/dt)
+    /// Slot: fluid velocity at the vertices (dx/dt), written by a fluid-membrane coupler in
+    /// Interpolate (immersed boundary); extent 0 when no coupler fills it.
+    Vec3View u_fluid;
+    /// Slot: force on the vertices from the fluid coupling (m_u dx/dt^2), written by exactly one
+    /// coupler (link momentum exchange or the IB reaction) before the owner's Integrate; extent 0
+    /// when none. Contact forces come separately, as EntityForces with their stiffness.
+    Vec3View f_coupling;
+    TriView tri;
+    std::vector<int> vert_off, tri_off;  ///< host, ncells + 1 entries each
+    IdView vertex_id;   ///< global vertex ids (replicated cells: index == id)
+    long nv = 0, nt = 0, ncells = 0;
+    bool distributed = false;  ///< false: every rank holds every cell
+    long layout_version = 0;
+};
+
+/// The D3Q19 velocity set (eqn:lb2), shared so that a link direction means the same to the fluid
+/// and to the coupler that builds the links. Directions 1..9 and 10..18 are opposite pairs.
+namespace d3q19 {
+constexpr int Q = 19;
+constexpr int cx[Q] = {0, 1, 0, 0, 1, 1, 1, 1, 0, 0, -1, 0, 0, -1, -1, -1, -1, 0, 0};
+constexpr int cy[Q] = {0, 0, 1, 0, 1, -1, 0, 0, 1, 1, 0, -1, 0, -1, 1, 0, 0, -1, -1};
+constexpr int cz[Q] = {0, 0, 0, 1, 0, 0, 1, -1, 1, -1, 0, 0, -1, 0, 0, -1, 1, -1, 1};
+constexpr double w[Q] = {1.0 / 3,  1.0 / 18, 1.0 / 18, 1.0 / 18, 1.0 / 36, 1.0 / 36, 1.0 / 36,
+                         1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 18, 1.0 / 18, 1.0 / 18, 1.0 / 36,
+                         1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 36};
+KOKKOS_INLINE_FUNCTION constexpr int opposite(int i) { return i == 0 ? 0 : (i <= 9 ? i + 9 : i - 9); }
+constexpr double cs2 = 1.0 / 3.0;
+} // namespace d3q19
+
+/// The lattice of this rank (the fluid's slab) and the fields on it. Compact node index
+/// c = (k * n[1] + j) * n[0] + i over the owned planes (x fastest); every node-vector field is
+/// laid out [node][3] (Vec3View), every node scalar [node].
+struct LatticeLayout {
+    std::array<long, 3> n{0, 0, 0};  ///< local extents (x: owned planes)
+    long nx_global = 0;
+    long x_offset = 0;               ///< global index of the first owned plane
+    int ghost = 1;                   ///< ghost width of the fluid's own padded storage (planes)
+    std::array<bool, 3> periodic{true, false, false};
+    MaskView solid;                  ///< [node] over the owned planes, 1 = solid (walls), fixed
+    long nodes() const { return n[0] * n[1] * n[2]; }
+    KOKKOS_INLINE_FUNCTION long index(long i, long j, long k) const { return (k * n[1] + j) * n[0] + i; }
+};
+
+/// `<fluid>.lattice`: the layout and the macroscopic fields, refreshed after each Fluid phase when a
+/// consumer needs them every step (otherwise on output steps).
+struct LatticeFields {
+    LatticeLayout layout;
+    ScalarView rho;   ///< density [node] (rho_ref = 1)
+    Vec3View u;       ///< half-force (Guo) velocity [node][3]
+    long step = -1;   ///< step the fields belong to (-1: not yet computed)
+};
+
+/// `<coupler>.node_force`: a force density on the owned nodes [node][3], gathered by the fluid
+/// over every provider in name order before collision.
+struct NodeForce {
+    Vec3View f;
+};
+
+/// `<coupler>.links`: lattice links cut by a moving surface, for the link bounce-back of the
+/// paper's Fluid-RBC coupling (eqn:fsi1, eqn:fsi2). Link l goes from fluid node `node(l)` (compact
+/// local index) along direction `q(l)` and crosses the surface at fraction `qd(l)` of its length;
+/// the population leaving along q is reflected into opposite(q) at `node` with the wall velocity
+/// `uw(l)`. The fluid writes the momentum the surface receives on each link into `momentum(l)` in
+/// the same step; the coupler gives it to the owning triangle's vertices `vert(l)` with weights
+/// `wgt(l)` (barycentric at the crossing), so what the fluid loses the surface gains. The fluid
+/// knows nothing of membranes: it only applies links. Rebuilt by the coupler every step.
+struct LinkSet {
+    Kokkos::View<long*> node;
+    Kokkos::View<int*> q;
+    Kokkos::View<double*> qd;
+    Vec3View uw;                    ///< wall velocity at the crossing (dx/dt)
+    Vec3View momentum;              ///< written by the fluid: momentum to the surface (m_u dx/dt)
+    Kokkos::View<int* [3]> vert;    ///< owning vertices (SurfaceMesh indices)
+    Vec3View wgt;                   ///< barycentric weights of vert
+    long n = 0;                     ///< links in use ([0, n) of the views)
+    long step = -1;                 ///< step the links were built for
+};
+
+} // namespace hemoscale
