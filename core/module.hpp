@@ -5,7 +5,7 @@
 /// A module owns its data (Kokkos views), declares the named fields it provides and needs, and
 /// takes part in some of the step's phases. It never includes another module: data crosses
 /// only through named fields in the FieldRegistry, and the order of a step is written only in
-/// coupling/scheduler.cpp. Exchanges happen on fields (a node force density, a velocity field)
+/// coupling/run/scheduler.cpp. Exchanges happen on fields (a node force density, a velocity field)
 /// and on links (the link bounce-back of moving membranes, see core/links.hpp).
 #pragma once
 #include "parameters.hpp"

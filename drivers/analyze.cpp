@@ -4,7 +4,7 @@
 #include "core/deck.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"
 #include "modules/radial_analysis/radial_io.hpp"

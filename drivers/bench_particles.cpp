@@ -7,7 +7,7 @@
 #include "core/deck.hpp"
 #include "core/environment.hpp"
 #include "core/error.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 
 #include <cstdio>

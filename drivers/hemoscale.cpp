@@ -9,7 +9,7 @@
 #include "core/environment.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 
 #include <CLI/CLI.hpp>
 

@@ -4,7 +4,7 @@
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
-#include "coupling/particle_fluid.hpp"
+#include "coupling/particle_fluid/particle_fluid.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"
 #include "modules/contact_morse/contact_morse.hpp"
 

@@ -10,7 +10,7 @@
 
 #include "core/deck.hpp"
 #include "core/environment.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 

@@ -9,7 +9,7 @@
 #include "core/environment.hpp"
 #include "core/log.hpp"
 #include "core/registry.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 
 #include <chrono>
 #include <cstdio>

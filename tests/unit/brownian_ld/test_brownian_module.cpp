@@ -6,7 +6,7 @@
 // a checkpoint restarts bitwise.
 #include "core/checkpoint.hpp"
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 

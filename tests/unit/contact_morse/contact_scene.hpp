@@ -2,7 +2,7 @@
 // A scene built from a deck string with handles on the contact, particle and membrane modules.
 #pragma once
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/contact_morse/contact_morse.hpp"

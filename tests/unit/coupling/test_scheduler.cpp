@@ -3,7 +3,7 @@
 // integrate (sub-stepped), sets up providers before consumers and refuses a missing provider.
 #include "core/context.hpp"
 #include "core/error.hpp"
-#include "coupling/scheduler.hpp"
+#include "coupling/run/scheduler.hpp"
 
 #include <gtest/gtest.h>
 

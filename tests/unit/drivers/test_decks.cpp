@@ -4,7 +4,7 @@
 #include "core/deck.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 
 #include <gtest/gtest.h>

@@ -5,7 +5,7 @@
 #include "core/context.hpp"
 #include "core/deck.hpp"
 #include "core/registry.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 

@@ -8,7 +8,7 @@
 #include "core/deck.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 #include "modules/membrane_sl/model.hpp"

@@ -7,7 +7,7 @@
 #include "core/context.hpp"
 #include "core/deck.hpp"
 #include "core/registry.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/particles.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"

@@ -6,7 +6,7 @@
 // 0.5/gamma, where an explicit scheme would not; independent particles in a harmonic trap reach
 // exp(-U/kT) by a chi^2 test, and the same test at a wrong temperature fails (negative control).
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 

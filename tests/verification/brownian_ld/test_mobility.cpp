@@ -6,8 +6,8 @@
 // a cell centre, checks the 1/L slope against Hasimoto's, and prints the extrapolated g
 // (validation-data.md §5 quotes g ~ 25 for Ahlrichs & Duenweg's scheme, unconfirmed).
 #include "core/deck.hpp"
-#include "coupling/particle_fluid.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/particle_fluid/particle_fluid.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"

@@ -5,8 +5,8 @@
 // give it nothing; near walls the spread force lands on fluid nodes only and sums to the applied
 // force; a two-way coupler set up after the fluid is refused with the fix.
 #include "core/deck.hpp"
-#include "coupling/particle_fluid.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/particle_fluid/particle_fluid.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"

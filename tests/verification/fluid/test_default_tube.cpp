@@ -4,7 +4,7 @@
 // 5 % (the foundation's bound; the Fluid verification tests tighten it), with mass conserved.
 #include "core/deck.hpp"
 #include "core/output.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 

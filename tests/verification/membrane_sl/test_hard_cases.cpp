@@ -8,7 +8,7 @@
  *  triangle (checked every 200 steps), and the volume within 1 % of the reference at the end.
  */
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "core/error.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"

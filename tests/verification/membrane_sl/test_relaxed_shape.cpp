@@ -19,7 +19,7 @@
  *  the check (bulged dimples must fail it); area, volume and diameter still hold and are asserted.
  */
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 

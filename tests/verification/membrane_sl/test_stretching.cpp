@@ -20,7 +20,7 @@
  */
 #include "core/deck.hpp"
 #include "core/log.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/membrane_sl/stretching.hpp"
 

@@ -13,7 +13,7 @@
 // sigma = sqrt(2 D_B Dt) (which the uncorrected D_B misses by several sigma: the test resolves it).
 // No fluid (u = 0): the scene's time step is time.dt.
 #include "core/deck.hpp"
-#include "coupling/simulation.hpp"
+#include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"

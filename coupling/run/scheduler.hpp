@@ -1,4 +1,4 @@
-// hemoscale — coupling/scheduler.hpp
+// hemoscale — coupling/run/scheduler.hpp
 /// \file
 /// \brief The coupling scheduler: the one place where the order of a step is written.
 ///

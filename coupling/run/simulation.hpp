@@ -1,4 +1,4 @@
-// hemoscale — coupling/simulation.hpp
+// hemoscale — coupling/run/simulation.hpp
 /// \file
 /// \brief A scene built from a deck: validated sections, modules from the registry, the unit
 /// system, the scheduler, and the run loop with output triggers and progress.

@@ -1,4 +1,4 @@
-// hemoscale — coupling/particle_fluid.hpp
+// hemoscale — coupling/particle_fluid/particle_fluid.hpp
 /// \file
 /// \brief Fluid-particle coupling (the paper's eqn:fsi3, eqn:fsi4): the fluid velocity interpolated
 /// trilinearly at each Langevin particle, and (two-way) the force the fluid receives spread back
