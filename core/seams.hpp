@@ -37,7 +37,7 @@ namespace hemoscale {
 /// is held by exactly one rank (the owner of its slab) and any sum over points must gather by id.
 struct PointSet {
     Vec3View x;         ///< positions (node coordinates, wrapped into the periodic box)
-    Vec3View v;         ///< velocities (dx/dt); zero for the overdamped integrator
+    Vec3View v;         ///< velocities (dx/dt); extent 0 when the integrator has none (overdamped)
     Vec3View f;         ///< conservative force on each point (eqn:ld2's C_p), set in Forces by the owner
     Vec3View u;         ///< fluid velocity at each point (eqn:ld3), written by a coupler in Interpolate
     Vec3View reaction;  ///< force the fluid receives, -F^H (eqn:fsi3, eqn:fsi4), set in Forces by the owner

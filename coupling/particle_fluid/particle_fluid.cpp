@@ -68,7 +68,7 @@ ParameterSchema ParticleFluid::schema()
                       "trilinearly at each particle (eqn:fsi3) and, two-way, the force the fluid receives spread back "
                       "with the same weights (eqn:fsi4). Overdamped particles give the fluid C_p (C_p + F^H = 0): a "
                       "free Brownian particle gives it nothing. List this module before the fluid in two-way decks.");
-    s.string("particles", "Name of the particle module (its `<name>.particles`).").default_value("particles");
+    s.string("particles", "Name of the particle module (its `<name>.points`).").default_value("particles");
     s.string("fluid", "Name of the fluid module (its `<name>.velocity`).").default_value("fluid");
     s.choice("mode", {"two_way", "one_way"},
              "two_way: the fluid receives the particles' reaction force; one_way: passive particles (verification).")
@@ -92,7 +92,7 @@ std::vector<FieldDecl> ParticleFluid::provides() const
 
 std::vector<FieldDecl> ParticleFluid::needs() const
 {
-    return {{particles_ + ".particles", "Langevin particles to couple"},
+    return {{particles_ + ".points", "Langevin particles to couple"},
             {fluid_ + ".velocity", "fluid velocity to interpolate at the particles"}};
 }
 
@@ -106,7 +106,7 @@ void ParticleFluid::setup(Context& ctx)
 {
     ctx_ = &ctx;
     dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
-    pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
+    pf_ = ctx.fields().get<PointSet*>(particles_ + ".points");
     nxg_ = domain_.nodes()[0];
     n_ = {dec_.count(), domain_.nodes()[1], domain_.nodes()[2]};
     const long nodes = n_[0] * n_[1] * n_[2];

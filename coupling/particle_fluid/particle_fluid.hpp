@@ -4,7 +4,7 @@
 /// trilinearly at each Langevin particle, and (two-way) the force the fluid receives spread back
 /// with the same weights as a node force density.
 ///
-/// Needs `<particles>.particles` (brownian_ld::ParticleFields) and `<fluid>.velocity`; provides
+/// Needs `<particles>.points` (PointSet) and `<fluid>.velocity`; provides
 /// `<name>.node_force` in two-way mode. Phases: Spread (two-way), Interpolate.
 /// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
 /// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
@@ -18,7 +18,7 @@
 #include "core/context.hpp"
 #include "core/decomposition.hpp"
 #include "core/module.hpp"
-#include "modules/brownian_ld/particles.hpp"
+#include "core/seams.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 
 namespace hemoscale {
@@ -52,7 +52,7 @@ private:
     const Domain domain_;
     std::string particles_, fluid_;
     bool two_way_ = true;
-    brownian_ld::ParticleFields* pf_ = nullptr;
+    PointSet* pf_ = nullptr;
     fluid_lbm::FluidFields ff_;
     bool have_fluid_ = false;
     Context* ctx_ = nullptr;

@@ -197,7 +197,7 @@ BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domai
 
 std::vector<FieldDecl> BrownianLD::provides() const
 {
-    return {{name() + ".particles", "Langevin particles: positions, conservative forces, fluid velocity at them"}};
+    return {{name() + ".points", "Langevin particles (PointSet, lattice units): positions, conservative forces, fluid velocity at them"}};
 }
 
 void BrownianLD::setup(Context& ctx)
@@ -228,7 +228,7 @@ void BrownianLD::setup(Context& ctx)
     pf_.distributed = true;
     seed();
     compute_forces();
-    ctx.fields().publish(name() + ".particles", &pf_, name());
+    ctx.fields().publish(name() + ".points", &pf_, name());
 }
 
 namespace {

@@ -5,19 +5,20 @@
 ///
 /// Phases: Forces (conservative force C_p: external load and harmonic trap for verification; the
 /// Contact module's forces will arrive through a field later), Integrate (sub-stepped on request).
-/// Provides `<name>.particles` (ParticleFields). A coupler (coupling/particle_fluid) fills the
+/// Provides `<name>.points` (core/seams.hpp PointSet*, lattice units; `layout_version` changes on
+/// migration). A coupler (coupling/particle_fluid) fills the
 /// fluid velocity at the particles; without one u = 0 (a quiescent, unresolved solvent).
 /// Walls (tube, channel): a particle centre closer than d_p/2 to the wall is reflected back, a
 /// documented stand-in until the Contact module. MPI: each particle lives on the rank owning the
-/// x-slab of floor(X) (ParticleFields::distributed) and moves to a neighbour after Integrate;
+/// x-slab of floor(X) (PointSet::distributed) and moves to a neighbour after Integrate;
 /// outputs, checkpoints, diagnostics and the state hash gather by global id (rank-count free).
 #pragma once
-#include "particles.hpp"
-
 #include "core/context.hpp"
 #include "core/decomposition.hpp"
 #include "core/entity_forces.hpp"
 #include "core/module.hpp"
+#include "core/philox.hpp"
+#include "core/seams.hpp"
 
 #include <string>
 #include <vector>
@@ -63,7 +64,7 @@ public:
     long count_global() const { return n_global_; }
     /// Particles that changed rank so far, summed over ranks (0 on one rank).
     long migrations() const { return migrations_; }
-    const ParticleFields& fields() const { return pf_; }
+    const PointSet& fields() const { return pf_; }
     Vec3View velocities() const { return v_; }
     /// m_p (v_new - v_old) of the last step (inertial; lattice units): the reaction still to be spread.
     Vec3View momentum_change() const { return dmv_; }
@@ -115,7 +116,7 @@ private:
     std::string correction_warning_;
     std::array<double, 3> fext_{0, 0, 0}, trap_c_{0, 0, 0};
     double trap_k_ = 0;
-    ParticleFields pf_;
+    PointSet pf_;
     Vec3View v_;                            ///< particle velocity (inertial integrator only)
     Vec3View dmv_;                          ///< m_p (v_new - v_old) of the last step (inertial)
     Kokkos::View<std::int64_t* [3]> img_;   ///< periodic images crossed (unwrapped = x + img * n)

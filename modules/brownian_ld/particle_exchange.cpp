@@ -42,7 +42,7 @@ void BrownianLD::place(const std::vector<double>& recs)
     const long n = long(recs.size()) / W;
     const bool inertial = integrator_ == Integrator::Inertial;
     if (n != n_ || !pf_.x.data()) {
-        // Fresh views of the new count (consumers read them through the ParticleFields pointer).
+        // Fresh views of the new count (consumers read them through the PointSet pointer).
         pf_.x = Vec3View("brownian_ld::x", n);
         pf_.f = Vec3View("brownian_ld::f", n);
         pf_.u = Vec3View("brownian_ld::u", n);
@@ -52,9 +52,11 @@ void BrownianLD::place(const std::vector<double>& recs)
         img_ = Kokkos::View<std::int64_t* [3]>("brownian_ld::img", n);
         v_ = Vec3View("brownian_ld::v", inertial ? n : 0);
         dmv_ = Vec3View("brownian_ld::dmv", inertial ? n : 0);
+        pf_.v = v_;
     }
     n_ = n;
     pf_.n = n;
+    ++pf_.layout_version; // indices permuted or views resized: consumers re-read
     const Vec3View vec[5] = {pf_.x, x0_, pf_.f, pf_.u, pf_.reaction};
     for (long i = 0; i < n; ++i) {
         const double* r = &recs[std::size_t(i) * W];

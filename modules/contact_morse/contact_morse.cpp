@@ -181,7 +181,7 @@ std::vector<FieldDecl> ContactMorse::provides() const
 std::vector<FieldDecl> ContactMorse::needs() const
 {
     std::vector<FieldDecl> out;
-    if (!particles_.empty()) out.push_back({particles_ + ".particles", "particles in contact"});
+    if (!particles_.empty()) out.push_back({particles_ + ".points", "particles in contact"});
     if (!membrane_.empty()) out.push_back({membrane_ + ".vertices", "membrane vertices and triangles in contact"});
     return out;
 }
@@ -220,7 +220,7 @@ void ContactMorse::setup(Context& ctx)
     Morse* m[4] = {&pw_, &pc_, &cc_, &cw_};
     for (int k = 0; k < 4; ++k) m[k]->De = depth_[k] * kT_;
     if (!particles_.empty()) {
-        pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
+        pf_ = ctx.fields().get<PointSet*>(particles_ + ".points");
         radius_si_ = pf_->radius * dx_;
         zeta_si_ = pf_->zeta * ctx.units().scale(drag_dim);
         pw_.r0 = radius_si_ + gap_pw_;

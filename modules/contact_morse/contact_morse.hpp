@@ -19,7 +19,7 @@
 #include "core/decomposition.hpp"
 #include "core/entity_forces.hpp"
 #include "core/module.hpp"
-#include "modules/brownian_ld/particles.hpp"
+#include "core/seams.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 
 #include <memory>
@@ -85,7 +85,7 @@ private:
     Wall wall_;
     double kT_ = 0, dx_ = 0, dt_ = 0, fscale_ = 1, kscale_ = 1, zeta_si_ = 0, radius_si_ = 0, bin_size_ = 0, depth_in_ = 0;
     std::array<double, 3> origin_{0, 0, 0};
-    brownian_ld::ParticleFields* pf_ = nullptr;
+    const PointSet* pf_ = nullptr;
     membrane_sl::MembraneVertices mv_;
     bool have_cells_ = false, setup_done_ = false;
     std::unique_ptr<Surface> surface_;

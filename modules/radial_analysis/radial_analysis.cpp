@@ -7,7 +7,7 @@
 #include "core/log.hpp"
 #include "core/output.hpp"
 #include "core/registry.hpp"
-#include "modules/brownian_ld/particles.hpp"
+#include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -41,9 +41,9 @@ ParameterSchema RadialAnalysis::schema()
 {
     ParameterSchema s("radial_analysis",
                       "The paper's radial number concentration (eqn:radcon, bins of R/bins) and moving-origin radial "
-                      "diffusivity (eqn:raddiff) of `<particles>.particles` in a tube, sampled during the run; HDF5 and "
+                      "diffusivity (eqn:raddiff) of `<particles>.points` in a tube, sampled during the run; HDF5 and "
                       "CSV results in the output folder (docs/analysis.md).");
-    s.string("particles", "Name of the particle module (its `<name>.particles`).").default_value("particles");
+    s.string("particles", "Name of the particle module (its `<name>.points`).").default_value("particles");
     s.quantity("interval", dim::time, "s",
                "Sampling interval, rounded to whole steps (`hemoscale info` prints the step count). Default: "
                "interval_steps = 1000, the paper's Delta t of 1000 lattice steps.")
@@ -98,7 +98,7 @@ RadialConfig RadialAnalysis::settings() const
 
 std::vector<FieldDecl> RadialAnalysis::needs() const
 {
-    return {{particles_ + ".particles", "particles whose radial statistics are measured"}};
+    return {{particles_ + ".points", "particles whose radial statistics are measured"}};
 }
 
 void RadialAnalysis::time_step_known(double dt)
@@ -119,7 +119,7 @@ void RadialAnalysis::setup(Context& ctx)
 {
     comm_ = ctx.comm();
     MPI_Comm_rank(comm_, &rank_);
-    pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
+    pf_ = ctx.fields().get<PointSet*>(particles_ + ".points");
     // D_B = kT / zeta (Stokes-Einstein) for the D_rr/D_B columns.
     const double zeta = ctx.units().to_si(pf_->zeta, Dimension{0, 1, -1, 0});
     diffusivity_ = zeta > 0 ? ctx.physics().kT() / zeta : 0.0;
@@ -132,7 +132,7 @@ void RadialAnalysis::setup(Context& ctx)
 void RadialAnalysis::sample(const StepInfo& step)
 {
     // Gather (id, y, z) in metres to rank 0, placed by global id.
-    const brownian_ld::ParticleFields& pf = *pf_;
+    const PointSet& pf = *pf_;
     const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pf.x);
     const auto id = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), pf.id);
     const auto o = domain_.origin();

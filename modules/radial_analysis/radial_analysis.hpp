@@ -3,7 +3,7 @@
 /// \brief Deck module `radial_analysis`: the paper's radial concentration (eqn:radcon) and radial
 /// diffusivity (eqn:raddiff) of a particle module's particles, sampled during a tube run.
 ///
-/// Needs `<particles>.particles` (brownian_ld::ParticleFields*). Phase Forces: at steps that are
+/// Needs `<particles>.points` (core/seams.hpp PointSet*). Phase Forces: at steps that are
 /// multiples of the sampling interval the (y, z) of every particle are gathered by global id to
 /// rank 0 (MPI_Gatherv when the particles are distributed; rank 0's own copy when replicated) and
 /// handed to a RadialAccumulator, so results do not depend on ranks or threads. Forces runs before
@@ -26,8 +26,8 @@ class Registry;
 void register_radial_analysis(Registry& r);
 } // namespace hemoscale
 
-namespace hemoscale::brownian_ld {
-struct ParticleFields;
+namespace hemoscale {
+struct PointSet;
 }
 
 namespace hemoscale::radial {
@@ -69,7 +69,7 @@ private:
     int lag_ = 1, bins_ = 10, blocks_ = 10;
     double average_from_ = 0.0, dt_ = 0.0, diffusivity_ = 0.0;
     bool plot_ = true;
-    brownian_ld::ParticleFields* pf_ = nullptr;
+    const PointSet* pf_ = nullptr;
     std::unique_ptr<RadialAccumulator> acc_;
     MPI_Comm comm_ = MPI_COMM_WORLD;
     int rank_ = 0;

@@ -1,6 +1,6 @@
 // hemoscale — tests/unit/radial_analysis/test_radial_module.cpp
 // Requirements (issue 7, module): the radial_analysis module gathers particles by global id, so
-// particles split over ranks (ParticleFields::distributed, each rank holding ascending ids) give
+// particles split over ranks (PointSet::distributed, each rank holding ascending ids) give
 // bitwise the same samples as replicated ones (a test-only particle module publishes both layouts;
 // run on 1 and 2 ranks); the sampling interval in seconds becomes whole steps, reported by `info`;
 // the paper's scene inputs/tube_hct0.yaml builds; bad decks are refused with clear messages.
@@ -9,7 +9,7 @@
 #include "core/registry.hpp"
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
-#include "modules/brownian_ld/particles.hpp"
+#include "core/seams.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"
 
 #include <gtest/gtest.h>
@@ -27,7 +27,7 @@ class FakeParticles final : public Module {
 public:
     FakeParticles(const std::string& name, const Parameters& p) : Module(name), split_(p.boolean("split")) {}
     std::string type() const override { return "test_fake_particles"; }
-    std::vector<FieldDecl> provides() const override { return {{name() + ".particles", "fake"}}; }
+    std::vector<FieldDecl> provides() const override { return {{name() + ".points", "fake"}}; }
     std::vector<Phase> phases() const override { return {Phase::Integrate}; }
     void setup(Context& ctx) override
     {
@@ -38,14 +38,14 @@ public:
         long n = 0;
         for (long i = 0; i < N; ++i)
             if (!split_ || i % size_ == rank_) ++n;
-        pf_.x = brownian_ld::Vec3View("x", n);
+        pf_.x = Vec3View("x", n);
         pf_.id = Kokkos::View<std::int64_t*>("id", n);
         pf_.n = n;
         pf_.n_global = N;
         pf_.distributed = split_;
         pf_.zeta = 1.0;
         place(0);
-        ctx.fields().publish(name() + ".particles", &pf_, name());
+        ctx.fields().publish(name() + ".points", &pf_, name());
     }
     void run(Phase, const StepInfo& s) override { place(s.step + 1); }
 
@@ -69,7 +69,7 @@ private:
     int rank_ = 0, size_ = 1;
     double dx_ = 1;
     std::array<double, 3> o_{};
-    brownian_ld::ParticleFields pf_;
+    PointSet pf_;
 };
 
 void register_fake(Registry& r)
@@ -180,7 +180,7 @@ TEST(RadialModule, BadDecksAreRefusedClearly)
     EXPECT_NE(error_of(both), "");
     std::string missing = d;
     missing.replace(missing.find("particles: p,"), 13, "particles: q,");
-    EXPECT_NE(error_of(missing).find("q.particles"), std::string::npos) << error_of(missing);
+    EXPECT_NE(error_of(missing).find("q.points"), std::string::npos) << error_of(missing);
     std::string one_block = d;
     one_block.replace(one_block.find("blocks: 3"), 9, "blocks: 1");
     EXPECT_NE(error_of(one_block).find("at least two blocks"), std::string::npos) << error_of(one_block);
