@@ -69,7 +69,7 @@ ParameterSchema ParticleFluid::schema()
                       "with the same weights (eqn:fsi4). Overdamped particles give the fluid C_p (C_p + F^H = 0): a "
                       "free Brownian particle gives it nothing. List this module before the fluid in two-way decks.");
     s.string("particles", "Name of the particle module (its `<name>.points`).").default_value("particles");
-    s.string("fluid", "Name of the fluid module (its `<name>.velocity`).").default_value("fluid");
+    s.string("fluid", "Name of the fluid module (its `<name>.lattice`).").default_value("fluid");
     s.choice("mode", {"two_way", "one_way"},
              "two_way: the fluid receives the particles' reaction force; one_way: passive particles (verification).")
         .default_value("two_way");
@@ -93,7 +93,7 @@ std::vector<FieldDecl> ParticleFluid::provides() const
 std::vector<FieldDecl> ParticleFluid::needs() const
 {
     return {{particles_ + ".points", "Langevin particles to couple"},
-            {fluid_ + ".velocity", "fluid velocity to interpolate at the particles"}};
+            {fluid_ + ".lattice", "fluid velocity to interpolate at the particles"}};
 }
 
 std::vector<Phase> ParticleFluid::phases() const
@@ -117,12 +117,12 @@ void ParticleFluid::setup(Context& ctx)
     ghost_ = Kokkos::View<double*>("particle_fluid::ghost", 3 * n_[1] * n_[2]);
     if (two_way_) {
         // The fluid takes `*.node_force` providers in its own set-up: it must come after us.
-        if (ctx.fields().has(fluid_ + ".velocity"))
+        if (ctx.fields().has(fluid_ + ".lattice"))
             throw Error("module '" + name() + "' (two-way particle_fluid) was set up after the fluid '" + fluid_ +
                         "', which therefore ignores its node force (the two modules need each other, and deck "
                         "order decides); list '" + name() + "' before '" + fluid_ + "' under modules:");
-        force_.f = Kokkos::View<double*>("particle_fluid::node_force", 3 * nodes);
-        ctx.fields().publish(name() + ".node_force", force_, name());
+        force_.f = Vec3View("particle_fluid::node_force", nodes);
+        ctx.fields().publish(name() + ".node_force", &force_, name());
     }
 }
 
@@ -135,12 +135,12 @@ void ParticleFluid::run(Phase phase, const StepInfo&)
 void ParticleFluid::interpolate()
 {
     if (!have_fluid_) {
-        ff_ = ctx_->fields().get<fluid_lbm::FluidFields>(fluid_ + ".velocity");
+        ff_ = ctx_->fields().get<LatticeFields*>(fluid_ + ".lattice");
         have_fluid_ = true;
     }
     const auto x = pf_->x, u = pf_->u;
     const long np = pf_->n;
-    const auto uf = ff_.u;
+    const auto uf = ff_->u;
     const auto solid = solid_;
     const long n[3] = {n_[0], n_[1], n_[2]}, ng[3] = {nxg_, n_[1], n_[2]};
     const long off = dec_.offset();
@@ -152,8 +152,8 @@ void ParticleFluid::interpolate()
         std::vector<double> first(3 * plane), last(3 * plane), from_left(3 * plane), from_right(3 * plane);
         for (long c = 0; c < plane; ++c)
             for (int d = 0; d < 3; ++d) {
-                first[3 * c + d] = uf(3 * (c * n[0]) + d);
-                last[3 * c + d] = uf(3 * (c * n[0] + n[0] - 1) + d);
+                first[3 * c + d] = uf(c * n[0], d);
+                last[3 * c + d] = uf(c * n[0] + n[0] - 1, d);
             }
         dec_.exchange(first.data(), last.data(), from_left.data(), from_right.data(), 3 * plane);
         for (long c = 0; c < 3 * plane; ++c) ghost_(c) = from_right[c];
@@ -175,7 +175,7 @@ void ParticleFluid::interpolate()
                 const long li = s.i[a] - off;
                 if (li >= 0 && li < n[0]) {
                     const long node = (s.k[e] * n[1] + s.j[b]) * n[0] + li;
-                    for (int d = 0; d < 3; ++d) acc[d] += w * uf(3 * node + d);
+                    for (int d = 0; d < 3; ++d) acc[d] += w * uf(node, d);
                 } else {
                     const long g = s.k[e] * n[1] + s.j[b];
                     for (int d = 0; d < 3; ++d) acc[d] += w * ghost(3 * g + d);
@@ -402,7 +402,7 @@ void ParticleFluid::spread()
         double acc[3] = {0.0, 0.0, 0.0};
         for (long k = b; k < e; ++k)
             for (int d = 0; d < 3; ++d) acc[d] += sval(k, d);
-        for (int d = 0; d < 3; ++d) f(d * nodes + c) = acc[d];
+        for (int d = 0; d < 3; ++d) f(c, d) = acc[d];
     });
     Kokkos::fence();
 }

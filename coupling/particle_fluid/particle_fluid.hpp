@@ -4,8 +4,8 @@
 /// trilinearly at each Langevin particle, and (two-way) the force the fluid receives spread back
 /// with the same weights as a node force density.
 ///
-/// Needs `<particles>.points` (PointSet) and `<fluid>.velocity`; provides
-/// `<name>.node_force` in two-way mode. Phases: Spread (two-way), Interpolate.
+/// Needs `<particles>.points` (PointSet) and `<fluid>.lattice` (LatticeFields); provides
+/// `<name>.node_force` (NodeForce, [node][3]) in two-way mode. Phases: Spread (two-way), Interpolate.
 /// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
 /// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
 /// the fluid receives every particle's force exactly and solid nodes receive none.
@@ -19,7 +19,6 @@
 #include "core/decomposition.hpp"
 #include "core/module.hpp"
 #include "core/seams.hpp"
-#include "modules/fluid_lbm/fluid_lbm.hpp"
 
 namespace hemoscale {
 class Registry;
@@ -42,7 +41,7 @@ public:
     void report(Report& r) const override;
 
     bool two_way() const { return two_way_; }
-    const fluid_lbm::NodeForce& node_force() const { return force_; }
+    const NodeForce& node_force() const { return force_; }
     /// Interpolate now (tests).
     void interpolate();
     void spread();
@@ -53,10 +52,10 @@ private:
     std::string particles_, fluid_;
     bool two_way_ = true;
     PointSet* pf_ = nullptr;
-    fluid_lbm::FluidFields ff_;
+    const LatticeFields* ff_ = nullptr;
     bool have_fluid_ = false;
     Context* ctx_ = nullptr;
-    fluid_lbm::NodeForce force_;
+    NodeForce force_;
     Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
     Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]
     SlabDecomposition dec_;

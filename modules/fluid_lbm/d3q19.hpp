@@ -1,25 +1,27 @@
 // hemoscale — modules/fluid_lbm/d3q19.hpp
 /// \file
-/// \brief The D3Q19 lattice (eqn:lb2 weights) and the per-node collision with Guo forcing.
+/// \brief The per-node D3Q19 collision with Guo forcing (the velocity set and eqn:lb2 weights come
+/// from core/seams.hpp).
 ///
 /// Directions 1..9 and 10..18 are opposite pairs: e[i+9] = -e[i]. Collision code is written as
 /// straight-line code over the 19 directions (fold over an index sequence), because GCC 12 leaves
 /// a plain loop over directions scalar (see docs/performance.md).
 #pragma once
+#include "core/seams.hpp"
+
 #include <Kokkos_Core.hpp>
 
 #include <utility>
 
 namespace hemoscale::fluid_lbm {
 
-constexpr int Q = 19;
-constexpr int cx[Q] = {0, 1, 0, 0, 1, 1, 1, 1, 0, 0, -1, 0, 0, -1, -1, -1, -1, 0, 0};
-constexpr int cy[Q] = {0, 0, 1, 0, 1, -1, 0, 0, 1, 1, 0, -1, 0, -1, 1, 0, 0, -1, -1};
-constexpr int cz[Q] = {0, 0, 0, 1, 0, 0, 1, -1, 1, -1, 0, 0, -1, 0, 0, -1, 1, -1, 1};
-constexpr double w[Q] = {1.0 / 3,  1.0 / 18, 1.0 / 18, 1.0 / 18, 1.0 / 36, 1.0 / 36, 1.0 / 36,
-                         1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 18, 1.0 / 18, 1.0 / 18, 1.0 / 36,
-                         1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 36, 1.0 / 36};
-KOKKOS_INLINE_FUNCTION constexpr int opposite(int i) { return i == 0 ? 0 : (i <= 9 ? i + 9 : i - 9); }
+// The velocity set is core's (core/seams.hpp), shared with couplers that build lattice links.
+using d3q19::Q;
+using d3q19::cx;
+using d3q19::cy;
+using d3q19::cz;
+using d3q19::w;
+using d3q19::opposite;
 
 /// Call f(std::integral_constant<int, i>) for i = 0..18 as straight-line code.
 template <class F, int... I>

@@ -172,8 +172,7 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
 
 std::vector<FieldDecl> FluidLBM::provides() const
 {
-    return {{name() + ".velocity", "fluid velocity on lattice nodes (FluidFields, lattice units)"},
-            {name() + ".density", "fluid density on lattice nodes (FluidFields, lattice units)"}};
+    return {{name() + ".lattice", "slab layout, solid mask, density and velocity on lattice nodes (LatticeFields, lattice units)"}};
 }
 
 std::vector<FieldDecl> FluidLBM::needs() const
@@ -202,13 +201,22 @@ void FluidLBM::setup(Context& ctx)
         lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
     const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
-    fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n,
-               lattice_->x_offset()};
-    ctx.fields().publish(name() + ".velocity", fields_, name());
-    ctx.fields().publish(name() + ".density", fields_, name());
+    LatticeLayout& lay = fields_.layout;
+    lay.n = n;
+    lay.nx_global = domain_.nodes()[0];
+    lay.x_offset = lattice_->x_offset();
+    lay.ghost = 1;
+    lay.periodic = domain_.periodic();
+    lay.solid = MaskView("fluid_lbm::solid", nodes);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j)
+            for (long i = 0; i < n[0]; ++i) lay.solid(lay.index(i, j, k)) = lattice_->solid(i, j, k) ? 1 : 0;
+    fields_.rho = ScalarView("fluid_lbm::rho", nodes);
+    fields_.u = Vec3View("fluid_lbm::u", nodes);
+    ctx.fields().publish(name() + ".lattice", &fields_, name());
     for (const auto& src : ctx.fields().matching("node_force"))
-        force_sources_.push_back(ctx.fields().get<NodeForce>(src));
-    macro_every_step_ = ctx.is_needed(name() + ".velocity") || ctx.is_needed(name() + ".density");
+        force_sources_.push_back(ctx.fields().get<NodeForce*>(src));
+    macro_every_step_ = ctx.is_needed(name() + ".lattice");
     if (!force_sources_.empty()) node_force_ = Kokkos::View<double*>("fluid_lbm::node_force", 3 * nodes);
     update_macroscopic();
 }
@@ -216,14 +224,19 @@ void FluidLBM::setup(Context& ctx)
 void FluidLBM::gather_forces()
 {
     if (force_sources_.empty()) return;
-    // Sum of the providers in a fixed (name) order: a gather, no atomics.
-    Kokkos::deep_copy(node_force_, force_sources_[0].f);
-    for (std::size_t s = 1; s < force_sources_.size(); ++s) {
-        auto dst = node_force_;
-        auto src = force_sources_[s].f;
+    // Sum of the providers in a fixed (name) order: a gather, no atomics. Providers lay forces out
+    // [node][3] (core/seams.hpp); the lattice reads them [3][node].
+    const auto dst = node_force_;
+    const long nodes = long(dst.extent(0)) / 3;
+    for (std::size_t s = 0; s < force_sources_.size(); ++s) {
+        const auto src = force_sources_[s]->f;
+        if (long(src.extent(0)) != nodes)
+            throw Error(log::fmt("module '", name(), "': a node force holds ", src.extent(0), " nodes, the slab ", nodes));
+        const bool first = s == 0;
         Kokkos::parallel_for(
-            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, dst.extent(0)),
-            KOKKOS_LAMBDA(const long i) { dst(i) += src(i); });
+            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, nodes), KOKKOS_LAMBDA(const long c) {
+                for (int d = 0; d < 3; ++d) dst(d * nodes + c) = first ? src(c, d) : dst(d * nodes + c) + src(c, d);
+            });
     }
 }
 
@@ -238,7 +251,9 @@ void FluidLBM::run(Phase phase, const StepInfo&)
 void FluidLBM::update_macroscopic()
 {
     if (macro_step_ == lattice_->steps()) return;
-    lattice_->macroscopic(body_force_, node_force_, fields_.rho, fields_.u);
+    // The lattice writes u as a flat [node * 3 + d] array: the memory of the [node][3] view.
+    const Kokkos::View<double*, Unmanaged> u_flat(fields_.u.data(), fields_.u.span());
+    lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat);
     macro_step_ = lattice_->steps();
 }
 
@@ -264,7 +279,7 @@ double FluidLBM::flow_rate()
     const auto n = lattice_->n();
     double s = 0.0;
     const long nodes = n[0] * n[1] * n[2];
-    for (long c = 0; c < nodes; ++c) s += fields_.u(3 * c);
+    for (long c = 0; c < nodes; ++c) s += fields_.u(c, 0);
     s = decomp_.sum(s);
     const double ux_mean_volume = s * dx_ * dx_ * dx_ / domain_.length(); // sum u dV / L, lattice velocity
     return ux_mean_volume * dx_ / units_.dt();
@@ -280,7 +295,7 @@ void FluidLBM::diagnostics(std::vector<std::pair<std::string, double>>& values, 
         const double r = fields_.rho(c);
         if (r == 0.0) continue;
         mass += r;
-        const double a = fields_.u(3 * c), b = fields_.u(3 * c + 1), d = fields_.u(3 * c + 2);
+        const double a = fields_.u(c, 0), b = fields_.u(c, 1), d = fields_.u(c, 2);
         const double u2 = a * a + b * b + d * d;
         ux += a;
         ke += 0.5 * r * u2;
@@ -319,7 +334,8 @@ void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
     const double rho_unit = units_.rho_ref(), vel = dx_ / units_.dt();
     for (long c = 0; c < nodes; ++c) buf[c] = fields_.rho(c) * rho_unit;
     out.grid_field("density", buf.data(), slab, 1, "kg/m^3", g);
-    for (long c = 0; c < 3 * nodes; ++c) buf[c] = fields_.u(c) * vel;
+    for (long c = 0; c < nodes; ++c)
+        for (int d = 0; d < 3; ++d) buf[3 * c + d] = fields_.u(c, d) * vel;
     out.grid_field("velocity", buf.data(), slab, 3, "m/s", g);
     const double fscale = units_.scale(dim::pressure_gradient);
     for (long c = 0; c < nodes; ++c)
@@ -356,7 +372,7 @@ void FluidLBM::write_radial_profile(const std::string& dir, const std::string& h
             for (long i = 0; i < n[0]; ++i) {
                 const long c = i + n[0] * (j + n[1] * k);
                 if (fields_.rho(c) == 0.0) continue;
-                sum[b] += fields_.u(3 * c) * vel;
+                sum[b] += fields_.u(c, 0) * vel;
                 cnt[b] += 1.0;
                 r2sum[b] += r * r;
             }

@@ -2,14 +2,16 @@
 /// \file
 /// \brief The lattice-Boltzmann plasma (eqn:lb1, eqn:lb2) behind the module interface.
 ///
-/// Provides `<name>.velocity` and `<name>.density` (FluidFields, lattice units, refreshed after
-/// each step when a consumer needs them, otherwise on output steps); takes every `*.node_force`
-/// field (NodeForce, lattice force density) and gathers them in name order before collision.
+/// Provides `<name>.lattice` (core/seams.hpp LatticeFields*: the slab layout with its solid mask,
+/// rho and u [node][3] in lattice units, refreshed after each step when a consumer needs them,
+/// otherwise on output steps); takes every `*.node_force` field (NodeForce*, lattice force density
+/// [node][3]) and gathers them in name order before collision.
 #pragma once
 #include "lattice.hpp"
 
 #include "core/context.hpp"
 #include "core/module.hpp"
+#include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -21,19 +23,6 @@ void register_fluid_lbm(Registry& r);
 } // namespace hemoscale
 
 namespace hemoscale::fluid_lbm {
-
-/// Fluid fields published for other modules (lattice units; compact arrays, x fastest).
-struct FluidFields {
-    Kokkos::View<double*> rho; ///< [nz][ny][nx]
-    Kokkos::View<double*> u;   ///< [nz][ny][nx][3], half-force velocity
-    std::array<long, 3> n;     ///< this rank's slab (x: owned planes)
-    long x_offset = 0;         ///< global index of the slab's first plane
-};
-
-/// A node force density (lattice units) that a coupling module provides to the fluid: [3][nz][ny][nx].
-struct NodeForce {
-    Kokkos::View<double*> f;
-};
 
 /// The interpolated-wall links of a tube: every fluid-to-solid link with its cut fraction.
 std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat);
@@ -65,7 +54,7 @@ public:
     AALattice& lattice() { return *lattice_; }
     /// Refresh rho/u for the current state (lattice units).
     void update_macroscopic();
-    const FluidFields& fields() const { return fields_; }
+    const LatticeFields& fields() const { return fields_; }
     double tau() const { return tau_; }
     const Collision& collision() const { return collision_; }
     std::array<double, 3> body_force_lattice() const { return body_force_; }
@@ -91,9 +80,9 @@ private:
     long fluid_nodes_estimate_ = 0;
     SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
-    FluidFields fields_;
-    Kokkos::View<double*> node_force_;           ///< gathered, lattice units; empty without providers
-    std::vector<NodeForce> force_sources_;
+    LatticeFields fields_;
+    Kokkos::View<double*> node_force_;           ///< gathered [3][node] (the lattice's layout); empty without providers
+    std::vector<const NodeForce*> force_sources_;
     bool macro_every_step_ = false;
     long macro_step_ = -1;
     UnitSystem units_;

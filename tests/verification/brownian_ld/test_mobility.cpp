@@ -63,10 +63,10 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     auto* fluid = dynamic_cast<fluid_lbm::FluidLBM*>(sim.scheduler().find("fluid"));
     fluid->update_macroscopic();
     const auto& ff = fluid->fields();
-    const long nodes = ff.n[0] * ff.n[1] * ff.n[2];
+    const long nodes = ff.layout.nodes();
     double mom = 0.0, mass = 0.0;
     for (long c = 0; c < nodes; ++c) {
-        mom += ff.rho(c) * ff.u(3 * c);
+        mom += ff.rho(c) * ff.u(c, 0);
         mass += ff.rho(c);
     }
     const double F = sim.units().to_lattice(1e-18, dim::force), eta = (1.0 - 0.5) / 3.0 * mass / nodes;

@@ -47,9 +47,9 @@ struct CRun {
         fluid->update_macroscopic();
         const auto& f = fluid->fields();
         std::array<double, 3> m{0, 0, 0};
-        const long nodes = f.n[0] * f.n[1] * f.n[2];
+        const long nodes = f.layout.nodes();
         for (long c = 0; c < nodes; ++c)
-            for (int d = 0; d < 3; ++d) m[d] += f.rho(c) * f.u(3 * c + d);
+            for (int d = 0; d < 3; ++d) m[d] += f.rho(c) * f.u(c, d);
         return m;
     }
 };
@@ -167,7 +167,8 @@ TEST(ParticleFluid, FreeBrownianParticlesGiveTheFluidNothing)
     CRun r(with_force("0, 0, 0"));
     r.sim->advance(30);
     const auto f = r.pf->node_force().f;
-    for (long i = 0; i < long(f.extent(0)); ++i) ASSERT_EQ(f(i), 0.0) << "node force entry " << i;
+    for (long i = 0; i < long(f.extent(0)); ++i)
+        for (int d = 0; d < 3; ++d) ASSERT_EQ(f(i, d), 0.0) << "node force entry " << i;
     // The fluid is bitwise the fluid of the same scene without particles.
     CRun bare(R"(
 scene: {name: pf_momentum}
@@ -210,9 +211,9 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
                 const long c = (k * nn[1] + j) * nn[0] + i;
                 for (int d = 0; d < 3; ++d) {
                     if (r.sim->domain().solid(i, j, k)) {
-                        EXPECT_EQ(f(d * nodes + c), 0.0) << "solid node";
+                        EXPECT_EQ(f(c, d), 0.0) << "solid node";
                     }
-                    sum[d] += f(d * nodes + c);
+                    sum[d] += f(c, d);
                 }
             }
     // How many particles have a solid corner (the test must exercise the renormalisation).
