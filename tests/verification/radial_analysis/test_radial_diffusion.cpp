@@ -4,9 +4,9 @@
 // diffusion in a cylinder with a reflecting wall (brownian_ld's stand-in wall at R_e = R - d_p/2):
 //   c/cbar = 1 + sum_n A_n J0(j_n r/R_e) exp(-j_n^2 D t/R_e^2),  j_n zeros of J1 (docs/analysis.md).
 // The in-run radial_analysis module's C_n(r, t) matches the bin integrals of that series at
-// D t/R_e^2 = 0.01 ... 0.2 within the multinomial counting error (Pearson chi^2 below its 0.999
-// quantile, every bin within 4 sigma; seed 3, and seeds 4-6 pass too: set RADIAL_SEED); the series
-// at 1.2 D fails (negative control); C_n becomes
+// D t/R_e^2 = 0.01 ... 0.2 within the multinomial counting error (4 seeds: the Pearson chi^2 summed
+// over seeds and that of the pooled counts below their 1 - 1e-4 quantiles, so a correct model fails
+// with probability <= 1e-3); the series at 1.2 D fails both (negative control); C_n becomes
 // uniform at D t/R_e^2 = 1; and D_rr(r) = D_B in every bin within the block-average error (z
 // Student-t with 9 degrees of freedom for 10 blocks: |z| < 5, sum of z^2 below its 0.999 quantile), the
 // wall bin short by the first-order reflection deficit (2/3) sqrt(2/pi) sigma P/A of a step
@@ -52,7 +52,7 @@ struct TubeRun {
 };
 
 // 10 um tube (R = 5 um), 100 nm particles: D_B = 3.784e-12 m^2/s, R_e = 4.95 um.
-std::string deck(long count, double frac, const std::string& dt, long steps, long every)
+std::string deck(long count, double frac, const std::string& dt, long steps, long every, const char* seed = nullptr)
 {
     char b[1024];
     std::snprintf(b, sizeof b,
@@ -64,12 +64,36 @@ std::string deck(long count, double frac, const std::string& dt, long steps, lon
                   "              placement: {region: uniform, radius_fraction: %.17g}}\n"
                   "  radial: {type: radial_analysis, particles: particles, interval_steps: %ld, plot: false}\n"
                   "output: {snapshots: 0, series: 0, checkpoints: 0}\n",
-                  steps, dt.c_str(), count, std::getenv("RADIAL_SEED") ? std::getenv("RADIAL_SEED") : "3", frac, every);
+                  steps, dt.c_str(), count, seed ? seed : (std::getenv("RADIAL_SEED") ? std::getenv("RADIAL_SEED") : "3"),
+                  frac, every);
     return b;
 }
 
 // 0.999 quantiles of chi^2 with k = 1..10 degrees of freedom.
 constexpr double chi2_999[11] = {0, 10.83, 13.82, 16.27, 18.47, 20.52, 22.46, 24.32, 26.12, 27.88, 29.59};
+
+/// Regularised lower incomplete gamma P(a, x) (series; converges for every x > 0 used here).
+double gamma_p(double a, double x)
+{
+    if (x <= 0.0) return 0.0;
+    double term = 1.0 / a, sum = term;
+    for (int n = 1; n < 10000 && term > 1e-17 * sum; ++n) {
+        term *= x / (a + n);
+        sum += term;
+    }
+    return std::exp(-x + a * std::log(x) - std::lgamma(a)) * sum;
+}
+
+/// Quantile of chi^2 with k degrees of freedom at probability q (bisection on P(k/2, x/2)).
+double chi2_quantile(int k, double q)
+{
+    double lo = 0.0, hi = k + 60.0 * std::sqrt(2.0 * k) + 60.0;
+    for (int i = 0; i < 200; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        (gamma_p(0.5 * k, 0.5 * mid) < q ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+}
 
 struct Fit {
     double chi2 = 0.0;
@@ -98,30 +122,70 @@ Fit fit(const radial::RadialResults& r, long s, const std::vector<double>& p)
 
 } // namespace
 
+// Several seeds, a statistic with a known distribution. Each seed's counts at a fixed time are
+// multinomial (independent particles), so (i) the chi^2 summed over seeds is chi^2 with the summed
+// degrees of freedom, and (ii) the counts pooled over seeds are multinomial with S N particles (this
+// one sees a bias common to all seeds, e.g. a wrong D). Both are asserted below their
+// 1 - 1e-4 quantile at each of the 5 times: 10 checks, so a correct model fails with probability
+// <= 1e-3 (Bonferroni; the times of one run are correlated, which only lowers it). The series of a
+// 20 % larger D must be rejected by both at tau = 0.02 and 0.05 (measured per seed of 1e4 particles:
+// chi^2 45-85 against 27.9, so with 2e4 pooled particles the expected statistic is about 5 times the
+// bound: the wrong model fails with near certainty).
 TEST(RadialDiffusion, CoreReleaseFollowsTheBesselSeries)
 {
-    // 10000 particles, dt = 1.25e-3 s: a step of sqrt(2 D dt) = 0.020 R_e, tau = D t/R_e^2 = 1.9e-4
-    // per step; samples every 5 steps (9.7e-4 in tau) up to tau = 0.2.
-    TubeRun run(deck(10000, 0.6, "1.25e-3 s", 1040, 5));
-    run.sim->advance(run.sim->total_steps());
-    const auto r = run.ra->accumulator().results();
-    const double D = run.ld->diffusivity_si(), R = 5e-6, Re = R - 50e-9, a = 0.6 * R;
+    // 4 seeds x 5000 particles, dt = 1.25e-3 s: a step of sqrt(2 D dt) = 0.020 R_e, tau = D t/R_e^2 =
+    // 1.9e-4 per step; samples every 5 steps (9.7e-4 in tau) up to tau = 0.2.
+    const std::vector<const char*> seeds{"3", "4", "5", "6"};
+    const std::vector<double> taus{0.01, 0.02, 0.05, 0.1, 0.2};
+    const double q = 1.0 - 1e-4;
+    std::vector<radial::RadialResults> res;
+    double D = 0.0;
+    for (const char* seed : seeds) {
+        TubeRun run(deck(5000, 0.6, "1.25e-3 s", 1040, 5, seed));
+        run.sim->advance(run.sim->total_steps());
+        res.push_back(run.ra->accumulator().results());
+        D = run.ld->diffusivity_si();
+    }
+    const double R = 5e-6, Re = R - 50e-9, a = 0.6 * R;
     EXPECT_NEAR(D / 3.784e-12, 1.0, 1e-3); // validation-data.md §5 table
-    for (double want : {0.01, 0.02, 0.05, 0.1, 0.2}) {
-        const long s = std::lround(want * Re * Re / D / r.interval);
-        ASSERT_LT(s, long(r.time.size()));
-        const double tau = D * r.time[s] / (Re * Re);
-        const Fit f = fit(r, s, radial::core_release_bin_fractions(r.r_in, r.r_out, a, Re, tau));
-        const Fit g = fit(r, s, radial::core_release_bin_fractions(r.r_in, r.r_out, a, Re, 1.2 * tau));
-        std::printf("[ measured ] tau = %.4f: chi^2 = %6.2f (%d dof, bound %.2f), worst bin %.2f sigma; at 1.2 D: chi^2 = "
-                    "%.1f\n",
-                    tau, f.chi2, f.dof, chi2_999[f.dof], f.worst_z, g.chi2);
-        EXPECT_LT(f.chi2, chi2_999[f.dof]) << "tau = " << tau;
-        EXPECT_LT(f.worst_z, 4.0) << "tau = " << tau;
-        // Negative control: the profile of a 20 % larger D is rejected at tau = 0.02 and 0.05 (chi^2
-        // 45-84 over seeds 3-6); earlier and later the difference is near the counting error of 1e4.
-        if (want == 0.02 || want == 0.05) {
-            EXPECT_GT(g.chi2, chi2_999[g.dof]) << "tau = " << tau;
+    const int bins = res[0].config.bins;
+    for (double want : taus) {
+        const long s = std::lround(want * Re * Re / D / res[0].interval);
+        ASSERT_LT(s, long(res[0].time.size()));
+        const double tau = D * res[0].time[s] / (Re * Re);
+        for (double dfac : {1.0, 1.2}) {
+            const auto p = radial::core_release_bin_fractions(res[0].r_in, res[0].r_out, a, Re, dfac * tau);
+            double sum = 0.0;
+            int dof = 0;
+            std::string per_seed;
+            for (const auto& r : res) {
+                const Fit f = fit(r, s, p);
+                sum += f.chi2;
+                dof += f.dof;
+                per_seed += " " + std::to_string(f.chi2).substr(0, 5);
+            }
+            // Pooled counts of all seeds (S N particles).
+            radial::RadialResults pooled = res[0];
+            pooled.config.count = 0;
+            for (int b = 0; b < bins; ++b) pooled.count[s * bins + b] = 0;
+            for (const auto& r : res) {
+                pooled.config.count += r.config.count;
+                for (int b = 0; b < bins; ++b) pooled.count[s * bins + b] += r.count[s * bins + b];
+            }
+            const Fit g = fit(pooled, s, p);
+            const double qs = chi2_quantile(dof, q), qp = chi2_quantile(g.dof, q);
+            std::printf("[ measured ] tau = %.4f, D x %.1f: chi^2 per seed%s; sum %.1f (%d dof, bound %.1f); pooled %.1f "
+                        "(%d dof, bound %.1f), worst pooled bin %.2f sigma\n",
+                        tau, dfac, per_seed.c_str(), sum, dof, qs, g.chi2, g.dof, qp, g.worst_z);
+            if (dfac == 1.0) {
+                EXPECT_LT(sum, qs) << "tau = " << tau;
+                EXPECT_LT(g.chi2, qp) << "tau = " << tau;
+            } else if (want == 0.02 || want == 0.05) {
+                // Negative control: the profile of a 20 % larger D is rejected (earlier and later the
+                // difference is near the counting error).
+                EXPECT_GT(sum, qs) << "tau = " << tau;
+                EXPECT_GT(g.chi2, qp) << "tau = " << tau;
+            }
         }
     }
 }
