@@ -105,3 +105,9 @@ add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+
+# Issue 13 (verification that can fail): timeouts of the split and added verification tests. The
+# 80-node tube costs 16 times the 10-40-node part (25-290 s measured on the shared 2-core machine).
+set_tests_properties(test_tube_convergence_80 PROPERTIES TIMEOUT 900)
+set_tests_properties(test_tube_convergence PROPERTIES TIMEOUT 120)
+set_tests_properties(test_relaxed_shape PROPERTIES TIMEOUT 300)
