@@ -111,3 +111,4 @@ set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVI
 set_tests_properties(test_tube_convergence_80 PROPERTIES TIMEOUT 900)
 set_tests_properties(test_tube_convergence PROPERTIES TIMEOUT 120)
 set_tests_properties(test_relaxed_shape PROPERTIES TIMEOUT 300)
+set_tests_properties(test_stretching_modulus test_stretching PROPERTIES TIMEOUT 300)

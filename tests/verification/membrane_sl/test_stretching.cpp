@@ -13,11 +13,18 @@
  *  equilibrium at each tabulated force, reached by continuation in increasing F.
  *
  *  Requirements: D_A and D_T inside the experimental band at every tabulated force, and within
- *  10 % of the mean for F <= 100 pN. The band columns of the data are an inference about an
+ *  10 % of the mean for F <= 100 pN; and, since per-point checks cannot see a systematic offset
+ *  (D_A sits 4-8.6 % above the mean at every force), the mean signed deviation of D_A and of D_T
+ *  over all twelve loaded forces, over F <= 100 pN and over the three control forces of
+ *  test_stretching_modulus within +-8 % (reason at kMillsMeanDeviationBound, tests/support/mills2004.hpp;
+ *  measured +5.4 % / +3.2 %, +5.4 % / +5.3 %, +4.5 % / +6.2 %). A shear modulus 20 % softer or
+ *  stiffer fails it (test_stretching_modulus, the negative controls). The band columns of the data are an inference about an
  *  unlabelled file (error-bar ends, about +-1 SD; see the CSV's header): the band check inherits
  *  that reading. Writes the computed curve to membrane_stretching.csv (or $HEMOSCALE_MEMBRANE_CSV)
  *  for tools/plot_stretching.py.
  */
+#include "../../support/mills2004.hpp"
+
 #include "core/deck.hpp"
 #include "core/log.hpp"
 #include "coupling/run/simulation.hpp"
@@ -34,42 +41,14 @@
 
 using namespace hemoscale;
 using namespace hemoscale::membrane_sl;
+using namespace hemoscale::test;
 
-namespace {
-
-struct Row {
-    double F, dT, dA, dT_lo, dT_hi, dA_lo, dA_hi;
-};
-
-std::vector<Row> mills()
-{
-    std::ifstream in(std::string(HEMOSCALE_TEST_DATA) + "/mills2004_stretching.csv");
-    EXPECT_TRUE(in.good()) << "tests/data/mills2004_stretching.csv";
-    std::vector<Row> rows;
-    std::string line;
-    while (std::getline(in, line)) {
-        if (line.empty() || line[0] == '#' || line[0] == 'f') continue;
-        Row r;
-        char c;
-        std::istringstream s(line);
-        s >> r.F >> c >> r.dT >> c >> r.dA >> c >> r.dT_lo >> c >> r.dT_hi >> c >> r.dA_lo >> c >> r.dA_hi;
-        rows.push_back(r);
-    }
-    return rows;
-}
-
-} // namespace
 
 TEST(MembraneStretching, Mills2004OpticalTweezers)
 {
-    const auto data = mills();
+    const auto data = mills2004();
     ASSERT_EQ(data.size(), 13u);
-    Deck d = Deck::from_string("scene: {name: stretching}\n"
-                               "domain: {shape: box, length: 24 um, height: 12 um, width: 12 um, dx: 0.5 um}\n"
-                               "time: {dt: 1e-7 s, steps: 1}\n"
-                               "modules:\n  rbc:\n    type: membrane_sl\n    mesh: {vertices: 613}\n"
-                               "    drag: 3e-12 N*s/m\n    load: {fraction: 0.02}\n    stability_safety: 0.9\n    write_meshes: false\n"
-                               "output: {snapshots: 0, series: 0}\n");
+    Deck d = Deck::from_string(stretching_deck());
     Registry reg;
     register_all(reg);
     Simulation sim(d, reg, MPI_COMM_WORLD);
@@ -87,7 +66,7 @@ TEST(MembraneStretching, Mills2004OpticalTweezers)
     write_stretch_csv(curve, out ? out : "membrane_stretching.csv",
                       "hemoscale membrane_sl, 613 vertices, 2 % per side, test_stretching (computed)");
     for (std::size_t i = 0; i < data.size(); ++i) {
-        const Row& r = data[i];
+        const MillsRow& r = data[i];
         const StretchPoint& p = curve[i];
         const double da = p.axial * 1e6, dt = p.transverse * 1e6;
         std::printf("[ measured ] F = %7.3f pN: D_A = %6.3f um (Mills %6.3f, %+5.1f %%), D_T = %5.3f um (Mills %5.3f, "
@@ -107,5 +86,27 @@ TEST(MembraneStretching, Mills2004OpticalTweezers)
         }
         EXPECT_EQ(p.inverted, 0);
         EXPECT_LT(p.volume_error, 0.01);
+    }
+    // A systematic offset is invisible to the per-point checks: the mean signed deviation over the
+    // forces, of D_A and of D_T, must stay within the bound (tests/support/mills2004.hpp gives its
+    // reason); test_stretching_modulus shows that mu0 20 % softer or stiffer fails it on the three
+    // control forces, on which the calibrated cell is asserted here too.
+    std::vector<int> loaded, low, ctrl = mills_control_rows();
+    for (int i = 1; i < int(data.size()); ++i) {
+        loaded.push_back(i);
+        if (data[i].F <= 100.0) low.push_back(i);
+    }
+    auto pick = [&](const std::vector<int>& rows) {
+        std::vector<StretchPoint> c;
+        for (int i : rows) c.push_back(curve[i]);
+        return c;
+    };
+    for (const auto& [what, rows] : {std::pair<const char*, std::vector<int>>{"all 12 loaded forces", loaded},
+                                     {"F <= 100 pN", low}, {"the 3 control forces", ctrl}}) {
+        const MeanDeviation md = mean_deviation(data, rows, pick(rows));
+        std::printf("[ measured ] mean signed deviation over %s: D_A %+.2f %%, D_T %+.2f %% (bound +-%.0f %%)\n", what,
+                    100 * md.axial, 100 * md.transverse, 100 * kMillsMeanDeviationBound);
+        EXPECT_LE(std::abs(md.axial), kMillsMeanDeviationBound) << what;
+        EXPECT_LE(std::abs(md.transverse), kMillsMeanDeviationBound) << what;
     }
 }
