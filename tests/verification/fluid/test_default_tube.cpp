@@ -1,7 +1,11 @@
 // hemoscale — tests/verification/fluid/test_default_tube.cpp
 // Requirement: the default scene (body-force-driven plasma in a 20 um tube, staircase half-way
 // walls, 40 nodes across) reaches the analytic Poiseuille flow rate Q = pi G R^4 / (8 mu) within
-// 5 % (the foundation's bound; the Fluid verification tests tighten it), with mass conserved.
+// 0.1 % (the README's figure, 0.044 % measured, with a margin of 2: the staircase error at a fixed
+// N is deterministic, the margin covers the undecayed transient, 5e-5 of Q after 1.7 viscous times,
+// and compiler round-off), with mass conserved. 40 nodes is the staircase's best resolution (its
+// flow-rate error is irregular in N: 2, 1.6, 0.17, 0.7 % at 10, 20, 40, 80 nodes, test_tube_convergence),
+// so the same scene at 15 and 25 um is test_default_tube_diameters.
 #include "core/deck.hpp"
 #include "core/output.hpp"
 #include "coupling/run/simulation.hpp"
@@ -33,8 +37,8 @@ TEST(DefaultTube, ReachesThePoiseuilleFlowRate)
     fluid->diagnostics(v1, u);
     const double q = fluid->flow_rate(), qa = fluid->analytic_flow_rate();
     ASSERT_GT(qa, 0.0);
-    // 5 %: the bound for the staircase tube; the measured error is printed for docs.
-    EXPECT_LT(std::abs(q / qa - 1.0), 0.05) << "Q = " << q << ", analytic " << qa;
+    // 0.1 %: the README's 0.05 % claim (measured -0.044 %) with the margin stated in the header.
+    EXPECT_LT(std::abs(q / qa - 1.0), 1e-3) << "Q = " << q << ", analytic " << qa;
     std::printf("[ measured ] default tube: Q/Q_analytic - 1 = %.3e\n", q / qa - 1.0);
     // Mass (entry 2 of the diagnostics): conserved to round-off over 4800 steps.
     ASSERT_EQ(v0[2].first, "fluid.mass");
