@@ -113,3 +113,13 @@ set_tests_properties(test_tube_convergence PROPERTIES TIMEOUT 120)
 set_tests_properties(test_relaxed_shape PROPERTIES TIMEOUT 300)
 set_tests_properties(test_stretching_modulus test_stretching PROPERTIES TIMEOUT 300)
 set_tests_properties(test_default_tube_diameters PROPERTIES TIMEOUT 300)
+
+# docs/brownian.md: a particle step along x longer than a slab is a clear error (not a silent
+# loss of the particle): the box deck with a 20 pN pull on 2 ranks moves 36 spacings per step.
+add_test(NAME particle_step_longer_than_slab_is_an_error
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe $<TARGET_FILE:hemoscale> run
+                 ${PROJECT_SOURCE_DIR}/inputs/particles_box.yaml --threads 1 --quiet
+                 --out ${CMAKE_CURRENT_BINARY_DIR}/out/slab_step --set "modules.particles.external_force=[20, 0, 0]")
+set_tests_properties(particle_step_longer_than_slab_is_an_error PROPERTIES LABELS "unit;mpi" PROCESSORS 2
+  TIMEOUT 120 ENVIRONMENT "${test_env}"
+  PASS_REGULAR_EXPRESSION "a particle moved 36\\.06[0-9]* lattice spacings along x in one \\(sub-\\)step, more than a slab of 10 planes \\(2 ranks\\); lower dt")

@@ -28,7 +28,7 @@ for f in radial_analysis_profiles.csv radial_analysis_average.csv radial_analysi
     END { if (bad) exit 1; printf "%s: in-run and analyze agree to 1e-10 relative\n", f }'
 done
 cmp -s <(grep -v '^#' "$out/run/radial_analysis_profiles.csv") <(grep -v '^#' "$out/run/analyze/radial_analysis_profiles.csv") \
-  && echo "profiles bitwise identical" || echo "profiles agree to round-off (not bitwise)"
+  && echo "profiles bitwise identical" || { echo "FAIL: in-run and analyze profiles are not bitwise identical (docs/analysis.md says they are)"; exit 1; }
 # Snapshots coarser than the run's Delta t: analyze says that they limit Delta t.
 $exe run "$deck" --quiet --out "$out/coarse" --set output.snapshots=5 > /dev/null
 clog=$($exe analyze "$out/coarse" --no-plot)

@@ -34,6 +34,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -55,6 +56,12 @@ TEST(MembraneStretching, Mills2004OpticalTweezers)
     sim.setup();
     auto* m = dynamic_cast<MembraneSL*>(sim.scheduler().find("rbc"));
     ASSERT_NE(m, nullptr);
+    // docs/membrane.md: the effective link length l0_eff = 2 sqrt(3) A / sum l0,i of the 613 mesh is
+    // 0.488 um (the rim is refined; an equilateral mesh of the same area would have 0.5034 um). It sets
+    // p and k_p, so a change of the mesh generator that moves it changes every force here.
+    const double l0_eff = 2.0 * std::sqrt(3.0) * m->cells().sum_A0 / m->cells().sum_l0;
+    std::printf("[ measured ] l0_eff = %.4f um\n", l0_eff * 1e6);
+    EXPECT_NEAR(l0_eff * 1e6, 0.488, 0.0005); // the documented 3 digits
     std::vector<double> forces;
     for (const auto& r : data) forces.push_back(r.F * 1e-12);
     const auto t0 = std::chrono::steady_clock::now();
