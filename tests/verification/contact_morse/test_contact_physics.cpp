@@ -6,6 +6,7 @@
 // D_e up to 1e8 kT keep a stated minimum distance with no NaN, where the explicit update at the
 // same step diverges (the remedy is needed); two cells pressed together by loads do not cross,
 // and do without the cell-cell pair (negative control).
+#include "../../support/chi2.hpp"
 #include "../../unit/contact_morse/contact_scene.hpp"
 
 #include <gtest/gtest.h>
@@ -63,53 +64,78 @@ TEST(ContactEquilibrium, SoftMorseWallGivesTheBoltzmannDensityByChiSquare)
     // dt k/zeta <= 0.07 where U < 5 kT (the implicit step's variance bias a/2 <= 3.5 % there, in
     // the tail). Start: exp(-U/kT) itself (rejection sampling), 2000 steps = 10 ms = 4 relaxation
     // times of the layer ((1/beta)^2/D = 2.6 ms): a scheme with another stationary density moves
-    // the layer's particles there. One snapshot of 20000 independent particles.
+    // the layer's particles there.
+    // Three seeds of 7000 particles (each its own start sample and noise): the chi^2 summed over the
+    // seeds is chi^2 with the summed dof, the pooled 21000 particles give one chi^2 that sees a bias
+    // common to all seeds; both below their 1 - 1e-4 quantiles, so a correct scheme fails with
+    // probability <= 2e-4. The wrong temperature (1.5 kT) must exceed the pooled bound.
     const double kT = k_boltzmann * 310.0, H = 2e-6, a = 50e-9;
     const Morse m{2.0 * kT, 10e6, a + 400e-9};
-    const std::string csv = (std::filesystem::temp_directory_path() / "hemoscale_contact_chi2.csv").string();
-    {
-        std::ofstream f(csv);
-        f << "x,y,z\n";
-        std::mt19937_64 rng(17);
-        std::uniform_real_distribution<double> u(0.0, 1.0);
-        for (int n = 0; n < 20000;) {
-            const double r = a + (0.5 * H - a) * u(rng);
-            if (u(rng) > std::exp(-morse(m, r).U / kT)) continue;
-            const double y = (u(rng) < 0.5 ? -1.0 : 1.0) * (0.5 * H - r);
-            f << 2.0 * u(rng) << "," << y * 1e6 << "," << 2.0 * u(rng) << "\n";
-            ++n;
-        }
-    }
-    const std::string deck =
-        "scene: {name: contact_chi2}\n"
-        "domain: {shape: channel, length: 2 um, width: 2 um, height: 2 um, dx: 0.5 um}\n"
-        "time: {steps: 2000, dt: 5e-6 s}\n"
-        "modules:\n"
-        "  contact: {type: contact_morse, particles: particles, particle_wall: {depth: 2, beta: 10 1/um, gap: 400 nm}}\n"
-        "  particles: {type: brownian_ld, count: 20000, diameter: 100 nm, seed: 3, "
-        "placement: {region: file, file: '" + csv + "'}}\n"
-        "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
-    Scene s(deck);
-    ASSERT_NEAR(s.contact->particle_wall().r0 / m.r0, 1.0, 1e-12);
-    s.sim->advance(2000);
-    const auto x = s.ld->fields().x;
-    const auto o = s.sim->domain().origin();
-    const double dx = s.sim->domain().dx();
-    ASSERT_NEAR(s.sim->domain().channel_height(), H, 1e-15);
-    std::vector<double> r;
-    for (long i = 0; i < s.ld->count(); ++i) r.push_back(0.5 * H - std::abs(o[1] + x(i, 1) * dx));
-    // Bins of 20 nm from d_p/2 to H/2: 1/5 of 1/beta, resolving the layer.
-    const double lo = a, hi = 0.5 * H;
+    const double lo = a, hi = 0.5 * H; // bins of 20 nm from d_p/2 to H/2: 1/5 of 1/beta, resolving the layer
     const int nb = int(std::lround((hi - lo) / 20e-9));
-    int dof = 0;
-    const double chi2 = chi2_wall(r, m, kT, lo, hi, nb, dof);
-    ASSERT_GT(dof, 20);
-    // Accept below dof + 4 sqrt(2 dof) (a false alarm ~1e-4).
-    EXPECT_LT(chi2, dof + 4.0 * std::sqrt(2.0 * dof)) << "dof " << dof;
-    // Negative control: the same samples against exp(-U/(1.5 kT)) must fail.
-    int dof2 = 0;
-    const double chi2_wrong = chi2_wall(r, m, 1.5 * kT, lo, hi, nb, dof2);
-    EXPECT_GT(chi2_wrong, dof2 + 4.0 * std::sqrt(2.0 * dof2)) << "the test cannot tell 1.5 kT from kT";
+    std::vector<double> pooled;
+    double sum = 0.0, sum_wrong = 0.0;
+    int dof_sum = 0, dof_sum_wrong = 0;
+    for (int seed : {3, 4, 5}) {
+        const std::string csv =
+            (std::filesystem::temp_directory_path() / ("hemoscale_contact_chi2_" + std::to_string(seed) + ".csv")).string();
+        {
+            std::ofstream f(csv);
+            f << "x,y,z\n";
+            std::mt19937_64 rng(17 + seed);
+            std::uniform_real_distribution<double> u(0.0, 1.0);
+            for (int n = 0; n < 7000;) {
+                const double r = a + (0.5 * H - a) * u(rng);
+                if (u(rng) > std::exp(-morse(m, r).U / kT)) continue;
+                const double y = (u(rng) < 0.5 ? -1.0 : 1.0) * (0.5 * H - r);
+                f << 2.0 * u(rng) << "," << y * 1e6 << "," << 2.0 * u(rng) << "\n";
+                ++n;
+            }
+        }
+        const std::string deck =
+            "scene: {name: contact_chi2}\n"
+            "domain: {shape: channel, length: 2 um, width: 2 um, height: 2 um, dx: 0.5 um}\n"
+            "time: {steps: 2000, dt: 5e-6 s}\n"
+            "modules:\n"
+            "  contact: {type: contact_morse, particles: particles, particle_wall: {depth: 2, beta: 10 1/um, gap: 400 nm}}\n"
+            "  particles: {type: brownian_ld, count: 7000, diameter: 100 nm, seed: " + std::to_string(seed) + ", "
+            "placement: {region: file, file: '" + csv + "'}}\n"
+            "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
+        Scene s(deck);
+        ASSERT_NEAR(s.contact->particle_wall().r0 / m.r0, 1.0, 1e-12);
+        s.sim->advance(2000);
+        const auto x = s.ld->fields().x;
+        const auto o = s.sim->domain().origin();
+        const double dx = s.sim->domain().dx();
+        ASSERT_NEAR(s.sim->domain().channel_height(), H, 1e-15);
+        std::vector<double> r;
+        for (long i = 0; i < s.ld->count(); ++i) r.push_back(0.5 * H - std::abs(o[1] + x(i, 1) * dx));
+        int dof = 0, dof2 = 0;
+        const double chi2 = chi2_wall(r, m, kT, lo, hi, nb, dof);
+        const double chi2_wrong = chi2_wall(r, m, 1.5 * kT, lo, hi, nb, dof2);
+        std::printf("[ measured ] seed %d: chi^2 = %.1f (%d dof), against 1.5 kT %.1f (%d dof)\n", seed, chi2, dof,
+                    chi2_wrong, dof2);
+        sum += chi2;
+        dof_sum += dof;
+        sum_wrong += chi2_wrong;
+        dof_sum_wrong += dof2;
+        pooled.insert(pooled.end(), r.begin(), r.end());
+    }
+    int dofp = 0, dofp2 = 0;
+    const double chi2p = chi2_wall(pooled, m, kT, lo, hi, nb, dofp);
+    const double chi2p_wrong = chi2_wall(pooled, m, 1.5 * kT, lo, hi, nb, dofp2);
+    const double q = 1.0 - 1e-4;
+    std::printf("[ measured ] summed chi^2 = %.1f (%d dof, bound %.1f); pooled %.1f (%d dof, bound %.1f); at 1.5 kT: "
+                "summed %.1f (bound %.1f), pooled %.1f (bound %.1f)\n",
+                sum, dof_sum, test::chi2_quantile(dof_sum, q), chi2p, dofp, test::chi2_quantile(dofp, q), sum_wrong,
+                test::chi2_quantile(dof_sum_wrong, q), chi2p_wrong, test::chi2_quantile(dofp2, q));
+    ASSERT_GT(dofp, 20);
+    EXPECT_LT(sum, test::chi2_quantile(dof_sum, q));
+    EXPECT_LT(chi2p, test::chi2_quantile(dofp, q));
+    // Negative control: the pooled samples against exp(-U/(1.5 kT)) must fail. Measured 131 against
+    // 70.6: a noncentrality of about 100, so it fails with probability ~0.998. (The summed statistic,
+    // 186 against 156, would miss it about one time in ten: it is printed, not asserted.)
+    EXPECT_GT(chi2p_wrong, test::chi2_quantile(dofp2, q)) << "the test cannot tell 1.5 kT from kT";
 }
 
 namespace {

@@ -53,3 +53,33 @@ TEST(MembraneStretching, ShearModulusTwentyPercentOffFailsTheMeanDeviation)
             << "mu0 x " << factor << " passes the mean-deviation check: it cannot see a 20 % modulus error";
     }
 }
+
+// docs/membrane.md, "k_a, k_d, k_v": the choice of the local area modulus (Fedosov's ratio,
+// k_d = 2.84 uN/m, against Mirheo's 142 uN/m) moves D_T at 47.2 pN by about 1.2 % (5.828 against
+// 5.900 um, +7.9 % and +9.3 % of the Mills mean). Asserted: Mirheo's k_d gives a D_T larger by
+// 0.6-2.4 % (half to twice the documented figure), with D_A within 3 % (documented: -2.2 %).
+TEST(MembraneStretching, LocalAreaModulusChoiceMovesTheTransverseDiameter)
+{
+    const auto table = mills2004();
+    ASSERT_EQ(table.size(), 13u);
+    std::vector<StretchPoint> p;
+    for (const char* extra : {"", "    local_area_modulus: 142 uN/m\n"}) {
+        Deck d = Deck::from_string(stretching_deck(extra));
+        Registry reg;
+        register_all(reg);
+        Simulation sim(d, reg, MPI_COMM_WORLD);
+        sim.setup();
+        auto* m = dynamic_cast<MembraneSL*>(sim.scheduler().find("rbc"));
+        ASSERT_NE(m, nullptr);
+        p.push_back(stretch_curve(*m, {table[5].F * 1e-12}, 0.9 * m->dt_bound()).back());
+        EXPECT_TRUE(p.back().converged);
+    }
+    const double dT = p[1].transverse / p[0].transverse - 1.0, dA = p[1].axial / p[0].axial - 1.0;
+    std::printf("[ measured ] F = %.2f pN: D_T %.3f um (k_d 2.84 uN/m), %.3f um (142 uN/m): %+.2f %%; D_A %.3f, %.3f um: "
+                "%+.2f %%\n",
+                table[5].F, p[0].transverse * 1e6, p[1].transverse * 1e6, 100 * dT, p[0].axial * 1e6, p[1].axial * 1e6,
+                100 * dA);
+    EXPECT_GT(dT, 0.006);
+    EXPECT_LT(dT, 0.024);
+    EXPECT_LT(std::abs(dA), 0.03);
+}

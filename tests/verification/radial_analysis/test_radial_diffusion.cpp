@@ -6,12 +6,14 @@
 // The in-run radial_analysis module's C_n(r, t) matches the bin integrals of that series at
 // D t/R_e^2 = 0.01 ... 0.2 within the multinomial counting error (4 seeds: the Pearson chi^2 summed
 // over seeds and that of the pooled counts below their 1 - 1e-4 quantiles, so a correct model fails
-// with probability <= 1e-3); the series at 1.2 D fails both (negative control); C_n becomes
+// with probability <= 1e-3); the series at 1.2 D fails the pooled one (negative control); C_n becomes
 // uniform at D t/R_e^2 = 1; and D_rr(r) = D_B in every bin within the block-average error (z
 // Student-t with 9 degrees of freedom for 10 blocks: |z| < 5, sum of z^2 below its 0.999 quantile), the
 // wall bin short by the first-order reflection deficit (2/3) sqrt(2/pi) sigma P/A of a step
 // sigma = sqrt(2 D_B Dt) (which the uncorrected D_B misses by several sigma: the test resolves it).
 // No fluid (u = 0): the scene's time step is time.dt.
+#include "../../support/chi2.hpp"
+
 #include "core/deck.hpp"
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
@@ -28,6 +30,7 @@
 #include <string>
 
 using namespace hemoscale;
+using hemoscale::test::chi2_quantile;
 
 namespace {
 
@@ -72,29 +75,6 @@ std::string deck(long count, double frac, const std::string& dt, long steps, lon
 // 0.999 quantiles of chi^2 with k = 1..10 degrees of freedom.
 constexpr double chi2_999[11] = {0, 10.83, 13.82, 16.27, 18.47, 20.52, 22.46, 24.32, 26.12, 27.88, 29.59};
 
-/// Regularised lower incomplete gamma P(a, x) (series; converges for every x > 0 used here).
-double gamma_p(double a, double x)
-{
-    if (x <= 0.0) return 0.0;
-    double term = 1.0 / a, sum = term;
-    for (int n = 1; n < 10000 && term > 1e-17 * sum; ++n) {
-        term *= x / (a + n);
-        sum += term;
-    }
-    return std::exp(-x + a * std::log(x) - std::lgamma(a)) * sum;
-}
-
-/// Quantile of chi^2 with k degrees of freedom at probability q (bisection on P(k/2, x/2)).
-double chi2_quantile(int k, double q)
-{
-    double lo = 0.0, hi = k + 60.0 * std::sqrt(2.0 * k) + 60.0;
-    for (int i = 0; i < 200; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (gamma_p(0.5 * k, 0.5 * mid) < q ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-}
-
 struct Fit {
     double chi2 = 0.0;
     int dof = 0;
@@ -128,9 +108,8 @@ Fit fit(const radial::RadialResults& r, long s, const std::vector<double>& p)
 // one sees a bias common to all seeds, e.g. a wrong D). Both are asserted below their
 // 1 - 1e-4 quantile at each of the 5 times: 10 checks, so a correct model fails with probability
 // <= 1e-3 (Bonferroni; the times of one run are correlated, which only lowers it). The series of a
-// 20 % larger D must be rejected by both at tau = 0.02 and 0.05 (measured per seed of 1e4 particles:
-// chi^2 45-85 against 27.9, so with 2e4 pooled particles the expected statistic is about 5 times the
-// bound: the wrong model fails with near certainty).
+// 20 % larger D must be rejected by the pooled statistic at tau = 0.02 and 0.05 (measured 88 and
+// 114 against 33.7: the wrong model fails with probability ~0.999 at each).
 TEST(RadialDiffusion, CoreReleaseFollowsTheBesselSeries)
 {
     // 4 seeds x 5000 particles, dt = 1.25e-3 s: a step of sqrt(2 D dt) = 0.020 R_e, tau = D t/R_e^2 =
@@ -181,9 +160,10 @@ TEST(RadialDiffusion, CoreReleaseFollowsTheBesselSeries)
                 EXPECT_LT(sum, qs) << "tau = " << tau;
                 EXPECT_LT(g.chi2, qp) << "tau = " << tau;
             } else if (want == 0.02 || want == 0.05) {
-                // Negative control: the profile of a 20 % larger D is rejected (earlier and later the
-                // difference is near the counting error).
-                EXPECT_GT(sum, qs) << "tau = " << tau;
+                // Negative control: the profile of a 20 % larger D is rejected by the pooled statistic
+                // (measured 88 and 114 against 33.7: noncentrality ~80-105, a miss ~1e-3 each). The
+                // summed one (118, 166 against 76.4) would miss at tau = 0.02 about 2 % of the time:
+                // printed, not asserted. Earlier and later the difference is near the counting error.
                 EXPECT_GT(g.chi2, qp) << "tau = " << tau;
             }
         }
