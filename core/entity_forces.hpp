@@ -6,11 +6,11 @@
 /// The target (named by `target`) adds `f` to its conservative forces. `K` is the
 /// positive-semidefinite part of the stiffness -dF/dx of each entity (a symmetric 3x3 as
 /// xx, yy, zz, xy, xz, yz), for targets that treat the force linearly implicitly; extent 0: none.
-/// Units are the target's: lattice units for particles (force m_u dx/dt^2, stiffness m_u/dt^2),
-/// SI for membrane vertices (N, N/m). `step` is the step of the last evaluation: a target that
+/// Lattice units for every target, like every seam type (core/seams.hpp): force m_u dx/dt^2,
+/// stiffness m_u/dt^2. A target with SI internals (membrane_sl) converts on receipt. `step` is the step of the last evaluation: a target that
 /// finds an older one ran before the provider (a deck-order error it reports).
 #pragma once
-#include <Kokkos_Core.hpp>
+#include "kokkos_types.hpp"
 
 #include <string>
 
@@ -18,8 +18,8 @@ namespace hemoscale {
 
 struct EntityForces {
     std::string target;                 ///< instance name of the module owning the entities
-    Kokkos::View<double* [3]> f;        ///< by the target's local index
-    Kokkos::View<double* [6]> K;        ///< xx yy zz xy xz yz; extent 0: no stiffness supplied
+    Vec3View f;                         ///< by the target's local index
+    Sym6View K;                         ///< xx yy zz xy xz yz; extent 0: no stiffness supplied
     long step = -1;                     ///< step of the last evaluation (-1: none yet)
 };
 

@@ -13,6 +13,7 @@
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
 
 #include <algorithm>
 #include <chrono>

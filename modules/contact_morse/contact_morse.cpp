@@ -182,14 +182,14 @@ std::vector<FieldDecl> ContactMorse::needs() const
 {
     std::vector<FieldDecl> out;
     if (!particles_.empty()) out.push_back({particles_ + ".points", "particles in contact"});
-    if (!membrane_.empty()) out.push_back({membrane_ + ".vertices", "membrane vertices and triangles in contact"});
+    if (!membrane_.empty()) out.push_back({membrane_ + ".mesh", "membrane vertices and triangles in contact"});
     return out;
 }
 
 std::vector<std::string> ContactMorse::active_pairs() const
 {
     std::vector<std::string> out;
-    const bool several = !setup_done_ || int(mv_.vert_off.size()) > 2;
+    const bool several = !setup_done_ || (sm_ && int(sm_->vert_off.size()) > 2);
     if (on_pw_) out.push_back("particle-wall");
     if (on_pc_) out.push_back("particle-cell");
     if (on_cc_ && several) out.push_back("cell-cell");
@@ -235,16 +235,18 @@ void ContactMorse::setup(Context& ctx)
         ctx.fields().publish(name() + ".particle_force", &pforce_, name());
     }
     if (!membrane_.empty()) {
-        mv_ = ctx.fields().get<membrane_sl::MembraneVertices>(membrane_ + ".vertices");
-        if (mv_.tri.extent(0) == 0 || mv_.tri_off.size() != mv_.vert_off.size())
+        sm_ = ctx.fields().get<SurfaceMesh*>(membrane_ + ".mesh");
+        if (sm_->tri.extent(0) == 0 || sm_->tri_off.size() != sm_->vert_off.size())
             throw Error("module '" + name() + "': membrane '" + membrane_ + "' publishes no triangles");
         have_cells_ = true;
-        const long nv = long(mv_.x.extent(0));
+        const long nv = long(sm_->x.extent(0));
+        xsi_ = Vec3View("contact::vertex_x_si", nv);
+        update_cell_positions();
         vforce_.target = membrane_;
         vforce_.f = Kokkos::View<double* [3]>("contact::vertex_force", nv);
         vforce_.K = Kokkos::View<double* [6]>("contact::vertex_stiffness", nv);
         ve_ = Kokkos::View<double*>("contact::vertex_energy", nv);
-        const int ncells = int(mv_.vert_off.size()) - 1;
+        const int ncells = int(sm_->vert_off.size()) - 1;
         if (ncells < 2) on_cc_ = false; // one cell: nothing to touch
         if (on_cc_) vcl_.resize(nv);
         ctx.fields().publish(name() + ".vertex_force", &vforce_, name());
@@ -260,8 +262,8 @@ void ContactMorse::setup(Context& ctx)
             box.periodic[a] = per[a];
         }
         const double radius = std::max(on_pc_ ? pc_.r0 : 0.0, on_cc_ ? cc_.r0 : 0.0) + depth_in_;
-        surface_ = std::make_unique<Surface>(mv_.tri, mv_.tri_off, int(mv_.x.extent(0)), box, radius, bin_size_);
-        surface_->update(mv_.x);
+        surface_ = std::make_unique<Surface>(sm_->tri, sm_->tri_off, int(xsi_.extent(0)), box, radius, bin_size_);
+        surface_->update(xsi_);
     }
     // A particle seeded inside a cell would be pushed out only from within r0 of the surface.
     if (on_pc_) {
@@ -271,8 +273,8 @@ void ContactMorse::setup(Context& ctx)
                                  membrane_, "'; place them outside (placement.file, or a region that avoids the cells)"));
     }
     if (on_cw_) {
-        for (long v = 0; v < long(mv_.x.extent(0)); ++v) {
-            double p[3] = {mv_.x(v, 0), mv_.x(v, 1), mv_.x(v, 2)}, r, nn[3];
+        for (long v = 0; v < long(xsi_.extent(0)); ++v) {
+            double p[3] = {xsi_(v, 0), xsi_(v, 1), xsi_(v, 2)}, r, nn[3];
             if (wall_distance(wall_, p, r, nn) && r < 0.0)
                 throw Error(log::fmt("module '", name(), "': vertex ", v, " of '", membrane_, "' starts beyond the wall (",
                                      -r, " m); move the cells inside the vessel"));
@@ -297,162 +299,205 @@ void ContactMorse::run(Phase phase, const StepInfo& step)
     if (phase == Phase::Forces) evaluate(step.step);
 }
 
+namespace {
+/// The reaction of one point-triangle contact on the triangle's vertices, with the closest
+/// point's barycentric weights w (action + reaction = 0): force -w_j Fp, stiffness w_j^2 k m m^T.
+/// SI. Host, called in a fixed (point id, contact) order: the same bits whatever the thread count.
+template <class FV, class KV>
+void react_on_triangle(const FV& f, const KV& K, const SurfaceQuery& q, int t, const double w[3], const double Fp[3],
+                       double k, const double m[3])
+{
+    for (int j = 0; j < 3; ++j) {
+        const int v = q.tri(t, j);
+        for (int d = 0; d < 3; ++d) f(v, d) -= w[j] * Fp[d];
+        double Kv[6] = {0, 0, 0, 0, 0, 0};
+        add_outer(Kv, w[j] * w[j] * k, m);
+        for (int e = 0; e < 6; ++e) K(v, e) += Kv[e];
+    }
+}
+} // namespace
+
+void ContactMorse::update_cell_positions()
+{
+    // The mesh is published in lattice units (node coordinates); the contact geometry is SI.
+    const auto X = sm_->x, x = xsi_;
+    const double o0 = origin_[0], o1 = origin_[1], o2 = origin_[2], dx = dx_;
+    Kokkos::parallel_for("contact::vertex_si", Kokkos::RangePolicy<>(0, long(x.extent(0))), KOKKOS_LAMBDA(const long v) {
+        x(v, 0) = o0 + X(v, 0) * dx;
+        x(v, 1) = o1 + X(v, 1) * dx;
+        x(v, 2) = o2 + X(v, 2) * dx;
+    });
+    Kokkos::fence();
+}
+
 void ContactMorse::evaluate(long step)
 {
     Kokkos::fence();
-    if (surface_) surface_->update(mv_.x);
+    if (have_cells_) update_cell_positions();
+    if (surface_) surface_->update(xsi_);
     const SurfaceQuery q = surface_ ? surface_->query() : SurfaceQuery();
-    constexpr int C = max_cells_per_point;
     stats_ = ContactStats{};
     evaluations_ = 0;
     bool overflow = false;
-    if (pf_) {
-        const long n = pf_->n;
-        if (long(pforce_.f.extent(0)) != n) {
-            Kokkos::resize(pforce_.f, n);
-            Kokkos::resize(pforce_.K, n);
-            Kokkos::resize(pe_, n);
-            if (on_pc_) pcl_.resize(n);
-        }
-        const auto x = pf_->x;
-        const auto f = pforce_.f;
-        const auto K = pforce_.K;
-        const auto pe = pe_;
-        const auto cl = pcl_;
-        const bool pw = on_pw_, pc = on_pc_;
-        const Morse mw = pw_, mc = pc_;
-        const Wall wall = wall_;
-        const double o0 = origin_[0], o1 = origin_[1], o2 = origin_[2], dx = dx_;
-        const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
-        if (long(prmin_.extent(0)) != n) prmin_ = Kokkos::View<double* [2]>("contact::rmin", n);
-        const auto rmin = prmin_;
-        Kokkos::parallel_for("contact::particles", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i) {
-            const double p[3] = {o0 + x(i, 0) * dx, o1 + x(i, 1) * dx, o2 + x(i, 2) * dx};
-            double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
-            point_contacts(p, i, pw, wall, mw, pc, q, mc, -1, cl, F, Ks, E, rw, rc);
-            for (int d = 0; d < 3; ++d) f(i, d) = F[d] * fs;
-            for (int c = 0; c < 6; ++c) K(i, c) = Ks[c] * ks;
-            pe(i) = E;
-            rmin(i, 0) = rw;
-            rmin(i, 1) = rc;
-        });
-        Kokkos::fence();
-        if (pc)
-            for (long i = 0; i < n; ++i)
-                if (cl.count(i) > C) overflow = true;
-        // Stats over particles: recorded now (migration reorders the particles before the output),
-        // reduced in id order over all ranks when asked for (stats(), diagnostics).
-        prec_.resize(5 * n);
-        for (long i = 0; i < n; ++i) {
-            const double r[5] = {double(pf_->id(i)), pe(i), rmin(i, 0), rmin(i, 1), pc ? double(cl.count(i)) : 0.0};
-            std::copy(r, r + 5, prec_.begin() + 5 * i);
-        }
-        particle_stats_pending_ = true;
-        evaluations_ += n;
-        pforce_.step = step;
-    }
-    if (have_cells_) {
-        const long nv = long(mv_.x.extent(0));
-        const auto x = mv_.x;
-        const auto f = vforce_.f;
-        const auto K = vforce_.K;
-        const auto ve = ve_;
-        const auto cl = vcl_;
-        const bool cw = on_cw_, cc = on_cc_;
-        const Morse mw = cw_, mc = cc_;
-        const Wall wall = wall_;
-        if (vcell_.extent(0) == 0) { // owning cell of each vertex (fixed connectivity)
-            vcell_ = Kokkos::View<int*>("contact::vcell", nv);
-            vrmin_ = Kokkos::View<double* [2]>("contact::vrmin", nv);
-            for (std::size_t c = 0; c + 1 < mv_.vert_off.size(); ++c)
-                for (int v = mv_.vert_off[c]; v < mv_.vert_off[c + 1]; ++v) vcell_(v) = int(c);
-        }
-        const auto rmin = vrmin_;
-        const auto vcell = vcell_;
-        Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
-            const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
-            double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
-            point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
-            for (int d = 0; d < 3; ++d) f(v, d) = F[d];
-            for (int c = 0; c < 6; ++c) K(v, c) = Ks[c];
-            ve(v) = E;
-            rmin(v, 0) = rw;
-            rmin(v, 1) = rc;
-        });
-        Kokkos::fence();
-        // Reactions on the triangles' vertices with the barycentric weights (action + reaction = 0),
-        // added sequentially in (particle id, contact) then (vertex, contact) order: the same bits
-        // whatever the thread count, no atomics.
-        auto react = [&](const ContactList& L, long i) {
-            for (int c = 0; c < std::min(L.count(i), C); ++c) {
-                const int t = L.tri(i, c);
-                const double mm[3] = {L.m(i, c, 0), L.m(i, c, 1), L.m(i, c, 2)};
-                for (int j = 0; j < 3; ++j) {
-                    const int v = q.tri(t, j);
-                    const double w = L.w(i, c, j);
-                    for (int d = 0; d < 3; ++d) f(v, d) -= w * L.F(i, c, d);
-                    double Kv[6] = {0, 0, 0, 0, 0, 0};
-                    add_outer(Kv, w * w * L.k(i, c), mm);
-                    for (int e = 0; e < 6; ++e) K(v, e) += Kv[e];
-                }
-            }
-        };
-        if (pf_ && on_pc_) {
-            if (!pf_->distributed) {
-                for (long i = 0; i < pf_->n; ++i) react(pcl_, i);
-            } else {
-                // Particles live on the rank of their slab, the cells on every rank: every rank
-                // gathers all particle-triangle contacts and applies them in (particle id, contact)
-                // order, the same order and bits as one rank (no cross-rank sums of forces).
-                constexpr int R = 13; // id, contact, triangle, w[3], F[3], k, m[3]
-                std::vector<double> mine;
-                for (long i = 0; i < pf_->n; ++i)
-                    for (int c = 0; c < std::min(pcl_.count(i), C); ++c) {
-                        mine.insert(mine.end(), {double(pf_->id(i)), double(c), double(pcl_.tri(i, c))});
-                        for (int j = 0; j < 3; ++j) mine.push_back(pcl_.w(i, c, j));
-                        for (int d = 0; d < 3; ++d) mine.push_back(pcl_.F(i, c, d));
-                        mine.push_back(pcl_.k(i, c));
-                        for (int d = 0; d < 3; ++d) mine.push_back(pcl_.m(i, c, d));
-                    }
-                const std::vector<double> all = dec_.gather(mine, true);
-                std::vector<long> order(all.size() / R);
-                for (std::size_t r = 0; r < order.size(); ++r) order[r] = long(r);
-                std::sort(order.begin(), order.end(), [&](long a, long b) {
-                    return all[R * a] != all[R * b] ? all[R * a] < all[R * b] : all[R * a + 1] < all[R * b + 1];
-                });
-                for (const long r : order) {
-                    const double* e = &all[R * r];
-                    const int t = int(e[2]);
-                    for (int j = 0; j < 3; ++j) {
-                        const int v = q.tri(t, j);
-                        const double w = e[3 + j];
-                        for (int d = 0; d < 3; ++d) f(v, d) -= w * e[6 + d];
-                        double Kv[6] = {0, 0, 0, 0, 0, 0};
-                        add_outer(Kv, w * w * e[9], e + 10);
-                        for (int k2 = 0; k2 < 6; ++k2) K(v, k2) += Kv[k2];
-                    }
-                }
-            }
-        }
-        for (long v = 0; v < nv; ++v) {
-            if (cc) {
-                react(cl, v);
-                if (cl.count(v) > C) overflow = true;
-                stats_.cell_cell += cl.count(v);
-            }
-            stats_.energy += ve(v);
-            stats_.min_cell_wall = std::min(stats_.min_cell_wall, rmin(v, 0));
-            stats_.min_cell_cell = std::min(stats_.min_cell_cell, rmin(v, 1));
-            if (rmin(v, 0) <= cw_.r0) ++stats_.cell_wall;
-        }
-        evaluations_ += nv;
-        vforce_.step = step;
-    }
+    if (pf_) overflow = evaluate_particles(q, step) || overflow;
+    if (have_cells_) overflow = evaluate_vertices(q, step) || overflow;
     if (pf_ && pf_->distributed) overflow = dec_.sum(long(overflow)) > 0; // every rank throws alike
     if (overflow)
-        throw Error(log::fmt("module '", name(), "': a point touches more than ", C,
+        throw Error(log::fmt("module '", name(), "': a point touches more than ", max_cells_per_point,
                              " cells at once (cells overlap: the state is broken or the cells are packed tighter "
                              "than the contact range allows)"));
+}
+
+bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long step)
+{
+    constexpr int C = max_cells_per_point;
+    bool overflow = false;
+    const long n = pf_->n;
+    if (long(pforce_.f.extent(0)) != n) {
+        Kokkos::resize(pforce_.f, n);
+        Kokkos::resize(pforce_.K, n);
+        Kokkos::resize(pe_, n);
+        if (on_pc_) pcl_.resize(n);
+    }
+    const auto x = pf_->x;
+    const auto f = pforce_.f;
+    const auto K = pforce_.K;
+    const auto pe = pe_;
+    const auto cl = pcl_;
+    const bool pw = on_pw_, pc = on_pc_;
+    const Morse mw = pw_, mc = pc_;
+    const Wall wall = wall_;
+    const double o0 = origin_[0], o1 = origin_[1], o2 = origin_[2], dx = dx_;
+    const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
+    if (long(prmin_.extent(0)) != n) prmin_ = Kokkos::View<double* [2]>("contact::rmin", n);
+    const auto rmin = prmin_;
+    Kokkos::parallel_for("contact::particles", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i) {
+        const double p[3] = {o0 + x(i, 0) * dx, o1 + x(i, 1) * dx, o2 + x(i, 2) * dx};
+        double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
+        point_contacts(p, i, pw, wall, mw, pc, q, mc, -1, cl, F, Ks, E, rw, rc);
+        for (int d = 0; d < 3; ++d) f(i, d) = F[d] * fs;
+        for (int c = 0; c < 6; ++c) K(i, c) = Ks[c] * ks;
+        pe(i) = E;
+        rmin(i, 0) = rw;
+        rmin(i, 1) = rc;
+    });
+    Kokkos::fence();
+    if (pc)
+        for (long i = 0; i < n; ++i)
+            if (cl.count(i) > C) overflow = true;
+    // Stats over particles: recorded now (migration reorders the particles before the output),
+    // reduced in id order over all ranks when asked for (stats(), diagnostics).
+    prec_.resize(5 * n);
+    for (long i = 0; i < n; ++i) {
+        const double r[5] = {double(pf_->id(i)), pe(i), rmin(i, 0), rmin(i, 1), pc ? double(cl.count(i)) : 0.0};
+        std::copy(r, r + 5, prec_.begin() + 5 * i);
+    }
+    particle_stats_pending_ = true;
+    evaluations_ += n;
+    pforce_.step = step;
+    return overflow;
+}
+
+void ContactMorse::react_list(const SurfaceQuery& q, const ContactList& L, long i)
+{
+    const auto f = vforce_.f;
+    const auto K = vforce_.K;
+    for (int c = 0; c < std::min(L.count(i), max_cells_per_point); ++c) {
+        const double w[3] = {L.w(i, c, 0), L.w(i, c, 1), L.w(i, c, 2)};
+        const double F[3] = {L.F(i, c, 0), L.F(i, c, 1), L.F(i, c, 2)};
+        const double m[3] = {L.m(i, c, 0), L.m(i, c, 1), L.m(i, c, 2)};
+        react_on_triangle(f, K, q, L.tri(i, c), w, F, L.k(i, c), m);
+    }
+}
+
+void ContactMorse::particle_cell_reactions(const SurfaceQuery& q)
+{
+    if (!pf_->distributed) {
+        for (long i = 0; i < pf_->n; ++i) react_list(q, pcl_, i);
+        return;
+    }
+    // Particles live on the rank of their slab, the cells on every rank: every rank gathers all
+    // particle-triangle contacts and applies them in (particle id, contact) order, the same order
+    // and bits as one rank (no cross-rank sums of forces).
+    constexpr int C = max_cells_per_point;
+    constexpr int R = 13; // id, contact, triangle, w[3], F[3], k, m[3]
+    std::vector<double> mine;
+    for (long i = 0; i < pf_->n; ++i)
+        for (int c = 0; c < std::min(pcl_.count(i), C); ++c) {
+            mine.insert(mine.end(), {double(pf_->id(i)), double(c), double(pcl_.tri(i, c))});
+            for (int j = 0; j < 3; ++j) mine.push_back(pcl_.w(i, c, j));
+            for (int d = 0; d < 3; ++d) mine.push_back(pcl_.F(i, c, d));
+            mine.push_back(pcl_.k(i, c));
+            for (int d = 0; d < 3; ++d) mine.push_back(pcl_.m(i, c, d));
+        }
+    const std::vector<double> all = dec_.gather(mine, true);
+    std::vector<long> order(all.size() / R);
+    for (std::size_t r = 0; r < order.size(); ++r) order[r] = long(r);
+    std::sort(order.begin(), order.end(), [&](long a, long b) {
+        return all[R * a] != all[R * b] ? all[R * a] < all[R * b] : all[R * a + 1] < all[R * b + 1];
+    });
+    for (const long r : order) {
+        const double* e = &all[R * r];
+        react_on_triangle(vforce_.f, vforce_.K, q, int(e[2]), e + 3, e + 6, e[9], e + 10);
+    }
+}
+
+bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long step)
+{
+    constexpr int C = max_cells_per_point;
+    bool overflow = false;
+    const long nv = long(xsi_.extent(0));
+    const auto x = xsi_;
+    const auto f = vforce_.f;
+    const auto K = vforce_.K;
+    const auto ve = ve_;
+    const auto cl = vcl_;
+    const bool cw = on_cw_, cc = on_cc_;
+    const Morse mw = cw_, mc = cc_;
+    const Wall wall = wall_;
+    if (vcell_.extent(0) == 0) { // owning cell of each vertex (fixed connectivity)
+        vcell_ = Kokkos::View<int*>("contact::vcell", nv);
+        vrmin_ = Kokkos::View<double* [2]>("contact::vrmin", nv);
+        for (std::size_t c = 0; c + 1 < sm_->vert_off.size(); ++c)
+            for (int v = sm_->vert_off[c]; v < sm_->vert_off[c + 1]; ++v) vcell_(v) = int(c);
+    }
+    const auto rmin = vrmin_;
+    const auto vcell = vcell_;
+    Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
+        const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
+        double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
+        point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
+        for (int d = 0; d < 3; ++d) f(v, d) = F[d];
+        for (int c = 0; c < 6; ++c) K(v, c) = Ks[c];
+        ve(v) = E;
+        rmin(v, 0) = rw;
+        rmin(v, 1) = rc;
+    });
+    Kokkos::fence();
+    // Reactions on the triangles' vertices (SI), added sequentially in (particle id, contact) then
+    // (vertex, contact) order: the same bits whatever the thread count, no atomics.
+    if (pf_ && on_pc_) particle_cell_reactions(q);
+    for (long v = 0; v < nv; ++v) {
+        if (cc) {
+            react_list(q, cl, v);
+            if (cl.count(v) > C) overflow = true;
+            stats_.cell_cell += cl.count(v);
+        }
+        stats_.energy += ve(v);
+        stats_.min_cell_wall = std::min(stats_.min_cell_wall, rmin(v, 0));
+        stats_.min_cell_cell = std::min(stats_.min_cell_cell, rmin(v, 1));
+        if (rmin(v, 0) <= cw_.r0) ++stats_.cell_wall;
+    }
+    // Published in lattice units like every seam (core/entity_forces.hpp); the membrane converts back.
+    const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
+    Kokkos::parallel_for("contact::vertex_units", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
+        for (int d = 0; d < 3; ++d) f(v, d) = f(v, d) * fs;
+        for (int c = 0; c < 6; ++c) K(v, c) = K(v, c) * ks;
+    });
+    Kokkos::fence();
+    evaluations_ += nv;
+    vforce_.step = step;
+    return overflow;
 }
 
 long ContactMorse::particles_inside() const

@@ -20,7 +20,6 @@
 #include "core/entity_forces.hpp"
 #include "core/module.hpp"
 #include "core/seams.hpp"
-#include "modules/membrane_sl/membrane_sl.hpp"
 
 #include <memory>
 #include <string>
@@ -63,7 +62,7 @@ public:
     /// particles are distributed: their part is gathered by particle id).
     const ContactStats& stats();
     const EntityForces& particle_forces() const { return pforce_; }  ///< lattice units
-    const EntityForces& vertex_forces() const { return vforce_; }    ///< SI
+    const EntityForces& vertex_forces() const { return vforce_; }    ///< lattice units
     /// Particles whose centre lies inside a cell (winding number > 1/2; host, bounding-box filtered).
     long particles_inside() const;
     const Surface* surface() const { return surface_.get(); }
@@ -86,7 +85,8 @@ private:
     double kT_ = 0, dx_ = 0, dt_ = 0, fscale_ = 1, kscale_ = 1, zeta_si_ = 0, radius_si_ = 0, bin_size_ = 0, depth_in_ = 0;
     std::array<double, 3> origin_{0, 0, 0};
     const PointSet* pf_ = nullptr;
-    membrane_sl::MembraneVertices mv_;
+    const SurfaceMesh* sm_ = nullptr;
+    Vec3View xsi_;                   ///< vertex positions in SI (m), from the lattice-unit mesh
     bool have_cells_ = false, setup_done_ = false;
     std::unique_ptr<Surface> surface_;
     EntityForces pforce_, vforce_;
@@ -108,6 +108,15 @@ private:
     std::vector<double> prec_;           ///< per particle at the last evaluation: id, energy, distances, contacts
     SlabDecomposition dec_;
     void gather_particle_stats();
+    void update_cell_positions();
+    /// Particle-wall and particle-cell forces; true when a point touches too many cells.
+    bool evaluate_particles(const SurfaceQuery& q, long step);
+    /// Cell-wall and cell-cell forces plus the particle-cell reactions (then scaled to lattice units).
+    bool evaluate_vertices(const SurfaceQuery& q, long step);
+    /// The barycentric reactions of point i's contacts in L on vertex forces (SI).
+    void react_list(const SurfaceQuery& q, const ContactList& L, long i);
+    /// Reactions of the particle-cell contacts, gathered by particle id when distributed.
+    void particle_cell_reactions(const SurfaceQuery& q);
     long evaluations_ = 0;
 };
 

@@ -183,7 +183,8 @@ double stable_time_step(Integrator integ, double omega, double gamma)
     return lo;
 }
 
-MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domain&) : Module(name), params_(p)
+MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domain& domain)
+    : Module(name), params_(p), origin_(domain.origin()), dx_(domain.dx())
 {
     // ---- meshes (um): one reference per cell --------------------------------------------------
     TriMesh ref;
@@ -372,7 +373,7 @@ void MembraneSL::set_load(double force)
 
 std::vector<FieldDecl> MembraneSL::provides() const
 {
-    return {{name() + ".vertices", "membrane vertex positions, velocities and forces, SI (MembraneVertices)"}};
+    return {{name() + ".mesh", "membrane vertex positions, velocities and triangles, lattice units (SurfaceMesh)"}};
 }
 
 void MembraneSL::setup(Context& ctx)
@@ -390,8 +391,37 @@ void MembraneSL::setup(Context& ctx)
         if (stability_ == "substep") substeps_ = int(std::ceil(ratio * (1.0 + 1e-12)));
         if (stability_ == "unchecked") log::warn("module '" + name() + "': " + why + "; running unchecked");
     }
-    ctx.fields().publish(name() + ".vertices", MembraneVertices{x_, v_, f_, cells_.vert_off, cells_.tri, cells_.tri_off}, name());
+    fscale_ = ctx.units().scale(dim::force);
+    kscale_ = ctx.units().scale(dim::tension);
+    const long nv = cells_.nv;
+    mesh_.x = Vec3View("membrane_sl::mesh_x", nv);
+    mesh_.v = Vec3View("membrane_sl::mesh_v", nv);
+    mesh_.tri = cells_.tri;
+    mesh_.vert_off = cells_.vert_off;
+    mesh_.tri_off = cells_.tri_off;
+    mesh_.vertex_id = IdView("membrane_sl::vertex_id", nv);
+    for (long i = 0; i < nv; ++i) mesh_.vertex_id(i) = i;
+    mesh_.nv = nv;
+    mesh_.nt = long(cells_.tri.extent(0));
+    mesh_.ncells = cells_.ncells;
+    refresh_mesh();
+    ctx.fields().publish(name() + ".mesh", &mesh_, name());
     setup_done_ = true;
+}
+
+void MembraneSL::refresh_mesh()
+{
+    if (mesh_.x.extent(0) != x_.extent(0)) return; // not set up yet (stand-alone use)
+    const auto x = x_, v = v_, X = mesh_.x, V = mesh_.v;
+    const double o[3] = {origin_[0], origin_[1], origin_[2]}, idx = 1.0 / dx_, vs = dt_ / dx_;
+    Kokkos::parallel_for("membrane_sl::mesh_mirror", Kokkos::RangePolicy<ExecSpace>(0, long(x.extent(0))),
+                         KOKKOS_LAMBDA(const long i) {
+        for (int k = 0; k < 3; ++k) {
+            X(i, k) = (x(i, k) - o[k]) * idx;
+            V(i, k) = v(i, k) * vs;
+        }
+    });
+    Kokkos::fence();
 }
 
 void MembraneSL::compute_all_forces(Positions x, Positions f)
@@ -485,6 +515,7 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
         integrate(h / inner);
     }
     max_inner_ = std::max(max_inner_, inner);
+    refresh_mesh();
     if (step.substep + 1 == step.substeps) ++steps_;
 }
 
@@ -515,10 +546,11 @@ void MembraneSL::gather_contact(const StepInfo& step)
                         "evaluated (Forces runs in deck order); list the contact module before '" + name() +
                         "' under modules:");
         const bool hasK = e->K.extent(0) > 0;
+        // Lattice units on the seam (m_u dx/dt^2, m_u/dt^2) to SI (N, N/m).
         for (int i = 0; i < cells_.nv; ++i) { // host, vertex order: bitwise across threads
-            for (int k = 0; k < 3; ++k) fc_(i, k) += e->f(i, k);
+            for (int k = 0; k < 3; ++k) fc_(i, k) += e->f(i, k) * fscale_;
             if (hasK)
-                for (int k = 0; k < 6; ++k) kc_(i, k) += e->K(i, k);
+                for (int k = 0; k < 6; ++k) kc_(i, k) += e->K(i, k) * kscale_;
         }
     }
     // For information: the contact frequency an explicit update would have to resolve.
@@ -734,6 +766,7 @@ void MembraneSL::read_checkpoint(const CheckpointReader& r)
     r.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {nv, 3});
     steps_ = long(r.attribute_real(name(), "steps"));
     forces_current_ = false; // recomputed from the restored positions: the same bits as before
+    refresh_mesh();
 }
 
 std::uint64_t MembraneSL::state_hash()

@@ -6,7 +6,9 @@
 /// fluid until the coupling issue, an optical-tweezers load, HDF5 + XDMF triangle output.
 ///
 /// Phases: Forces (internal + external load), Integrate (sub-stepped above the stability bound).
-/// Provides `<name>.vertices` (MembraneVertices: SI positions, velocities and forces of all cells).
+/// Provides `<name>.mesh` (core/seams.hpp SurfaceMesh*, lattice units: X = (x - origin)/dx,
+/// V = v dt/dx): a mirror of the SI state refreshed whenever positions change (set-up, after each
+/// Integrate, restart). Contact forces arrive as EntityForces in lattice units, converted to SI here.
 #pragma once
 #include "forces.hpp"
 #include "mesh.hpp"
@@ -14,6 +16,7 @@
 #include "core/context.hpp"
 #include "core/entity_forces.hpp"
 #include "core/module.hpp"
+#include "core/seams.hpp"
 
 #include <memory>
 #include <string>
@@ -25,14 +28,6 @@ void register_membrane_sl(Registry& r);
 } // namespace hemoscale
 
 namespace hemoscale::membrane_sl {
-
-/// What the module shares (all SI; cells are contiguous vertex ranges vert_off[c]..vert_off[c+1]).
-struct MembraneVertices {
-    Positions x, v, f;
-    std::vector<int> vert_off;
-    Kokkos::View<int* [3]> tri;  ///< triangles (global vertex ids, outward), for contact
-    std::vector<int> tri_off;    ///< per-cell triangle ranges tri_off[c]..tri_off[c+1]
-};
 
 enum class Integrator { SymplecticEuler, VelocityVerlet };
 
@@ -71,6 +66,8 @@ public:
     Positions velocities() const { return v_; }
     Positions forces() const { return f_; }
     Positions external_forces() const { return f_ext_; }
+    /// The published lattice-unit mirror (tests may move its vertices to probe a consumer).
+    const SurfaceMesh& mesh() const { return mesh_; }
     double dt_bound() const { return dt_bound_; }
     double omega_max() const { return omega_max_; }
     double vertex_mass(int cell) const { return mass_[cell]; }
@@ -101,6 +98,8 @@ private:
     void check_state(const char* where) const;
     int inner_steps(double h);
     void gather_contact(const StepInfo& step);
+    /// Refresh the lattice-unit mirror mesh_.x, mesh_.v from the SI state x_, v_.
+    void refresh_mesh();
 
     Parameters params_;
     std::vector<TriMesh> meshes_um_;   ///< reference meshes (um), one per cell
@@ -109,6 +108,9 @@ private:
     Moduli mod_;
     std::unique_ptr<Workspace> work_;
     Positions x_, v_, f_, f_ext_;
+    SurfaceMesh mesh_;                 ///< published mirror, lattice units
+    std::array<double, 3> origin_{0, 0, 0};
+    double dx_ = 0, fscale_ = 1, kscale_ = 1; ///< m; N and N/m per lattice unit
     Positions x_ref_;                  ///< reference (stress-free) positions, for checkpoints
     Kokkos::View<double*> inv_mass_;   ///< per vertex (1/kg)
     std::vector<double> mass_;         ///< per-cell vertex mass (kg)

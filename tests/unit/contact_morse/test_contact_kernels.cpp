@@ -191,18 +191,19 @@ FdResult fd_check(Scene& s, bool particles, long stride)
                 ++res.checked;
             }
     } else {
-        auto x = s.cells->positions();
+        // The contact reads the membrane's published mesh (lattice units): move its vertices.
+        auto x = s.cells->mesh().x;
         const auto f0 = Kokkos::create_mirror(c.vertex_forces().f);
         Kokkos::deep_copy(f0, c.vertex_forces().f);
         for (long v = 0; v < long(x.extent(0)); v += stride)
             for (int d = 0; d < 3; ++d) {
-                const double F = f0(v, d), keep = x(v, d);
-                const double mag = std::sqrt(f0(v, 0) * f0(v, 0) + f0(v, 1) * f0(v, 1) + f0(v, 2) * f0(v, 2));
+                const double F = f0(v, d) * fs, keep = x(v, d);
+                const double mag = fs * std::sqrt(f0(v, 0) * f0(v, 0) + f0(v, 1) * f0(v, 1) + f0(v, 2) * f0(v, 2));
                 if (mag < 1e-15) continue;
-                x(v, d) = keep + h;
+                x(v, d) = keep + h / dx;
                 c.evaluate();
                 const double Ep = c.stats().energy;
-                x(v, d) = keep - h;
+                x(v, d) = keep - h / dx;
                 c.evaluate();
                 const double Em = c.stats().energy;
                 x(v, d) = keep;
@@ -252,14 +253,14 @@ TEST(ContactForces, CellCellForcesAreMinusTheEnergyGradientAndActionCancelsReact
     const auto p = fd_check(s, true, 2);
     EXPECT_GT(p.checked, 30);
     EXPECT_LT(p.worst, 1.0);
-    // Total force: particles (lattice -> N) + vertices; zero up to round-off of the sum, 1e-12 of sum |F|.
+    // Total force: particles and vertices (lattice -> N); zero up to round-off of the sum, 1e-12 of sum |F|.
     const double fs = s.sim->units().scale(dim::force);
     const auto pf = s.contact->particle_forces().f;
     const auto vf = s.contact->vertex_forces().f;
     for (int d = 0; d < 3; ++d) {
         double sum = 0.0, mag = 0.0;
         for (long i = 0; i < long(pf.extent(0)); ++i) { sum += pf(i, d) * fs; mag += std::abs(pf(i, d) * fs); }
-        for (long v2 = 0; v2 < long(vf.extent(0)); ++v2) { sum += vf(v2, d); mag += std::abs(vf(v2, d)); }
+        for (long v2 = 0; v2 < long(vf.extent(0)); ++v2) { sum += vf(v2, d) * fs; mag += std::abs(vf(v2, d) * fs); }
         ASSERT_GT(mag, 0.0);
         EXPECT_LT(std::abs(sum), 1e-12 * mag) << d;
     }

@@ -272,8 +272,7 @@ TEST(ContactHardCases, TwoCellsPressedTogetherDoNotCrossAndDoWithoutCellCellCont
         const auto x = s.cells->positions();
         const auto& cl = s.cells->cells();
         Scene probe(deck(true)); // its surface machinery, moved to the control's positions
-        auto px = probe.cells->positions();
-        Kokkos::deep_copy(px, x);
+        Kokkos::deep_copy(probe.cells->mesh().x, s.cells->mesh().x); // what the contact reads
         probe.contact->evaluate();
         long inside = 0;
         for (int c = 0; c < 2; ++c)
