@@ -123,8 +123,10 @@ add_test(NAME particle_step_longer_than_slab_is_an_error
 set_tests_properties(particle_step_longer_than_slab_is_an_error PROPERTIES LABELS "unit;mpi" PROCESSORS 2
   TIMEOUT 120 ENVIRONMENT "${test_env}"
   PASS_REGULAR_EXPRESSION "a particle moved 36\\.06[0-9]* lattice spacings along x in one \\(sub-\\)step, more than a slab of 10 planes \\(2 ranks\\); lower dt")
-# One-cell membrane tests run on one thread: a 613-vertex force evaluation is a few short kernels,
+# One-cell membrane tests and the contact physics tests (1e3-1e4 particles) run on one thread: their
+# kernels are short (a 613-vertex force evaluation, a few thousand particles),
 # and on a loaded 2-core machine a 2-thread one is 5-10 times slower (docs/membrane.md, benchmark);
-# thread independence of the membrane is tested bitwise by membrane_bitwise_threads_1_vs_2.
-set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus PROPERTIES PROCESSORS 1
+# (measured: the contact chi^2 test 199 s on 2 threads, 20-32 s on 1); thread independence is tested
+# bitwise by membrane_bitwise_threads_1_vs_2 and contact_tube_threads_1_vs_2.
+set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus test_contact_physics PROPERTIES PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
