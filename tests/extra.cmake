@@ -127,6 +127,8 @@ set_tests_properties(particle_step_longer_than_slab_is_an_error PROPERTIES LABEL
 # kernels are short (a 613-vertex force evaluation, a few thousand particles),
 # and on a loaded 2-core machine a 2-thread one is 5-10 times slower (docs/membrane.md, benchmark);
 # (measured: the contact chi^2 test 199 s on 2 threads, 20-32 s on 1); thread independence is tested
-# bitwise by membrane_bitwise_threads_1_vs_2 and contact_tube_threads_1_vs_2.
-set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus test_contact_physics PROPERTIES PROCESSORS 1
+# bitwise by membrane_bitwise_threads_1_vs_2 and contact_tube_threads_1_vs_2. The two extra default
+# tubes too (64 s on one loaded thread; test_default_tube took 241 s on 2 threads at load 14).
+set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus test_contact_physics
+  test_default_tube_diameters PROPERTIES PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
