@@ -518,9 +518,11 @@ void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos:
                      n_[0] * n_[1] * n_[2], c, bf};
     if (odd) fill_ghosts();
     prepare_links();
+    apply_pending_surface();
     if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
     else launch_parity<false>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
     if (odd) fold_ghosts();
+    apply_surface_links(odd);
     ++steps_;
 }
 
@@ -636,6 +638,7 @@ void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*
     const bool odd = steps_ % 2 != 0;
     if (odd) fill_ghosts();
     prepare_links();
+    apply_pending_surface();
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long nodes = n_[0] * n_[1] * n_[2];

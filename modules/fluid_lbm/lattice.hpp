@@ -19,6 +19,7 @@
 
 #include "core/decomposition.hpp"
 #include "core/domain.hpp"
+#include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -65,6 +66,13 @@ public:
     /// from that node's rest population (local, so exact and independent of threads and ranks).
     void set_wall_links(const std::vector<WallLink>& links, bool mass_correction = true);
     long wall_links() const { return long(link_x_.extent(0)); }
+    /// Moving-surface links between fluid nodes (a fluid-membrane coupler's `<coupler>.links`,
+    /// eqn:fsi1, eqn:fsi2), applied in every step() until set to nullptr: half-way bounce-back
+    /// f_opp(q)(x, t+1) = f*_q(x, t) - 6 w_q rho0 c_q.u_w (rho0 = 1, as for the moving walls) in both
+    /// AA parities, and links->momentum(l) = c_q (f*_q + f_opp(q)(t+1)), the momentum the surface
+    /// receives, written in the same step. qd is not used (half-way). The set is read at each step
+    /// through the pointer, so its owner may rebuild it between steps. link_bounce.cpp.
+    void set_surface_links(LinkSet* links) { surface_links_ = links; }
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
@@ -104,6 +112,8 @@ private:
     void unpack_plane(long i, int sign, const double* buf);
     void interpolate_links(bool before_odd);
     void prepare_links();
+    void apply_surface_links(bool after_odd);  ///< end of step(): the bounce-back of this step's links
+    void apply_pending_surface();              ///< after fill_ghosts: destinations on x-ghost planes
 
     std::array<long, 3> n_;
     long x0_ = 0;
@@ -127,6 +137,12 @@ private:
     Kokkos::View<long* [2]> link_nodes_;               ///< [first, last) link range per node
     bool mass_correction_ = true;
     long links_ready_ = -1;                            ///< step count at which links were interpolated
+    LinkSet* surface_links_ = nullptr;                 ///< moving-surface links (not owned)
+    Kokkos::View<double*> surface_val_;                ///< bounced value per link
+    Kokkos::View<long*> surface_dst_;                  ///< padded slot index each value goes to
+    Kokkos::View<long*> pending_dst_;                  ///< x-ghost destinations (several ranks), re-applied
+    Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step
+    long pending_step_ = -1;                           ///< step count the pending values are for
     long steps_ = 0;
 };
 

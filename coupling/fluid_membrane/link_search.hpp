@@ -1,0 +1,73 @@
+// hemoscale — coupling/fluid_membrane/link_search.hpp
+/// \file
+/// \brief Lattice links cut by closed triangulated surfaces (the link set of the paper's Fluid-RBC
+/// coupling, eqn:fsi1, eqn:fsi2) and the inside/outside flag of every node.
+///
+/// **Exact, watertight predicates.** Vertex positions (node coordinates) are snapped to a fixed-point
+/// grid of 2^-16 lattice spacings; every decision (does the line of a link pass through a triangle,
+/// are the link's two end nodes on opposite sides of its plane, on which side of a cell is a node) is
+/// a sign of an integer determinant evaluated exactly in 128-bit arithmetic. Ties (a line exactly
+/// through an edge or a vertex, a node exactly on a plane) are broken by one symbolic perturbation
+/// of the whole lattice, the translation by delta = eps (1, eps, eps^2) (eps -> 0+): the answer is
+/// the exact answer for that translated lattice, so a link through a shared edge or vertex of a
+/// closed mesh counts exactly once, every lattice line crosses a closed cell an even number of times,
+/// and the inside flags agree with the link crossings (a flag changes along a link iff the link
+/// crosses the cell an odd number of times). Triangles parallel to a link direction are never
+/// crossed by it (the translated line misses them). The snapping moves vertices by at most 2^-17 dx;
+/// the fractions qd and the weights are computed from the snapped positions, so all outputs agree.
+///
+/// **Binning.** Each triangle visits only the lattice nodes of its own bounding box (grown by one
+/// link); no global search.
+///
+/// **Determinism.** Triangles are processed in parallel into slots fixed by a prefix sum of their
+/// counts, then sorted by (node, q, fraction, triangle): the same links in the same order for any
+/// thread count.
+#pragma once
+#include "core/seams.hpp"
+
+#include <vector>
+
+namespace hemoscale::fluid_membrane {
+
+/// One crossing of an undirected lattice link (start node + c_q, q one of the pair heads 1..9) with
+/// one triangle, before the nearest crossing is selected. Node indices are compact local indices
+/// (LatticeLayout::index), -2 when the end node is owned by another rank.
+struct Crossing {
+    long a = -1, b = -1;   ///< start node x and end node x + c_q
+    int q = 0;             ///< pair head 1..9
+    double t = 0.0;        ///< fraction of the link from a to the crossing, in [0, 1]
+    long tri = -1;         ///< triangle index
+    double w[3] = {0, 0, 0}; ///< barycentric weights of the triangle's vertices at the crossing
+};
+
+struct SearchOptions {
+    /// false: zero edge functions count as hits in every triangle (the naive inclusive test, which
+    /// counts a link through a shared edge twice). For the negative control of the tests only.
+    bool symbolic_ties = true;
+};
+
+/// Every crossing of a lattice link (both end nodes fluid, at least one owned) with a triangle of
+/// `mesh`, sorted by (a, b, q, t, tri). Throws Error for vertex coordinates beyond the fixed-point
+/// range (|X| >= 2^14 node spacings) or non-finite.
+std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayout& layout,
+                                     const SearchOptions& opt = {});
+
+/// The link set: for each directed link (owned fluid node x, direction q) the nearest crossing from
+/// x, with qd = its fraction, uw = the barycentric interpolation of the vertex velocities (zero when
+/// mesh.v is empty), vert/wgt = the triangle's vertices and weights. Links from both sides; a link
+/// crossed twice (two sheets) gives (x, q) the crossing nearest x and (x + c_q, opp q) the one nearest
+/// x + c_q. Sorted by (node, q); views are grown when needed, `momentum` is sized with them and
+/// zeroed. Returns the number of links (links.n).
+long build_links(const SurfaceMesh& mesh, const LatticeLayout& layout, LinkSet& links, long step = -1);
+
+/// The same from precomputed crossings (so a caller can inspect both).
+long build_links(const std::vector<Crossing>& crossings, const SurfaceMesh& mesh, LinkSet& links, long step = -1);
+
+/// Inside flag of every owned node: the index of the cell containing it, -1 outside every cell, by
+/// the parity of the exact crossings along the x lattice line through the node (same predicates and
+/// perturbation as the links). A node inside several (overlapping) cells gets the lowest index; the
+/// return value counts such nodes. Throws Error when a cell is not closed (odd crossing count on a
+/// line). Solid nodes get -1.
+long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag);
+
+} // namespace hemoscale::fluid_membrane

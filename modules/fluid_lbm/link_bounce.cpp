@@ -1,0 +1,136 @@
+// hemoscale — modules/fluid_lbm/link_bounce.cpp
+/// \file
+/// \brief Half-way bounce-back on the links of a moving surface between two fluid nodes (the paper's
+/// eqn:fsi1) and the momentum exchanged on each link (eqn:fsi2), in both AA parities.
+///
+/// A link (x, q) is cut by the surface; both x and x + c_q are fluid. Instead of streaming across,
+/// the population leaving x along q comes back to x:
+///   f_opp(q)(x, t+1) = f*_q(x, t) - 6 w_q rho0 c_q.u_w,   momentum(l) = c_q (f*_q + f_opp(q)(x, t+1)).
+/// The fluid loses exactly momentum(l) on each link (what left as c_q f*_q returns as -c_q f_opp(q)),
+/// so the surface gains it. With the reverse link (x + c_q, opp q) at the same u_w the pair
+/// conserves mass exactly (the two wall terms cancel).
+///
+/// Where the values sit in the AA layout (see lattice.hpp), applied at the end of the step:
+///   after an odd step (natural state): f*_q(x) was pushed to slot q at x + c_q (a ghost node holds
+///     it too, as folds only read ghosts); the result goes to slot opp(q) at x (own).
+///   after an even step (swapped state): f*_q(x) is in slot opp(q) at x (own); the next odd step at x
+///     pulls f_opp(q) from slot q at x + c_q, so the result goes there, or to its periodic image on
+///     this rank; an x-ghost of another rank's plane is written after every fill_ghosts until that
+///     odd step (pending), since the fill would overwrite it.
+/// Every value is read before any is written (two passes): a link's destination is its reverse
+/// link's source.
+#include "lattice.hpp"
+
+#include "core/error.hpp"
+
+namespace hemoscale::fluid_lbm {
+
+void AALattice::apply_surface_links(bool after_odd)
+{
+    pending_dst_ = Kokkos::View<long*>();
+    pending_val_ = Kokkos::View<double*>();
+    pending_step_ = -1;
+    LinkSet* L = surface_links_;
+    if (!L || L->n == 0) return;
+    const long n = L->n;
+    if (long(L->node.extent(0)) < n || long(L->q.extent(0)) < n || long(L->uw.extent(0)) < n ||
+        long(L->momentum.extent(0)) < n)
+        throw Error("fluid_lbm: the surface link set holds fewer entries than its count n = " + std::to_string(n));
+    const long n0 = n_[0], n1 = n_[1], n2 = n_[2], nodes = n0 * n1 * n2;
+    // Validate on the host (links come from another module): a clear error instead of a wrong write.
+    for (long l = 0; l < n; ++l) {
+        const long c = L->node(l);
+        const int q = L->q(l);
+        if (c < 0 || c >= nodes || q < 1 || q >= Q)
+            throw Error("fluid_lbm: surface link " + std::to_string(l) + " has node " + std::to_string(c) +
+                        " (bound [0, " + std::to_string(nodes) + ")) or direction " + std::to_string(q) +
+                        " (bound [1, 18]); the coupler built a wrong link set");
+        const long x = index(c % n0, (c / n0) % n1, c / (n0 * n1));
+        if (mask_h_(x) || mask_h_(x + offset_[q]))
+            throw Error("fluid_lbm: surface link " + std::to_string(l) + " (node " + std::to_string(c) +
+                        ", direction " + std::to_string(q) +
+                        ") touches a solid node; surface links join two fluid nodes (walls use the mask)");
+    }
+    if (long(surface_val_.extent(0)) < n) {
+        surface_val_ = Kokkos::View<double*>("fluid_lbm::surface_val", n);
+        surface_dst_ = Kokkos::View<long*>("fluid_lbm::surface_dst", n);
+    }
+    auto f = f_;
+    auto node = L->node;
+    auto lq = L->q;
+    auto uw = L->uw;
+    auto mom = L->momentum;
+    auto val = surface_val_;
+    auto dst = surface_dst_;
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long P = padded_, px = px_, py = py_;
+    const bool one_rank = decomp_.size() == 1;
+    Kokkos::parallel_for(
+        "fluid_lbm::surface_links", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
+            const long c = node(l);
+            const int q = lq(l), o = opposite(q);
+            const long i = c % n0, j = (c / n0) % n1, k = c / (n0 * n1);
+            const long x = (i + 1) + px * ((j + 1) + py * (k + 1));
+            const long y = x + off[q];
+            double fs;
+            long d;
+            if (after_odd) {
+                fs = f(q * P + y);
+                d = o * P + x;
+            } else {
+                fs = f(o * P + x);
+                // slot q at x + c_q, or at its image on this rank; -1 - slot: an x-ghost of a neighbour
+                long yi = i + cx[q], yj = j + cy[q], yk = k + cz[q];
+                yj = (yj + n1) % n1; // a fluid ghost across y or z is a periodic image
+                yk = (yk + n2) % n2;
+                bool ghost_x = false;
+                if (yi < 0 || yi >= n0) {
+                    if (one_rank) yi = (yi + n0) % n0;
+                    else ghost_x = true;
+                }
+                d = ghost_x ? -1 - (q * P + y) : q * P + ((yi + 1) + px * ((yj + 1) + py * (yk + 1)));
+            }
+            const double eu = cx[q] * uw(l, 0) + cy[q] * uw(l, 1) + cz[q] * uw(l, 2);
+            const double v = fs - 6.0 * w[q] * eu; // eqn:fsi1 with rho0 = 1
+            val(l) = v;
+            dst(l) = d;
+            const double s = fs + v; // eqn:fsi2: 2 e_q (f*_q - 3 w_q rho0 e_q.u_w)
+            mom(l, 0) = cx[q] * s;
+            mom(l, 1) = cy[q] * s;
+            mom(l, 2) = cz[q] * s;
+        });
+    Kokkos::fence();
+    Kokkos::parallel_for(
+        "fluid_lbm::surface_links_store", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
+            if (dst(l) >= 0) f(dst(l)) = val(l);
+        });
+    Kokkos::fence();
+    if (after_odd) return;
+    long np = 0;
+    for (long l = 0; l < n; ++l) np += surface_dst_(l) < 0;
+    if (np == 0) return;
+    pending_dst_ = Kokkos::View<long*>("fluid_lbm::pending_dst", np);
+    pending_val_ = Kokkos::View<double*>("fluid_lbm::pending_val", np);
+    np = 0;
+    for (long l = 0; l < n; ++l)
+        if (surface_dst_(l) < 0) {
+            pending_dst_(np) = -1 - surface_dst_(l);
+            pending_val_(np++) = surface_val_(l);
+        }
+    pending_step_ = steps_ + 1; // the odd step that pulls them
+}
+
+void AALattice::apply_pending_surface()
+{
+    if (pending_step_ != steps_ || pending_dst_.extent(0) == 0) return;
+    auto f = f_;
+    auto d = pending_dst_;
+    auto v = pending_val_;
+    Kokkos::parallel_for(
+        "fluid_lbm::surface_pending", Kokkos::RangePolicy<ExecSpace>(0, d.extent(0)),
+        KOKKOS_LAMBDA(const long t) { f(d(t)) = v(t); });
+    Kokkos::fence();
+}
+
+} // namespace hemoscale::fluid_lbm
