@@ -105,3 +105,6 @@ add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+
+# Fluid-membrane link tests (issue 14): about 10-40 s each on 2 idle cores.
+set_tests_properties(test_link_search test_link_momentum test_sheet_couette PROPERTIES TIMEOUT 120)

@@ -81,7 +81,7 @@ KOKKOS_INLINE_FUNCTION bool segment_hits(const long long* A, const long long* B,
 /// long as every edge is shorter than half the box.
 Kokkos::View<long long* [3]> snap_vertices(const SurfaceMesh& mesh, const LatticeLayout& L)
 {
-    Kokkos::View<long long* [3]> xs("fluid_membrane::snapped", mesh.nv);
+    Kokkos::View<long long* [3]> xs(Kokkos::view_alloc("fluid_membrane::snapped", Kokkos::WithoutInitializing), mesh.nv);
     const double ext[3] = {double(L.nx_global), double(L.n[1]), double(L.n[2])};
     auto x = Kokkos::create_mirror_view_and_copy(HostSpace(), mesh.x);
     auto tri = Kokkos::create_mirror_view_and_copy(HostSpace(), mesh.tri);
@@ -260,7 +260,8 @@ std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayou
     const NodeMap map = node_map(layout);
     const auto xs = snap_vertices(mesh, layout);
     const long nt = mesh.nt;
-    Kokkos::View<long*> count("fluid_membrane::count", nt), offset("fluid_membrane::offset", nt + 1);
+    Kokkos::View<long*> count(Kokkos::view_alloc("fluid_membrane::count", Kokkos::WithoutInitializing), nt),
+        offset(Kokkos::view_alloc("fluid_membrane::offset", Kokkos::WithoutInitializing), nt + 1);
     LinkKernel<false> k0{mesh.tri, xs, map, opt.symbolic_ties, count, offset, {}, {}};
     Kokkos::parallel_for("fluid_membrane::count_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k0);
     Kokkos::fence();
@@ -270,8 +271,8 @@ std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayou
         total += count(t);
     }
     offset(nt) = total;
-    Kokkos::View<long* [3]> oi("fluid_membrane::crossings_i", total);
-    Kokkos::View<double* [4]> od("fluid_membrane::crossings_d", total);
+    Kokkos::View<long* [3]> oi(Kokkos::view_alloc("fluid_membrane::crossings_i", Kokkos::WithoutInitializing), total);
+    Kokkos::View<double* [4]> od(Kokkos::view_alloc("fluid_membrane::crossings_d", Kokkos::WithoutInitializing), total);
     LinkKernel<true> k1{mesh.tri, xs, map, opt.symbolic_ties, count, offset, oi, od};
     Kokkos::parallel_for("fluid_membrane::fill_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k1);
     Kokkos::fence();
@@ -372,7 +373,8 @@ long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::
     for (long c = 0; c < mesh.ncells; ++c)
         for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t) tri_cell[t] = c;
     const long nt = mesh.nt;
-    Kokkos::View<long*> count("fluid_membrane::line_count", nt), offset("fluid_membrane::line_offset", nt + 1);
+    Kokkos::View<long*> count(Kokkos::view_alloc("fluid_membrane::line_count", Kokkos::WithoutInitializing), nt),
+        offset(Kokkos::view_alloc("fluid_membrane::line_offset", Kokkos::WithoutInitializing), nt + 1);
     Kokkos::View<long* [3]> rec("fluid_membrane::line_rec", 0);
     auto tri = mesh.tri;
     auto pass = [&](bool fill) {
@@ -445,7 +447,7 @@ long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::
         total += count(t);
     }
     offset(nt) = total;
-    rec = Kokkos::View<long* [3]>("fluid_membrane::line_rec", total);
+    rec = Kokkos::View<long* [3]>(Kokkos::view_alloc("fluid_membrane::line_rec", Kokkos::WithoutInitializing), total);
     pass(true);
     std::vector<Rec> r(total);
     for (long t = 0; t < nt; ++t)

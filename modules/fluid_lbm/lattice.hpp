@@ -70,9 +70,16 @@ public:
     /// eqn:fsi1, eqn:fsi2), applied in every step() until set to nullptr: half-way bounce-back
     /// f_opp(q)(x, t+1) = f*_q(x, t) - 6 w_q rho0 c_q.u_w (rho0 = 1, as for the moving walls) in both
     /// AA parities, and links->momentum(l) = c_q (f*_q + f_opp(q)(t+1)), the momentum the surface
-    /// receives, written in the same step. qd is not used (half-way). The set is read at each step
-    /// through the pointer, so its owner may rebuild it between steps. link_bounce.cpp.
-    void set_surface_links(LinkSet* links) { surface_links_ = links; }
+    /// receives, written in the same step. The set is read at each step through the pointer, so its
+    /// owner may rebuild it between steps. `interpolated`: linear (Bouzidi-Firdaouss-Lallemand)
+    /// interpolation with qd instead of half-way, falling back to half-way where qd < 1/2 and the node
+    /// behind x is solid or across the surface; the mass it adds or removes at a node is taken from
+    /// the node's rest population (momentum unchanged, mass exact). link_bounce.cpp.
+    void set_surface_links(LinkSet* links, bool interpolated = false)
+    {
+        surface_links_ = links;
+        surface_interpolated_ = interpolated;
+    }
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
@@ -138,6 +145,8 @@ private:
     bool mass_correction_ = true;
     long links_ready_ = -1;                            ///< step count at which links were interpolated
     LinkSet* surface_links_ = nullptr;                 ///< moving-surface links (not owned)
+    bool surface_interpolated_ = false;
+    Kokkos::View<double*> surface_dm_;                 ///< mass change of the interpolation per link
     Kokkos::View<double*> surface_val_;                ///< bounced value per link
     Kokkos::View<long*> surface_dst_;                  ///< padded slot index each value goes to
     Kokkos::View<long*> pending_dst_;                  ///< x-ghost destinations (several ranks), re-applied

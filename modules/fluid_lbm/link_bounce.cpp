@@ -19,6 +19,16 @@
 ///     odd step (pending), since the fill would overwrite it.
 /// Every value is read before any is written (two passes): a link's destination is its reverse
 /// link's source.
+///
+/// Interpolated (qd-using) variant, linear BFL (Bouzidi, Firdaouss & Lallemand 2001) with the
+/// moving-wall term (Lallemand & Luo 2003), A = f*_q(x), B = f*_q(x - c_q), C = f*_opp(q)(x):
+///   qd <  1/2: f_opp(q)(x, t+1) = 2 qd A + (1 - 2 qd) B - 6 w_q c_q.u_w
+///   qd >= 1/2: f_opp(q)(x, t+1) = (A + (2 qd - 1) C - 6 w_q c_q.u_w) / (2 qd)
+/// B needs x - c_q fluid and on the same side ((x, opp q) not a link); otherwise half-way.
+/// Where they sit: after an odd step B is slot q at x and C slot opp(q) at x - c_q (pushed there;
+/// slot q at x if x - c_q is solid); after an even step B is slot opp(q) at x - c_q (or its image;
+/// half-way if that is another rank's x-ghost) and C slot q at x. The momentum formula is unchanged:
+/// the fluid still loses exactly c_q (A + f_opp(q)(t+1)) on the link.
 #include "lattice.hpp"
 
 #include "core/error.hpp"
@@ -54,6 +64,18 @@ void AALattice::apply_surface_links(bool after_odd)
     if (long(surface_val_.extent(0)) < n) {
         surface_val_ = Kokkos::View<double*>("fluid_lbm::surface_val", n);
         surface_dst_ = Kokkos::View<long*>("fluid_lbm::surface_dst", n);
+        surface_dm_ = Kokkos::View<double*>("fluid_lbm::surface_dm", n);
+    }
+    const bool interp = surface_interpolated_;
+    if (interp) {
+        if (long(L->qd.extent(0)) < n) throw Error("fluid_lbm: the surface link set has no fractions qd");
+        for (long l = 0; l < n; ++l) {
+            if (!(L->qd(l) >= 0.0 && L->qd(l) <= 1.0))
+                throw Error("fluid_lbm: surface link " + std::to_string(l) + " has fraction qd = " +
+                            std::to_string(L->qd(l)) + " outside [0, 1]");
+            if (l > 0 && !(L->node(l - 1) < L->node(l) || (L->node(l - 1) == L->node(l) && L->q(l - 1) < L->q(l))))
+                throw Error("fluid_lbm: interpolated surface links must be sorted by (node, q), strictly");
+        }
     }
     auto f = f_;
     auto node = L->node;
@@ -62,6 +84,9 @@ void AALattice::apply_surface_links(bool after_odd)
     auto mom = L->momentum;
     auto val = surface_val_;
     auto dst = surface_dst_;
+    auto dm = surface_dm_;
+    auto lqd = L->qd;
+    auto mask = mask_h_;
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long P = padded_, px = px_, py = py_;
@@ -92,7 +117,39 @@ void AALattice::apply_surface_links(bool after_odd)
                 d = ghost_x ? -1 - (q * P + y) : q * P + ((yi + 1) + px * ((yj + 1) + py * (yk + 1)));
             }
             const double eu = cx[q] * uw(l, 0) + cy[q] * uw(l, 1) + cz[q] * uw(l, 2);
-            const double v = fs - 6.0 * w[q] * eu; // eqn:fsi1 with rho0 = 1
+            const double hw = fs - 6.0 * w[q] * eu; // eqn:fsi1 with rho0 = 1 (half-way)
+            double v = hw;
+            if (interp) {
+                const double qd = lqd(l);
+                const long b = x - off[q];
+                if (qd >= 0.5) {
+                    const double C = after_odd ? (mask(b) ? f(q * P + x) : f(o * P + b)) : f(q * P + x);
+                    v = (fs + (2.0 * qd - 1.0) * C - 6.0 * w[q] * eu) / (2.0 * qd);
+                } else if (!mask(b)) {
+                    // (x, opp q) a link: x - c_q is across the surface (links sorted by node, q)
+                    long lo = 0, hi = n;
+                    while (lo < hi) {
+                        const long mid = (lo + hi) / 2;
+                        if (node(mid) < c || (node(mid) == c && lq(mid) < o)) lo = mid + 1;
+                        else hi = mid;
+                    }
+                    const bool across = lo < n && node(lo) == c && lq(lo) == o;
+                    long bi = i - cx[q];
+                    const bool bx_ghost = bi < 0 || bi >= n0;
+                    if (!across && (after_odd || one_rank || !bx_ghost)) {
+                        double B;
+                        if (after_odd) {
+                            B = f(q * P + x);
+                        } else {
+                            bi = (bi + n0) % n0;
+                            const long bj = (j - cy[q] + n1) % n1, bk = (k - cz[q] + n2) % n2;
+                            B = f(o * P + ((bi + 1) + px * ((bj + 1) + py * (bk + 1))));
+                        }
+                        v = 2.0 * qd * fs + (1.0 - 2.0 * qd) * B - 6.0 * w[q] * eu;
+                    }
+                }
+            }
+            dm(l) = v - hw;
             val(l) = v;
             dst(l) = d;
             const double s = fs + v; // eqn:fsi2: 2 e_q (f*_q - 3 w_q rho0 e_q.u_w)
@@ -106,6 +163,16 @@ void AALattice::apply_surface_links(bool after_odd)
             if (dst(l) >= 0) f(dst(l)) = val(l);
         });
     Kokkos::fence();
+    if (interp) {
+        // mass correction at each link's node (its links are contiguous), summed in link order,
+        // taken from the rest population: zero momentum, so the momentum accounting is unchanged
+        for (long l = 0; l < n;) {
+            const long c = L->node(l);
+            double s = 0.0;
+            for (; l < n && L->node(l) == c; ++l) s += surface_dm_(l);
+            f_(index(c % n0, (c / n0) % n1, c / (n0 * n1))) -= s;
+        }
+    }
     if (after_odd) return;
     long np = 0;
     for (long l = 0; l < n; ++l) np += surface_dst_(l) < 0;

@@ -9,7 +9,7 @@
  *  tangency, and each direction takes its own nearest crossing), to round-off; and the vertex forces gathered with the barycentric weights sum to the same
  *  total. The scene: a sphere (icosphere, 1280 triangles, R = 5) translating and rotating through
  *  fluid initially at rest, links rebuilt from the moved vertices at every step, both AA parities.
- *  Negative control: the fluid's momentum change alone is far from zero (the test is not trivially
+ *  The same with the interpolated (qd-using) links. Negative control: the fluid's momentum change alone is far from zero (the test is not trivially
  *  satisfied), and dropping the wall term of eqn:fsi2 breaks the balance.
  */
 #include "membrane_harness.hpp"
@@ -25,7 +25,8 @@
 using namespace hemoscale;
 using namespace hemoscale::test;
 
-TEST(LinkMomentum, FluidLossEqualsSurfaceGainOnAMovingSphere)
+namespace {
+void moving_sphere(bool interpolated)
 {
     const long N = 20;
     const Domain d = Domain::make(Shape::Box, 1.0, double(N), double(N), double(N));
@@ -35,7 +36,7 @@ TEST(LinkMomentum, FluidLossEqualsSurfaceGainOnAMovingSphere)
     const Vec3 U{0.02, 0.01, -0.006}, W{0.0, 0.0, 0.003};
     HostMesh h = icosphere(c, 5.0, 3);
     LinkSet links;
-    lat.set_surface_links(&links);
+    lat.set_surface_links(&links, interpolated);
     const auto col = fluid_lbm::Collision::bgk(0.8);
     const auto t0 = fluid_totals(lat);
     double gain[3] = {0, 0, 0}, scale = 0.0, vert[3] = {0, 0, 0}, wall_term[3] = {0, 0, 0}, wall_mass = 0.0;
@@ -78,8 +79,15 @@ TEST(LinkMomentum, FluidLossEqualsSurfaceGainOnAMovingSphere)
     EXPECT_LT(std::abs(t1[0] - t0[0] - wall_mass), 1e-13 * t0[0]);
     EXPECT_GT(change, 1e4 * 1e-13 * scale);        // negative control: the fluid did receive momentum
     EXPECT_GT(without_wall, 1e4 * 1e-13 * scale);  // negative control: eqn:fsi2 without its wall term fails
-    std::printf("[ measured ] %d steps, %ld links in all: |dP_fluid + sum momentum| = %.2e (scale %.2e), "
+    std::printf("[ measured ] %s: %d steps, %ld links in all: |dP_fluid + sum momentum| = %.2e (scale %.2e), "
                 "|dP_fluid| = %.3e, vertex gather %.2e, mass change %.3e (wall terms %.3e) of %.1f; without the wall term "
                 "%.3e\n",
-                steps, nlinks, worst, scale, change, worst_vert, t1[0] - t0[0], wall_mass, t0[0], without_wall);
+                interpolated ? "interpolated (BFL, rest-mass corrected)" : "half-way", steps, nlinks, worst, scale, change, worst_vert, t1[0] - t0[0], wall_mass, t0[0], without_wall);
 }
+} // namespace
+
+TEST(LinkMomentum, FluidLossEqualsSurfaceGainOnAMovingSphere) { moving_sphere(false); }
+
+// The interpolated links change the values, not the accounting: the same balance holds, and the
+// rest-population correction keeps the mass change equal to the wall terms.
+TEST(LinkMomentum, InterpolatedLinksConserveAsWell) { moving_sphere(true); }
