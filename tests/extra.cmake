@@ -132,3 +132,5 @@ set_tests_properties(particle_step_longer_than_slab_is_an_error PROPERTIES LABEL
 set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus test_contact_physics
   test_default_tube_diameters PROPERTIES PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
+# Fluid-membrane link tests (issue 14): about 10-40 s each on 2 idle cores.
+set_tests_properties(test_link_search test_link_momentum test_sheet_couette PROPERTIES TIMEOUT 120)
