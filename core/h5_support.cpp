@@ -238,4 +238,30 @@ H5Id create_and_write_block(hid_t loc, const std::string& name, hid_t file_type,
     return dset;
 }
 
+void read_block(hid_t dset, hid_t mem_type, int nd, const hsize_t* off, const hsize_t* cnt, bool local, void* data,
+                const std::string& what)
+{
+    H5Id fspace(check_id(H5Dget_space(dset), what), H5Sclose);
+    H5Id mspace;
+    double dummy = 0.0; // a valid buffer for a rank that reads nothing
+    void* buf = data;
+    if (local) {
+        check(H5Sselect_hyperslab(fspace.get(), H5S_SELECT_SET, off, nullptr, cnt, nullptr),
+              what + ": cannot select the block");
+        mspace = H5Id(check_id(H5Screate_simple(nd, cnt, nullptr), what), H5Sclose);
+    } else {
+        // Nothing here, but this rank takes part in the collective read.
+        check(H5Sselect_none(fspace.get()), what);
+        const hsize_t one = 1;
+        mspace = H5Id(check_id(H5Screate_simple(1, &one, nullptr), what), H5Sclose);
+        check(H5Sselect_none(mspace.get()), what);
+        buf = &dummy;
+    }
+    H5Id dxpl = make_plist(H5P_DATASET_XFER, what);
+    check(H5Pset_dxpl_mpio(dxpl.get(), H5FD_MPIO_COLLECTIVE), what + ": cannot request collective I/O");
+    const hssize_t total = H5Sget_simple_extent_npoints(fspace.get());
+    if (total > 0) // an empty dataset has no storage to read from
+        check(H5Dread(dset, mem_type, mspace.get(), fspace.get(), dxpl.get(), buf), what);
+}
+
 } // namespace hemoscale::h5support

@@ -111,6 +111,12 @@ H5Id create_and_write_block(hid_t loc, const std::string& name, hid_t file_type,
                             const hsize_t* dims, const hsize_t* off, const hsize_t* cnt, bool local,
                             const void* data, const std::string& what);
 
+/// Reads this rank's block [off, off+cnt) of the open dataset `dset` collectively into `data` (C
+/// order, `mem_type`); a rank with an empty block (`local` false) still takes part. The mirror of
+/// create_and_write_block.
+void read_block(hid_t dset, hid_t mem_type, int nd, const hsize_t* off, const hsize_t* cnt, bool local, void* data,
+                const std::string& what);
+
 /// File access through MPI-IO on `comm`.
 H5Id mpio_fapl(MPI_Comm comm, const std::string& what);
 
