@@ -618,4 +618,105 @@ void TimeSeries::flush()
 
 const std::string& TimeSeries::csv_path() const { return impl_->csv; }
 
+// =============================================================================================
+// Serial series (meshes, particles)
+// =============================================================================================
+
+void write_file_atomic(const std::string& path, const std::string& text, const std::string& kind)
+{
+    write_text_atomic(path, text, kind);
+}
+
+struct SerialSeriesWriter::Impl {
+    std::string dir, prefix, name, path, tmp, what;
+    std::vector<std::string>* grids = nullptr;
+    H5Id file;
+    template <class T>
+    void dataset(const std::string& ds, hid_t type, const T* data, long rows, int cols, const std::string& units)
+    {
+        if (!file.valid()) throw Error("output " + prefix + ": dataset '" + ds + "' written outside begin()/end()");
+        const std::string w = what + ": dataset '" + ds + "'";
+        const hsize_t dims[2] = {hsize_t(rows), hsize_t(cols)};
+        H5Id space(check_id(H5Screate_simple(cols > 1 ? 2 : 1, dims, nullptr), w), H5Sclose);
+        H5Id set(check_id(H5Dcreate2(file.get(), ds.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                          w),
+                 H5Dclose);
+        if (rows > 0) check(H5Dwrite(set.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), w);
+        h5support::write_attribute(set.get(), "units", units, w);
+        set.close(w);
+    }
+};
+
+SerialSeriesWriter::SerialSeriesWriter(std::string dir, std::string prefix, std::vector<std::string>& grids)
+    : impl_(std::make_unique<Impl>())
+{
+    impl_->dir = std::move(dir);
+    impl_->prefix = std::move(prefix);
+    impl_->grids = &grids;
+}
+
+SerialSeriesWriter::~SerialSeriesWriter()
+{
+    // An output time left unfinished (an exception between begin and end): drop its temporary.
+    if (impl_->file.valid()) {
+        impl_->file = H5Id();
+        std::error_code ec;
+        fs::remove(impl_->tmp, ec);
+    }
+}
+
+void SerialSeriesWriter::begin(long step)
+{
+    h5_init();
+    std::error_code ec;
+    fs::create_directories(impl_->dir, ec);
+    if (ec) throw Error("cannot create the output folder '" + impl_->dir + "': " + ec.message());
+    impl_->name = step_name(impl_->prefix, step) + ".h5";
+    impl_->path = impl_->dir + "/" + impl_->name;
+    impl_->tmp = impl_->path + ".tmp";
+    impl_->what = "output '" + impl_->path + "'";
+    impl_->file = H5Id(check_id(H5Fcreate(impl_->tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT),
+                                "cannot create " + impl_->what),
+                       H5Fclose);
+}
+
+void SerialSeriesWriter::dataset(const std::string& name, const double* data, long rows, int cols,
+                                 const std::string& units)
+{
+    impl_->dataset(name, H5T_NATIVE_DOUBLE, data, rows, cols, units);
+}
+
+void SerialSeriesWriter::dataset(const std::string& name, const std::int64_t* data, long rows, int cols,
+                                 const std::string& units)
+{
+    impl_->dataset(name, H5T_NATIVE_INT64, data, rows, cols, units);
+}
+
+void SerialSeriesWriter::dataset(const std::string& name, const int* data, long rows, int cols,
+                                 const std::string& units)
+{
+    impl_->dataset(name, H5T_NATIVE_INT, data, rows, cols, units);
+}
+
+const std::string& SerialSeriesWriter::file_name() const { return impl_->name; }
+
+void SerialSeriesWriter::end(const std::string& grid_xml)
+{
+    if (!impl_->file.valid()) throw Error("output " + impl_->prefix + ": end() without begin()");
+    impl_->file.close("cannot close " + impl_->what);
+    std::error_code ec;
+    fs::rename(impl_->tmp, impl_->path, ec);
+    if (ec) {
+        fs::remove(impl_->tmp, ec);
+        throw Error("cannot create " + impl_->what + ": renaming its temporary file into place failed: " + ec.message());
+    }
+    const std::string stem = impl_->path.substr(0, impl_->path.size() - 3);
+    write_text_atomic(stem + ".xmf", std::string(xdmf_head) + grid_xml + xdmf_tail, "XDMF file");
+    impl_->grids->push_back(grid_xml);
+    std::string all = std::string(xdmf_head) + "    <Grid Name=\"" + impl_->prefix +
+                      "_series\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (const auto& g : *impl_->grids) all += g;
+    write_text_atomic(impl_->dir + "/" + impl_->prefix + ".xmf", all + "    </Grid>\n" + xdmf_tail, "XDMF series");
+}
+
 } // namespace hemoscale

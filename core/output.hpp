@@ -18,6 +18,7 @@
 #include <mpi.h>
 
 #include <array>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -83,6 +84,47 @@ public:
     void append(const std::vector<double>& row); ///< all ranks call with the same values
     void flush();
     const std::string& csv_path() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+/// Writes `text` to `path` through `<path>.tmp` and a rename, so a reader (ParaView polling a
+/// series) never sees a half-written file. Throws Error naming the file and the reason. `kind`
+/// names the file in the message ("XDMF file").
+void write_file_atomic(const std::string& path, const std::string& text, const std::string& kind);
+
+/// Unstructured output that one process writes alone (cell meshes, particles): per output time
+/// an HDF5 file `<dir>/<prefix>_<step, 9 digits>.h5`, written to `<file>.tmp` and renamed when it
+/// is complete, its XDMF `<prefix>_<step>.xmf`, and the temporal collection `<prefix>.xmf` of every
+/// time written so far, both through write_file_atomic. The caller describes its grid in XDMF
+/// (topology, geometry, attributes) pointing at file_name(); a crash leaves no half-written file.
+/// \code
+///   SerialSeriesWriter out(dir, "particles", grids);     // grids: the module's list, kept across times
+///   out.begin(step);
+///   out.dataset("position", x.data(), n, 3, "um");
+///   out.end(grid_xml_naming(out.file_name()));
+/// \endcode
+class SerialSeriesWriter {
+public:
+    /// `grids` holds the XDMF grid of every time written so far (owned by the caller, appended by end()).
+    SerialSeriesWriter(std::string dir, std::string prefix, std::vector<std::string>& grids);
+    ~SerialSeriesWriter();
+    SerialSeriesWriter(const SerialSeriesWriter&) = delete;
+    SerialSeriesWriter& operator=(const SerialSeriesWriter&) = delete;
+
+    /// Creates `<prefix>_<step>.h5.tmp` (and the folder).
+    void begin(long step);
+    /// A [rows][cols] dataset (1-D when cols is 1) with a string attribute `units`.
+    void dataset(const std::string& name, const double* data, long rows, int cols, const std::string& units);
+    void dataset(const std::string& name, const std::int64_t* data, long rows, int cols, const std::string& units);
+    void dataset(const std::string& name, const int* data, long rows, int cols, const std::string& units);
+    /// `<prefix>_<step>.h5`: the name XDMF DataItems refer to (relative to the folder).
+    const std::string& file_name() const;
+    /// Closes the HDF5 file and renames it into place, then writes this time's XDMF (`grid_xml`, a
+    /// `<Grid>` element) and the temporal collection of every grid so far.
+    void end(const std::string& grid_xml);
 
 private:
     struct Impl;
