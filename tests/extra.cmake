@@ -1,4 +1,6 @@
 # Tests that run the driver: bitwise reproducibility across threads and ranks, the deck reference.
+# Each has a TIMEOUT of its own, well above its usual time, so that a hang fails in minutes and not
+# at CTest's default 1500 s.
 set(compare ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_runs.sh)
 set(mpi_launch "${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe")
 set(test_env "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
@@ -10,18 +12,18 @@ foreach(scene bitwise_tube bitwise_box membrane_bitwise)
   add_test(NAME ${scene}_threads_1_vs_2
            COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t
                    "" "--threads 1" "" "--threads 2")
-  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
   add_test(NAME ${scene}_ranks_1_vs_2
            COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r
                    "" "--threads 1" "${mpi_launch}" "--threads 1")
-  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 
 # docs/parameters.md must be what `hemoscale deck-reference` prints (regenerate it when this fails).
 add_test(NAME deck_reference_is_current
          COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:hemoscale> -DDOC=${PROJECT_SOURCE_DIR}/docs/parameters.md
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_reference.cmake)
-set_tests_properties(deck_reference_is_current PROPERTIES LABELS "unit" ENVIRONMENT "${test_env}")
+set_tests_properties(deck_reference_is_current PROPERTIES TIMEOUT 60 LABELS "unit" ENVIRONMENT "${test_env}")
 
 # The checkpoint tests on two ranks (different slab splits on write and read).
 if(TARGET test_checkpoint)
@@ -32,7 +34,7 @@ endif()
 add_test(NAME restart_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart "${mpi_launch}")
-set_tests_properties(restart_bitwise PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(restart_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 
 # Particles (brownian_ld + particle_fluid): bitwise 1 vs 2 threads and 1 vs 2 ranks; on 2 ranks
 # particles must have moved between the slabs (the series column particles.rank_changes > 0).
@@ -40,11 +42,11 @@ foreach(scene particles_box particles_tube)
   set(deck ${PROJECT_SOURCE_DIR}/inputs/${scene}.yaml)
   add_test(NAME ${scene}_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t "" "--threads 1" "" "--threads 2")
-  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
   add_test(NAME ${scene}_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r "" "--threads 1" "${mpi_launch}" "--threads 1"
            particles.rank_changes)
-  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 
 # Two-way coupled particles + fluid (inertial, particles crossing slabs): the same restart checks,
@@ -52,7 +54,7 @@ endforeach()
 add_test(NAME restart_particles_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_particles.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_particles "${mpi_launch}")
-set_tests_properties(restart_particles_bitwise PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(restart_particles_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 
 # SlabDecomposition's gathers, variable exchange and vector sum on two ranks.
 if(TARGET test_decomposition)
@@ -64,15 +66,15 @@ endif()
 add_test(NAME radial_run_and_analyze
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/radial_run_analyze.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/radial_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/radial_analyze)
-set_tests_properties(radial_run_and_analyze PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(radial_run_and_analyze PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
 set(deck ${CMAKE_CURRENT_SOURCE_DIR}/decks/radial_tube.yaml)
 add_test(NAME radial_tube_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
          ${CMAKE_CURRENT_BINARY_DIR}/out/radial_tube_t "" "--threads 1" "" "--threads 2")
-set_tests_properties(radial_tube_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(radial_tube_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
 add_test(NAME radial_tube_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
          ${CMAKE_CURRENT_BINARY_DIR}/out/radial_tube_r "" "--threads 1" "${mpi_launch}" "--threads 1"
          particles.rank_changes)
-set_tests_properties(radial_tube_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(radial_tube_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # Particles split over 2 ranks gathered by id: the same samples as replicated ones.
 if(TARGET test_radial_module)
   hemoscale_add_test(test_radial_module SOURCES unit/radial_analysis/test_radial_module.cpp LABELS unit RANKS 2 THREADS 1)
@@ -84,11 +86,11 @@ foreach(scene contact_tube contact_cells)
   set(deck ${deck_${scene}})
   add_test(NAME ${scene}_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t "" "--threads 1" "" "--threads 2")
-  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
   add_test(NAME ${scene}_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r "" "--threads 1" "${mpi_launch}" "--threads 1"
            particles.rank_changes)
-  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+  set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 
 # `hemoscale info` sets the modules up, so it reports numbers that need several modules: the
@@ -96,7 +98,7 @@ endforeach()
 # tube_hct0: k = 2 beta^2 D_e = 2 (2e6)^2 1e7 kT(310 K) = 0.3424 N/m, zeta = 3 pi 1.2 cP 100 nm =
 # 1.131e-9 kg/s, dt = 2.08e-7 s (docs/units.md): 31.49.
 add_test(NAME info_reports_contact_margin COMMAND $<TARGET_FILE:hemoscale> info ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml)
-set_tests_properties(info_reports_contact_margin PROPERTIES LABELS "unit" ENVIRONMENT "${test_env}"
+set_tests_properties(info_reports_contact_margin PROPERTIES TIMEOUT 60 LABELS "unit" ENVIRONMENT "${test_env}"
                      PASS_REGULAR_EXPRESSION "particle_wall.explicit_ratio +31\\.5")
 
 # resolved.yaml (every default filled in) loads back as a deck, for every module of the paper's
@@ -104,4 +106,11 @@ set_tests_properties(info_reports_contact_margin PROPERTIES LABELS "unit" ENVIRO
 add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
-set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+set_tests_properties(resolved_deck_reloads PROPERTIES TIMEOUT 300 LABELS "verification" ENVIRONMENT "${test_env}")
+
+# Every bad command-line value (steps, threads, --set form, restart path, bench options) is refused
+# with its bound and how to fix it; good values run (issue 13).
+add_test(NAME bad_command_line_values
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_cli.sh $<TARGET_FILE:hemoscale> ${deck_bitwise_box}
+                 ${CMAKE_CURRENT_BINARY_DIR}/out/bad_cli)
+set_tests_properties(bad_command_line_values PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")

@@ -86,6 +86,7 @@ std::string fmt_time(double s)
 
 volatile std::sig_atomic_t g_signal = 0;
 extern "C" void on_signal(int sig) { g_signal = sig; }
+bool g_handlers = false; // installed by catch_signals() (the driver, before set-up) or by run()
 
 std::string json_escape(const std::string& s)
 {
@@ -309,22 +310,56 @@ void Simulation::advance(long n)
     }
 }
 
+void Simulation::catch_signals()
+{
+    if (g_handlers) return;
+    g_signal = 0;
+    // std::signal replaces an inherited SIG_IGN too (a script's background job ignores SIGINT).
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    g_handlers = true;
+}
+
 long Simulation::run()
 {
     using clock = std::chrono::steady_clock;
     double work = 0.0;
     for (const auto& m : scheduler_.modules()) work += m->work_per_step();
     const bool tty = log::is_terminal();
+    // Handlers installed here only if the driver did not install them before set-up; then they
+    // are restored at the end.
+    const bool own_handlers = !g_handlers;
+    using handler = void (*)(int);
+    handler old_int = SIG_DFL, old_term = SIG_DFL;
+    if (own_handlers) {
+        g_signal = 0;
+        old_int = std::signal(SIGINT, on_signal);
+        old_term = std::signal(SIGTERM, on_signal);
+    }
+    int nranks = 1;
+    MPI_Comm_size(comm_, &nranks);
+    {
+        // A signal during set-up stops the run before its first step (and its initial output):
+        // nothing was computed, so no checkpoint is written.
+        int sig = int(g_signal), any = sig;
+        if (nranks > 1) MPI_Allreduce(&sig, &any, 1, MPI_INT, MPI_MAX, comm_);
+        if (any) {
+            interrupted_ = any;
+            g_signal = 0; // consumed: this run stops for it
+            if (own_handlers) {
+                std::signal(SIGINT, old_int);
+                std::signal(SIGTERM, old_term);
+            }
+            log::info(log::fmt("stopped by signal ", any, " during set-up, before step ", step_,
+                               "; no checkpoint written (nothing was computed); run the command again to start"));
+            return 0;
+        }
+    }
     log::info(log::fmt("running ", total_steps_, " steps of dt = ", units_.dt(), " s (", duration_,
                        " s simulated) -> ", out_dir_));
     const bool fresh = options_.restart.empty();
     if (write_fields_ && fresh) write_output();
     if (series_ && fresh) write_series();
-    g_signal = 0;
-    auto old_int = std::signal(SIGINT, on_signal);
-    auto old_term = std::signal(SIGTERM, on_signal);
-    int nranks = 1;
-    MPI_Comm_size(comm_, &nranks);
     const auto t0 = clock::now();
     auto last = t0;
     const long start = step_;
@@ -343,6 +378,7 @@ long Simulation::run()
             if (any && !last_step) {
                 const std::string path = write_checkpoint();
                 interrupted_ = any;
+                g_signal = 0; // consumed: this run stops for it
                 if (tty && options_.progress && log::rank() == 0) std::cout << std::endl;
                 log::info(log::fmt("stopped by signal ", any, " at step ", step_, "; checkpoint ", path,
                                    "\ncontinue with: hemoscale run ", deck_.file(), " --restart ", path,
@@ -370,8 +406,10 @@ long Simulation::run()
             while (next_log_pct <= pct) next_log_pct += 10;
         }
     }
-    std::signal(SIGINT, old_int);
-    std::signal(SIGTERM, old_term);
+    if (own_handlers) {
+        std::signal(SIGINT, old_int);
+        std::signal(SIGTERM, old_term);
+    }
     {
         const StepInfo end{step_, step_ * units_.dt(), units_.dt(), 0, 1};
         for (const auto& m : scheduler_.modules()) m->finish(end, out_dir_);
@@ -414,7 +452,58 @@ Report Simulation::report() const
     r.add("scene", "temperature", physics_.temperature, "K");
     r.add("scene", "kT", physics_.kT(), "J");
     for (const auto& m : scheduler_.modules()) m->report(r);
+    report_dimensionless(r);
     return r;
+}
+
+void Simulation::report_dimensionless(Report& r) const
+{
+    // The paper's numbers (its physical-problem section), read from what the modules reported:
+    // mu and gamma_w from the first fluid, G_s from the first membrane (else the paper's), d_p
+    // from the first particles. Left out without a driven fluid (no gamma_w).
+    const Module *fluid = nullptr, *cells = nullptr, *particles = nullptr;
+    for (const auto& m : scheduler_.modules()) {
+        if (!fluid && m->type() == "fluid_lbm") fluid = m.get();
+        if (!cells && m->type() == "membrane_sl") cells = m.get();
+        if (!particles && m->type() == "brownian_ld") particles = m.get();
+    }
+    if (!fluid) return;
+    const auto* mu = r.find(fluid->name(), "viscosity");
+    const auto* gw = r.find(fluid->name(), "wall_shear_rate");
+    if (!mu || !gw || !(gw->value > 0)) return;
+    const auto* gs = cells ? r.find(cells->name(), "shear_modulus") : nullptr;
+    DimensionlessInput in;
+    in.viscosity = mu->value;
+    in.wall_shear_rate = gw->value;
+    in.shear_modulus = gs ? gs->value : in.shear_modulus;
+    in.kT = physics_.kT();
+    if (domain_.shape() != Shape::Box) in.vessel = domain_.width();
+    if (particles)
+        if (const auto* dp = r.find(particles->name(), "diameter")) in.particle = dp->value;
+    const Dimensionless d = dimensionless_numbers(in);
+    const std::string g = "dimensionless";
+    r.add(g, "a_RBC", in.a_rbc, "m", "the paper's effective hydrodynamic radius of an RBC");
+    r.add(g, "G", in.shear_modulus, "N/m", gs ? "shear modulus of membrane '" + cells->name() + "'"
+                                              : "the paper's shear modulus (no cells in the scene)");
+    r.add(g, "Ca", d.ca, "", "mu gamma_w a_RBC / G");
+    if (in.particle > 0) {
+        r.add(g, "Pe", d.pe, "", "3 pi mu gamma_w d_p a_RBC^2 / kT");
+        r.add(g, "dp_star", d.dp_star, "", "d_p / a_RBC");
+    }
+    if (in.vessel > 0) r.add(g, "dv_star", d.dv_star, "", "a_RBC / d_v");
+    r.text(g, "G_source", gs ? "membrane " + cells->name() : "paper (no cells)");
+}
+
+Dimensionless dimensionless_numbers(const DimensionlessInput& in)
+{
+    Dimensionless d;
+    d.ca = in.viscosity * in.wall_shear_rate * in.a_rbc / in.shear_modulus;
+    d.pe = in.particle > 0 && in.kT > 0
+               ? 3.0 * M_PI * in.viscosity * in.wall_shear_rate * in.particle * in.a_rbc * in.a_rbc / in.kT
+               : 0.0;
+    d.dp_star = in.particle / in.a_rbc;
+    d.dv_star = in.vessel > 0 ? in.a_rbc / in.vessel : 0.0;
+    return d;
 }
 
 std::string Simulation::info(bool json) const

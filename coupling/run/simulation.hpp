@@ -29,6 +29,24 @@ struct RunOptions {
     std::string restart;    ///< checkpoint to continue from
 };
 
+/// The paper's dimensionless numbers (its physical-problem section; docs/units.md), SI inputs.
+struct DimensionlessInput {
+    double viscosity = 0;         ///< mu (Pa s)
+    double wall_shear_rate = 0;   ///< gamma_w (1/s)
+    double a_rbc = 2.9e-6;        ///< the paper's effective hydrodynamic RBC radius (m)
+    double shear_modulus = 6.3e-6;///< G_s (N/m): the cells' when there are cells, else the paper's
+    double kT = 0;                ///< J
+    double particle = 0;          ///< d_p (m), 0 without particles
+    double vessel = 0;            ///< d_v (m), 0 for a box
+};
+struct Dimensionless {
+    double ca = 0;      ///< mu gamma_w a_RBC / G_s
+    double pe = 0;      ///< 3 pi mu gamma_w d_p a_RBC^2 / kT (0 without particles)
+    double dv_star = 0; ///< a_RBC / d_v (0 for a box)
+    double dp_star = 0; ///< d_p / a_RBC
+};
+Dimensionless dimensionless_numbers(const DimensionlessInput& in);
+
 class Simulation {
 public:
     /// Validates every section and builds the modules (nothing large is allocated yet).
@@ -47,6 +65,10 @@ public:
     /// or SIGTERM writes a checkpoint and returns early (interrupted() then gives the signal).
     long run();
     int interrupted() const { return interrupted_; }
+    /// Install the SIGINT/SIGTERM handlers now (the driver calls this before loading the deck), so
+    /// that a signal during set-up stops the run cleanly at the start of run(), without a
+    /// checkpoint; they stay installed for the rest of the process.
+    static void catch_signals();
     /// Write a checkpoint of every module now (collective); returns its path.
     std::string write_checkpoint();
     /// Continue from a checkpoint (after setup; collective).
@@ -64,6 +86,8 @@ public:
     const std::string& name() const { return name_; }
     /// Derived numbers of the scene and of every module.
     Report report() const;
+    /// Adds the paper's Ca, Pe, d_v*, d_p* (group "dimensionless") from the modules' reports.
+    void report_dimensionless(Report& r) const;
     /// "module: hash" lines of every module's state_hash() (bitwise reproducibility checks).
     std::string state_hashes();
     /// `hemoscale info` as text or JSON.

@@ -33,10 +33,20 @@ if msg=$($exe run "$deck" --quiet --out "$out/x" --restart "$out/bad.h5" 2>&1); 
   echo "FAIL: a corrupted checkpoint was accepted"; exit 1; fi
 echo "corrupted: $msg"
 echo "$msg" | grep -qiE "corrupt|unreadable" || { echo "FAIL: no clear message"; exit 1; }
-# SIGINT: a long run stops cleanly with a checkpoint and says how to continue.
+# SIGINT: a long run stops cleanly with a checkpoint and says how to continue. Job control (set -m)
+# so that the background run does not start with SIGINT ignored; the signal is sent once the run
+# says it is stepping ("running N steps"), not after a fixed delay that a slow set-up can outlast.
+set -m
 $exe run "$deck" --quiet --out "$out/sig" --threads 1 --steps 100000000 > "$out/sig.log" 2>&1 &
 pid=$!
-sleep 3
+set +m
+for _ in $(seq 1 600); do
+  grep -q "^running " "$out/sig.log" 2>/dev/null && break
+  kill -0 $pid 2>/dev/null || break
+  sleep 0.2
+done
+grep -q "^running " "$out/sig.log" || { echo "FAIL: the run did not start stepping within 120 s"; cat "$out/sig.log"; kill -KILL $pid; exit 1; }
+sleep 0.5
 kill -INT $pid
 rc=0; wait $pid || rc=$?
 cat "$out/sig.log" | tail -3
