@@ -130,6 +130,9 @@ int run_bench_table(const BenchOptions& o, const std::string& exe)
 
 int run_bench(const BenchOptions& o, MPI_Comm comm)
 {
+    if (!o.args.empty())
+        throw Error("hemoscale bench " + o.what + " takes no positional arguments (got '" + o.args.front() +
+                    "'); its options are --size, --repeats, --steps, --particles (see hemoscale bench --help)");
     if (o.what == "particles") return run_bench_particles(o, comm);
     if (o.what != "fluid") throw Error("unknown benchmark '" + o.what + "' (known: fluid, particles)");
     if (o.steps < 2 || o.steps % 2) throw Error("--steps must be even and >= 2 (the AA pattern pairs steps)");
@@ -165,6 +168,21 @@ int run_bench(const BenchOptions& o, MPI_Comm comm)
                     rt.best, rt.median, rt.worst, rt.best / roof, rt.best / rb.best);
     }
     return 0;
+}
+
+long bench_count(const std::string& text, const std::string& what, long lo, long hi)
+{
+    std::size_t used = 0;
+    long n = 0;
+    try {
+        n = std::stol(text, &used);
+    } catch (const std::exception&) {
+        used = 0;
+    }
+    if (used == 0 || used != text.size() || n < lo || n > hi)
+        throw Error("hemoscale bench: " + what + " '" + text + "' must be a whole number from " + std::to_string(lo) +
+                    " to " + std::to_string(hi) + " (see hemoscale bench --help)");
+    return n;
 }
 
 } // namespace hemoscale

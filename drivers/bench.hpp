@@ -16,7 +16,23 @@ struct BenchOptions {
     int repeats = 5;
     int steps = 20;
     long particles = 100000;       ///< bench particles
+    std::vector<std::string> args; ///< bench membrane / contact: their positional numbers
 };
+
+/// A positional count of `hemoscale bench membrane|contact`: a whole number in [lo, hi], else an
+/// Error naming the argument, the bound and an example.
+long bench_count(const std::string& text, const std::string& what, long lo, long hi);
+
+/// `hemoscale bench membrane [cells] [vertices] [evaluations] --threads n`: membrane force
+/// evaluations per second in this process (docs/membrane.md).
+int run_bench_membrane(const std::vector<std::string>& args);
+
+/// `hemoscale bench membrane ...` without --threads: rounds of child processes
+/// `<hemoscale> bench membrane ... --threads 1|2`, the 2-over-1 speed-up of each round.
+int run_bench_membrane_table(const std::vector<std::string>& args, const std::string& hemoscale);
+
+/// `hemoscale bench contact [evaluations] | hard [steps] [depth_kT]` (docs/contact.md).
+int run_bench_contact(const std::vector<std::string>& args, MPI_Comm comm);
 
 /// `hemoscale bench particles`: `particles` two-way coupled particles on a box^3 fluid (--size), in this
 /// process; per-phase times of one run, the particle phases against the fluid step.

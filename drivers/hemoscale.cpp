@@ -16,6 +16,7 @@
 #include <Kokkos_Core.hpp>
 
 #include <filesystem>
+#include <limits>
 #include <iostream>
 
 using namespace hemoscale;
@@ -42,6 +43,61 @@ std::string deck_reference(const Registry& reg)
     return s;
 }
 
+/// A whole number in [lo, hi], with the bound and how to fix it in the message (CLI11 prefixes the option).
+CLI::Validator whole_in(long lo, long hi, const std::string& fix)
+{
+    return CLI::Validator(
+        [lo, hi, fix](std::string& v) -> std::string {
+            std::size_t used = 0;
+            long n = 0;
+            try {
+                n = std::stol(v, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used == 0 || used != v.size())
+                return "'" + v + "' is not a whole number; " + fix;
+            if (n < lo || n > hi)
+                return std::to_string(n) + " is out of range: it must be " +
+                       (hi == std::numeric_limits<long>::max() ? "at least " + std::to_string(lo)
+                                                                : "from " + std::to_string(lo) + " to " + std::to_string(hi)) +
+                       "; " + fix;
+            return {};
+        },
+        "", "WHOLE_IN");
+}
+
+/// --set key.path=value: the form is checked here, before MPI and Kokkos start; the key and the value
+/// are checked against the deck by Deck::set and the schemas.
+CLI::Validator assignment()
+{
+    return CLI::Validator(
+        [](std::string& v) -> std::string {
+            const auto eq = v.find('=');
+            if (eq == std::string::npos)
+                return "'" + v + "' has no '='; write --set key.path=value, e.g. --set modules.fluid.tau=0.8";
+            if (v.find_first_not_of(" \t") == eq)
+                return "'" + v + "' has no key before '='; write --set key.path=value, e.g. --set time.steps=100";
+            return {};
+        },
+        "", "ASSIGNMENT");
+}
+
+/// A checkpoint to restart from must be a readable regular file.
+CLI::Validator checkpoint_file()
+{
+    return CLI::Validator(
+        [](std::string& v) -> std::string {
+            std::error_code ec;
+            if (!std::filesystem::exists(v, ec))
+                return "no file '" + v + "'; give a checkpoint_<step>.h5 that a run wrote (in its output folder)";
+            if (!std::filesystem::is_regular_file(v, ec))
+                return "'" + v + "' is not a regular file; give a checkpoint_<step>.h5 that a run wrote";
+            return {};
+        },
+        "", "CHECKPOINT");
+}
+
 } // namespace
 
 int main(int argc, char** argv)
@@ -55,34 +111,38 @@ int main(int argc, char** argv)
     int threads = -1;
     bool json = false, quiet = false, hash = false, no_setup = false;
 
+    constexpr long max_long = std::numeric_limits<long>::max();
+    const auto threads_ok = whole_in(1, 4096, "give the number of threads, e.g. --threads 2, or leave it out for OMP_NUM_THREADS");
     auto* run = app.add_subcommand("run", "Run a scene from an input deck");
     run->add_option("deck", deck_path, "YAML input deck")->required();
-    run->add_option("--set", sets, "Override a deck value: --set modules.fluid.tau=0.8 (repeatable)");
+    run->add_option("--set", sets, "Override a deck value: --set modules.fluid.tau=0.8 (repeatable)")->check(assignment());
     run->add_option("--out", out_dir, "Output folder (default: output.dir or out/<scene.name>)");
-    run->add_option("--steps", steps, "Run this many steps instead of the deck's duration");
-    run->add_option("--threads", threads, "Kokkos threads (default: OMP_NUM_THREADS or all cores)");
+    run->add_option("--steps", steps, "Run this many steps instead of the deck's duration")
+        ->check(whole_in(1, max_long, "give the number of steps to run, e.g. --steps 100, or leave it out for the deck's duration"));
+    run->add_option("--threads", threads, "Kokkos threads (default: OMP_NUM_THREADS or all cores)")->check(threads_ok);
     run->add_flag("--quiet", quiet, "No progress output");
-    run->add_option("--restart", restart, "Continue from this checkpoint (checkpoint_<step>.h5)");
+    run->add_option("--restart", restart, "Continue from this checkpoint (checkpoint_<step>.h5)")->check(checkpoint_file());
     run->add_flag("--state-hash", hash, "Print a hash of every module's final state (reproducibility checks)");
 
     auto* info = app.add_subcommand("info", "Print the resolved scene, derived numbers and cost estimate");
     info->add_option("deck", deck_path, "YAML input deck")->required();
-    info->add_option("--set", sets, "Override a deck value (repeatable)");
+    info->add_option("--set", sets, "Override a deck value (repeatable)")->check(assignment());
     info->add_flag("--json", json, "Machine-readable output");
     info->add_flag("--no-setup", no_setup, "Do not set the modules up (set-up allocates; skipped above 4 GiB anyway)");
-    info->add_option("--threads", threads, "Kokkos threads");
+    info->add_option("--threads", threads, "Kokkos threads")->check(threads_ok);
 
     BenchOptions bopt;
-    auto* bench = app.add_subcommand("bench", "Benchmarks (fluid: MLUPS against the measured memory bandwidth; particles: coupled particle updates/s against the fluid step)");
-    bench->add_option("what", bopt.what, "What to benchmark: fluid, particles")->required()->check(CLI::IsMember({"fluid", "particles"}));
-    bench->add_option("--particles", bopt.particles, "bench particles: particle count (default 1e5)");
+    auto* bench = app.add_subcommand("bench", "Benchmarks (fluid: MLUPS against the measured memory bandwidth; particles: coupled particle updates/s against the fluid step; membrane: force evaluations/s; contact: contact evaluations/s, or its hard case)");
+    bench->add_option("what", bopt.what, "What to benchmark: fluid, particles, membrane, contact")->required()->check(CLI::IsMember({"fluid", "particles", "membrane", "contact"}));
+    bench->add_option("args", bopt.args, "membrane: [cells=100] [vertices=613] [evaluations=200]; contact: [evaluations=20] | hard [steps=100000] [depth_kT=1e8]");
+    bench->add_option("--particles", bopt.particles, "bench particles: particle count (default 1e5)")->check(whole_in(1, max_long, "give a particle count, e.g. --particles 100000"));
     bench->add_flag("--json", bopt.json, "Machine-readable output");
-    bench->add_option("--size", bopt.box, "Periodic box edge in nodes (default 128)");
-    bench->add_option("--repeats", bopt.repeats, "Repeats per case; the best is reported (default 5)");
-    bench->add_option("--steps", bopt.steps, "Steps per repeat (default 20, even)");
+    bench->add_option("--size", bopt.box, "Periodic box edge in nodes (default 128)")->check(whole_in(4, 4096, "give the box edge in nodes, e.g. --size 64"));
+    bench->add_option("--repeats", bopt.repeats, "Repeats per case; the best is reported (default 5)")->check(whole_in(1, 1000, "e.g. --repeats 5"));
+    bench->add_option("--steps", bopt.steps, "Steps per repeat (default 20, even)")->check(whole_in(2, 1000000, "give an even number of steps (the AA pattern pairs them), e.g. --steps 20"));
     bench->add_flag("--single", bopt.single, "Measure in this process at its thread count only (--threads)");
-    bench->add_option("--threads", threads, "Kokkos threads (with --single)");
-    bench->add_option("--thread-counts", bopt.threads, "Thread counts of the table (default 1 2)");
+    bench->add_option("--threads", threads, "Kokkos threads (with --single; membrane: one measurement at this count instead of the 1-vs-2 rounds)")->check(threads_ok);
+    bench->add_option("--thread-counts", bopt.threads, "Thread counts of the table (default 1 2)")->check(threads_ok);
 
     AnalyzeOptions aopt;
     auto* analyze = app.add_subcommand("analyze", "Radial concentration and diffusivity (docs/analysis.md) from a run's "
@@ -103,16 +163,20 @@ int main(int argc, char** argv)
         return app.exit(e);
     }
 
-    if (*bench && !bopt.single && bopt.what != "particles") {
+    if (*bench && ((bopt.what == "fluid" && !bopt.single) || (bopt.what == "membrane" && threads < 0))) {
         // One child process per thread count, started before MPI and Kokkos exist in this one.
         try {
-            return run_bench_table(bopt, std::filesystem::read_symlink("/proc/self/exe").string());
+            const std::string self = std::filesystem::read_symlink("/proc/self/exe").string();
+            if (bopt.what == "membrane") return run_bench_membrane_table(bopt.args, self);
+            return run_bench_table(bopt, self);
         } catch (const Error& e) {
             std::cerr << "hemoscale: error: " << e.what() << std::endl;
             return 1;
         }
     }
     Environment env(argc, argv, threads);
+    // Before set-up: a signal while the deck loads or the modules allocate stops the run cleanly.
+    if (*run) Simulation::catch_signals();
     int rc = 0;
     try {
         Registry registry;
@@ -122,7 +186,9 @@ int main(int argc, char** argv)
         } else if (*analyze) {
             rc = run_analyze(aopt, registry, env.comm());
         } else if (*bench) {
-            rc = run_bench(bopt, env.comm());
+            if (bopt.what == "membrane") rc = run_bench_membrane(bopt.args);
+            else if (bopt.what == "contact") rc = run_bench_contact(bopt.args, env.comm());
+            else rc = run_bench(bopt, env.comm());
         } else {
             Deck deck = load_deck(deck_path, sets);
             RunOptions opt;

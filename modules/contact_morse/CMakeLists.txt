@@ -4,6 +4,3 @@ target_link_libraries(hemoscale_contact_morse PUBLIC hemoscale_core)
 # Bitwise results across thread counts: no fused multiply-add contraction (see membrane_sl).
 target_compile_options(hemoscale_contact_morse PRIVATE -ffp-contract=off)
 
-# Not a test: contact evaluations per second and the long hard case (docs/contact.md).
-add_executable(hemoscale_bench_contact bench_contact.cpp)
-target_link_libraries(hemoscale_bench_contact PRIVATE hemoscale_registry)

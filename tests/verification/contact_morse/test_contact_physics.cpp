@@ -152,7 +152,7 @@ TEST(ContactHardCases, ParticlesDrivenAgainstTheWallKeepTheirDistanceAtThePapers
 {
     // 10 nm particles at the fluid step of a 0.5 um lattice (3.5e-8 s), pushed toward +y by 20 pN
     // (47 kT of work across the 10 nm gap). Explicit Euler ratio dt k/(2 zeta) = 53 (1e7 kT) and
-    // 530 (1e8 kT). 1e4 steps; 1e5: `hemoscale_bench_contact hard` (docs/contact.md).
+    // 530 (1e8 kT). 1e4 steps; 1e5: `hemoscale bench contact hard` (docs/contact.md).
     for (double depth : {1e7, 1e8}) {
         Scene s(pressed_particles(depth, "[0, 20, 0]", "{region: uniform, radius_fraction: 0.95}"));
         const Morse m = s.contact->particle_wall();

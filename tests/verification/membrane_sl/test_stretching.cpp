@@ -22,7 +22,7 @@
 #include "core/log.hpp"
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
-#include "modules/membrane_sl/stretching.hpp"
+#include "drivers/experiments/stretching.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// hemoscale — modules/membrane_sl/stretching.cpp
+// hemoscale — drivers/experiments/stretching.cpp
 #include "stretching.hpp"
 
 #include "core/error.hpp"

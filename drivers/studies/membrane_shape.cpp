@@ -1,4 +1,4 @@
-// hemoscale — modules/membrane_sl/study_shape.cpp
+// hemoscale — drivers/studies/membrane_shape.cpp
 // Relaxed-shape study (not a test): the cell of test_relaxed_shape relaxed with several bending
 // settings; prints the shape against Evans-Fung (validation-data.md section 2), the energy terms
 // and the drift of the last quarter of the run (is it at equilibrium?).
@@ -6,7 +6,7 @@
 // e.g. hemoscale_membrane_shape 8000 "613|formula|2.4e-19 J" "613|0|2.4e-19 J" "613|5.17|2.4e-19 J"
 // Nv may be "file:PATH" (an OFF/PLY mesh in um); HEMOSCALE_SHAPE_OFF=STEM writes STEM_start.off and
 // STEM_end.off (the reference and the relaxed cell) for inspection. E_B is 0 for theta0: reference.
-#include "membrane_sl.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
 
 #include "core/deck.hpp"
 #include "core/environment.hpp"

@@ -1,13 +1,17 @@
-// hemoscale — modules/membrane_sl/bench_membrane.cpp
-// Membrane force evaluations per second (all terms, gathered; not a test):
-//   hemoscale_bench_membrane [cells = 100] [vertices = 613] [evaluations = 200] [--threads n]
-// Without --threads: rounds of 1 then 2 threads (child processes of this executable, one after
-// the other), the 2-over-1 speed-up of each round and the load average, so that on a shared
-// machine the ratio comes from measurements taken together (HEMOSCALE_BENCH_ROUNDS, default 3).
-#include "forces.hpp"
-#include "model.hpp"
+// hemoscale — drivers/bench_membrane.cpp
+// `hemoscale bench membrane`: membrane force evaluations per second (all terms, gathered; not a test):
+//   hemoscale bench membrane [cells = 100] [vertices = 613] [evaluations = 200] [--threads n]
+// Without --threads: rounds of 1 then 2 threads (child processes `hemoscale bench membrane ...
+// --threads n`, one after the other), the 2-over-1 speed-up of each round and the load average, so
+// that on a shared machine the ratio comes from measurements taken together (HEMOSCALE_BENCH_ROUNDS,
+// default 3).
+#include "bench.hpp"
+
+#include "modules/membrane_sl/forces.hpp"
+#include "modules/membrane_sl/model.hpp"
 
 #include "core/environment.hpp"
+#include "core/error.hpp"
 #include "core/units.hpp"
 
 #include <algorithm>
@@ -21,8 +25,9 @@
 
 #include <unistd.h>
 
-using namespace hemoscale;
-using namespace hemoscale::membrane_sl;
+namespace hemoscale {
+
+using namespace membrane_sl;
 
 namespace {
 
@@ -39,24 +44,20 @@ double child(const std::string& exe, const std::string& args, int threads, std::
 {
     const std::string cmd = exe + args + " --threads " + std::to_string(threads);
     FILE* p = popen(cmd.c_str(), "r");
-    if (!p) {
-        std::fprintf(stderr, "cannot start %s\n", cmd.c_str());
-        std::exit(1);
-    }
+    if (!p) throw Error("cannot start " + cmd);
     char buf[4096];
     line.clear();
     while (std::fgets(buf, sizeof buf, p)) line += buf;
-    if (pclose(p) != 0) {
-        std::fprintf(stderr, "%s failed:\n%s", cmd.c_str(), line.c_str());
-        std::exit(1);
-    }
+    if (pclose(p) != 0) throw Error(cmd + " failed:\n" + line);
     const auto k = line.find("): ");
     return k == std::string::npos ? 0.0 : std::strtod(line.c_str() + k + 3, nullptr);
 }
 
-int table(const std::vector<std::string>& pos)
+} // namespace
+
+int run_bench_membrane_table(const std::vector<std::string>& pos, const std::string& hemoscale)
 {
-    const std::string exe = std::filesystem::read_symlink("/proc/self/exe").string();
+    const std::string exe = hemoscale + " bench membrane";
     std::string args;
     for (const auto& a : pos) args += " " + a;
     const char* r = std::getenv("HEMOSCALE_BENCH_ROUNDS");
@@ -77,22 +78,12 @@ int table(const std::vector<std::string>& pos)
     return 0;
 }
 
-} // namespace
-
-int main(int argc, char** argv)
+int run_bench_membrane(const std::vector<std::string>& pos)
 {
-    int threads = -1;
-    std::vector<std::string> pos;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-        else pos.push_back(a);
-    }
-    if (threads < 0) return table(pos);
-    Environment env(argc, argv, threads);
-    const int ncells = pos.size() > 0 ? std::atoi(pos[0].c_str()) : 100;
-    const int nv = pos.size() > 1 ? std::atoi(pos[1].c_str()) : 613;
-    const int evals = pos.size() > 2 ? std::atoi(pos[2].c_str()) : 200;
+    if (pos.size() > 3) throw Error("hemoscale bench membrane takes at most 3 numbers: [cells] [vertices] [evaluations]");
+    const int ncells = pos.size() > 0 ? bench_count(pos[0], "cells", 1, 10000) : 100;
+    const int nv = pos.size() > 1 ? bench_count(pos[1], "vertices", 12, 100000) : 613;
+    const int evals = pos.size() > 2 ? bench_count(pos[2], "evaluations", 1, 1000000) : 200;
     GeneratorOptions o;
     o.vertices = nv;
     TriMesh ref = generate_rbc(o);
@@ -130,3 +121,5 @@ int main(int argc, char** argv)
                 per * 1e3, 1.0 / per, cells.nv / per * 1e-6);
     return 0;
 }
+
+} // namespace hemoscale

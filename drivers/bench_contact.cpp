@@ -1,18 +1,20 @@
-// hemoscale — modules/contact_morse/bench_contact.cpp
-// Not a test. Contact evaluations per second (particles near cells, in one run):
-//   hemoscale_bench_contact [evaluations = 20] [--threads n]
+// hemoscale — drivers/bench_contact.cpp
+// `hemoscale bench contact`, not a test. Contact evaluations per second (particles near cells, in one run):
+//   hemoscale bench contact [evaluations = 20] [--threads n]
 //     50 cells of 613 vertices in a periodic box, 1e4, 2e4 and 4e4 particles of 10 nm within
 //     0.1 um of the cells' surfaces; prints the fastest evaluation, evaluations/s and the ratio of the times.
-//   hemoscale_bench_contact hard [steps = 100000] [depth_kT = 1e8] [--threads n]
+//   hemoscale bench contact hard [steps = 100000] [depth_kT = 1e8] [--threads n]
 //     The hard case of tests/verification/contact_morse at full length: 400 particles of 10 nm
 //     pushed by 20 pN onto the tube wall at the fluid step; prints the minimum distance and NaNs.
-#include "contact_morse.hpp"
+#include "bench.hpp"
+#include "register_all.hpp"
 
 #include "core/deck.hpp"
-#include "core/environment.hpp"
+#include "core/error.hpp"
 #include "coupling/run/simulation.hpp"
-#include "drivers/register_all.hpp"
 #include "modules/brownian_ld/brownian_ld.hpp"
+#include "modules/contact_morse/contact_morse.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -23,7 +25,7 @@
 #include <random>
 #include <string>
 
-using namespace hemoscale;
+namespace hemoscale {
 
 namespace {
 
@@ -31,19 +33,19 @@ struct Built {
     Registry reg;
     std::unique_ptr<Deck> deck;
     std::unique_ptr<Simulation> sim;
-    explicit Built(const std::string& text)
+    Built(const std::string& text, MPI_Comm comm)
     {
         register_all(reg);
         deck = std::make_unique<Deck>(Deck::from_string(text, "bench.yaml"));
         RunOptions o;
         o.progress = false;
         o.out_dir = (std::filesystem::temp_directory_path() / "hemoscale_bench_contact").string();
-        sim = std::make_unique<Simulation>(*deck, reg, MPI_COMM_WORLD, o);
+        sim = std::make_unique<Simulation>(*deck, reg, comm, o);
         sim->setup();
     }
 };
 
-int run_hard(long steps, double depth)
+int run_hard(long steps, double depth, MPI_Comm comm)
 {
     const std::string d = std::to_string(depth);
     Built b("scene: {name: hard}\ndomain: {shape: tube, diameter: 8 um, length: 20 um, dx: 0.5 um}\n"
@@ -51,7 +53,7 @@ int run_hard(long steps, double depth)
             "  contact: {type: contact_morse, particles: particles, particle_wall: {depth: " + d + "}}\n"
             "  particles: {type: brownian_ld, count: 400, diameter: 10 nm, external_force: [0, 20, 0], "
             "placement: {region: uniform, radius_fraction: 0.95}}\n"
-            "output: {snapshots: 0, series: 0, checkpoints: 0}\n");
+            "output: {snapshots: 0, series: 0, checkpoints: 0}\n", comm);
     auto* c = dynamic_cast<contact_morse::ContactMorse*>(b.sim->scheduler().find("contact"));
     auto* ld = dynamic_cast<brownian_ld::BrownianLD*>(b.sim->scheduler().find("particles"));
     double rmin = 1e300;
@@ -70,22 +72,27 @@ int run_hard(long steps, double depth)
 
 } // namespace
 
-int main(int argc, char** argv)
+int run_bench_contact(const std::vector<std::string>& pos, MPI_Comm comm)
 {
-    int threads = -1;
-    std::vector<std::string> pos;
-    for (int i = 1; i < argc; ++i) {
-        const std::string a = argv[i];
-        if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-        else pos.push_back(a);
+    if (!pos.empty() && pos[0] == "hard") {
+        if (pos.size() > 3) throw Error("hemoscale bench contact hard takes at most 2 numbers: [steps] [depth_kT]");
+        double depth = 1e8;
+        if (pos.size() > 2) {
+            std::size_t used = 0;
+            try {
+                depth = std::stod(pos[2], &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != pos[2].size() || !(depth > 0))
+                throw Error("hemoscale bench contact hard: depth_kT '" + pos[2] +
+                            "' must be a positive number (the Morse depth in k_B T, e.g. 1e8)");
+        }
+        return run_hard(pos.size() > 1 ? bench_count(pos[1], "steps", 1, 1000000000) : 100000, depth, comm);
     }
-    Environment env(argc, argv, threads);
-    int rc = 0;
-    try {
-        if (!pos.empty() && pos[0] == "hard")
-            return run_hard(pos.size() > 1 ? std::atol(pos[1].c_str()) : 100000,
-                            pos.size() > 2 ? std::atof(pos[2].c_str()) : 1e8);
-        const int evals = pos.size() > 0 ? std::atoi(pos[0].c_str()) : 20;
+    if (pos.size() > 1) throw Error("hemoscale bench contact takes [evaluations] or hard [steps] [depth_kT]");
+    {
+        const int evals = pos.size() > 0 ? bench_count(pos[0], "evaluations", 1, 1000000) : 20;
         // 50 cells: 5 (x, 9 um) x 2 (y, 10 um) x 5 (z, 6 um) in a 45 x 20 x 30 um periodic box.
         std::string centres;
         for (int i = 0; i < 5; ++i)
@@ -101,7 +108,7 @@ int main(int argc, char** argv)
                     "  particles: {type: brownian_ld, count: " + std::to_string(n) + ", diameter: 10 nm, "
                     "placement: {region: point, point: [0.1, 0.1, 0.1]}}\n"
                     "  cells: {type: membrane_sl, cells: {centres: [" + centres + "]}}\n"
-                    "output: {snapshots: 0, series: 0, checkpoints: 0}\n");
+                    "output: {snapshots: 0, series: 0, checkpoints: 0}\n", comm);
             auto* c = dynamic_cast<contact_morse::ContactMorse*>(b.sim->scheduler().find("contact"));
             auto* ld = dynamic_cast<brownian_ld::BrownianLD*>(b.sim->scheduler().find("particles"));
             auto* mem = dynamic_cast<membrane_sl::MembraneSL*>(b.sim->scheduler().find("cells"));
@@ -148,9 +155,8 @@ int main(int argc, char** argv)
                                       std::to_string(sec / t_prev)).c_str() : "");
             t_prev = sec;
         }
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "error: %s\n", e.what());
-        rc = 1;
     }
-    return rc;
+    return 0;
 }
+
+} // namespace hemoscale

@@ -1,8 +1,8 @@
-// hemoscale — modules/membrane_sl/study_resolution.cpp
+// hemoscale — drivers/studies/membrane_resolution.cpp
 // Mesh-resolution study (not a test): the optical-tweezers stretching curve of test_stretching for
 // several vertex counts, with the wall time of each; writes <outdir>/stretching_<Nv>.csv.
 //   hemoscale_membrane_resolution [outdir = .] [Nv ...]   (default 162 613 2562)
-#include "stretching.hpp"
+#include "drivers/experiments/stretching.hpp"
 
 #include "core/deck.hpp"
 #include "core/error.hpp"

@@ -1,10 +1,10 @@
-// hemoscale — modules/membrane_sl/stretching.hpp
+// hemoscale — drivers/experiments/stretching.hpp
 /// \file
 /// \brief The optical-tweezers stretching experiment (Mills et al. 2004) on a membrane module:
 /// quasi-static continuation through a list of loads, each run to equilibrium with the module's
 /// own dynamics (validation-data.md section 1).
 #pragma once
-#include "membrane_sl.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
 
 #include <string>
 #include <vector>
