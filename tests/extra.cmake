@@ -114,3 +114,11 @@ add_test(NAME bad_command_line_values
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/bad_cli.sh $<TARGET_FILE:hemoscale> ${deck_bitwise_box}
                  ${CMAKE_CURRENT_BINARY_DIR}/out/bad_cli)
 set_tests_properties(bad_command_line_values PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+
+# docs/output.md against a real run: every documented file, dataset, attribute and column exists,
+# every dataset written is documented (issue 13). h5py from Debian's python3.
+add_test(NAME output_doc_matches_run
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_output_doc.py $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/output_files.yaml ${PROJECT_SOURCE_DIR}/docs/output.md
+                 ${CMAKE_CURRENT_BINARY_DIR}/out/output_doc)
+set_tests_properties(output_doc_matches_run PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
