@@ -109,7 +109,7 @@ set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVI
 # Issue 13 (verification that can fail): timeouts of the split and added verification tests. The
 # 80-node tube costs 16 times the 10-40-node part (25-290 s measured on the shared 2-core machine).
 set_tests_properties(test_tube_convergence_80 PROPERTIES TIMEOUT 900)
-set_tests_properties(test_tube_convergence PROPERTIES TIMEOUT 120)
+set_tests_properties(test_tube_convergence PROPERTIES TIMEOUT 300) # 7 s on one thread, 88 s on 2 at load 14
 set_tests_properties(test_relaxed_shape PROPERTIES TIMEOUT 300)
 set_tests_properties(test_stretching_modulus test_stretching PROPERTIES TIMEOUT 300)
 set_tests_properties(test_default_tube_diameters PROPERTIES TIMEOUT 300)
