@@ -2,6 +2,10 @@
 # registered with CTest under its directory's label. Options per test: see hemoscale_add_test.
 add_library(hemoscale_test_main STATIC harness/main.cpp)
 target_link_libraries(hemoscale_test_main PUBLIC hemoscale_core GTest::gtest)
+# Shared test scenes and folders (tests/support/): one place instead of a copy per test.
+add_library(hemoscale_test_support STATIC support/scene.cpp)
+target_link_libraries(hemoscale_test_support PUBLIC hemoscale_all)
+target_link_libraries(hemoscale_test_main PUBLIC hemoscale_test_support)
 set(HEMOSCALE_TEST_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data)
 
 # hemoscale_add_test(<name> SOURCES <files> LABELS <labels> [LIBS <libs>] [THREADS n] [RANKS n] [TIMEOUT s])

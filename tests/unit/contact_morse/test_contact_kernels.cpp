@@ -5,7 +5,7 @@
 // type the contact forces on particles and vertices are -grad U (central differences on the total
 // energy), action and reaction cancel, and the binned search finds exactly the pairs of a
 // brute-force search, also for cells across the periodic tube ends.
-#include "contact_scene.hpp"
+#include "tests/support/contact_scene.hpp"
 
 #include "modules/contact_morse/kernels.hpp"
 

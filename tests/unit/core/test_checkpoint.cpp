@@ -4,6 +4,8 @@
 
 #include "core/error.hpp"
 
+#include "tests/support/scene.hpp"
+
 #include <gtest/gtest.h>
 #include <hdf5.h>
 #include <mpi.h>
@@ -45,22 +47,7 @@ void barrier() { MPI_Barrier(MPI_COMM_WORLD); }
 /// A fresh folder, the same on every rank (rank 0's pid), removed at the end of a passing test.
 class CheckpointTest : public ::testing::Test {
 protected:
-    void SetUp() override
-    {
-        std::string name;
-        if (comm_rank() == 0) {
-            static int counter = 0;
-            name = (fs::temp_directory_path() /
-                    ("hemoscale_test_checkpoint_" + std::to_string(::getpid()) + "_" + std::to_string(counter++)))
-                       .string();
-            fs::remove_all(name);
-        }
-        int len = static_cast<int>(name.size());
-        MPI_Bcast(&len, 1, MPI_INT, 0, MPI_COMM_WORLD);
-        name.resize(static_cast<size_t>(len));
-        MPI_Bcast(name.data(), len, MPI_CHAR, 0, MPI_COMM_WORLD);
-        dir = name;
-    }
+    void SetUp() override { dir = hemoscale::test_support::shared_temp_dir("hemoscale_test_checkpoint"); }
     void TearDown() override
     {
         barrier();

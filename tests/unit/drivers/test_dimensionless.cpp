@@ -6,7 +6,7 @@
 #include "core/deck.hpp"
 #include "core/module.hpp"
 #include "coupling/run/simulation.hpp"
-#include "drivers/register_all.hpp"
+#include "tests/support/scene.hpp"
 
 #include <gtest/gtest.h>
 
@@ -31,13 +31,8 @@ std::string deck(const std::string& extra)
 
 Report report_of(const std::string& text)
 {
-    Registry reg;
-    register_all(reg);
-    Deck d = Deck::from_string(text, "dimensionless.yaml");
-    RunOptions o;
-    o.progress = false;
-    Simulation sim(d, reg, MPI_COMM_WORLD, o);
-    return sim.report();
+    // Not set up: the numbers come from the deck and the modules' parameters alone.
+    return test_support::SceneRun(text, "hemoscale_dimensionless", false, "dimensionless.yaml").sim->report();
 }
 
 double value(const Report& r, const std::string& name)

@@ -1,0 +1,35 @@
+// hemoscale — tests/support/scene.hpp
+/// \file
+/// \brief Shared test scenes (library hemoscale_test_support): a simulation built from a deck
+/// string with every module registered, handles on its modules by name, and a temporary folder
+/// that is the same on every rank. One place instead of a copy per test file.
+#pragma once
+#include "core/deck.hpp"
+#include "coupling/run/simulation.hpp"
+
+#include <memory>
+#include <string>
+
+namespace hemoscale::test_support {
+
+/// A fresh folder under the system's temporary directory, named `<prefix>_<rank 0's pid>_<n>`,
+/// the same on every rank of MPI_COMM_WORLD (collective), removed first if it exists.
+std::string shared_temp_dir(const std::string& prefix);
+
+/// The scene of a deck string: every module registered (register_all), no progress output,
+/// output under the temporary folder `out_name`; set up unless `setup` is false.
+struct SceneRun {
+    Registry reg;
+    std::unique_ptr<Deck> deck;
+    std::unique_ptr<Simulation> sim;
+    SceneRun(const std::string& text, const std::string& out_name, bool setup = true,
+             const std::string& file = "scene.yaml");
+    /// The module of that deck name as its type, or nullptr.
+    template <class T>
+    T* module(const std::string& name) const
+    {
+        return dynamic_cast<T*>(sim->scheduler().find(name));
+    }
+};
+
+} // namespace hemoscale::test_support
