@@ -107,4 +107,4 @@ add_test(NAME resolved_deck_reloads
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
 
 # Fluid-membrane link tests (issue 14): about 10-40 s each on 2 idle cores.
-set_tests_properties(test_link_search test_link_momentum test_sheet_couette PROPERTIES TIMEOUT 120)
+set_tests_properties(test_link_search test_link_momentum test_sheet_couette test_sheet_poiseuille PROPERTIES TIMEOUT 120)
