@@ -509,6 +509,189 @@ YAML::Node ensure_map(YAML::Node parent, const std::string& key)
     return child(parent, key);
 }
 
+/// Program errors in the schema: every required group has keys.
+void check_schema(const ParameterSchema& schema)
+{
+    for (const auto& g : schema.required_groups()) {
+        bool any = false;
+        for (const auto& s : schema.specs()) any = any || s.group == g;
+        if (!any) throw Error("parameter schema '" + schema.section() + "': required group '" + g + "' has no keys");
+    }
+}
+
+/// An absent section is an error when the schema has keys without defaults or required groups.
+void refuse_missing_section(const ParameterSchema& schema, const std::string& section_path, const Location& sec_loc)
+{
+    std::vector<std::string> needed;
+    for (const auto& s : schema.specs())
+        if (s.required && !s.default_text) needed.push_back(s.key);
+    for (const auto& g : schema.required_groups()) needed.push_back("one of group '" + g + "'");
+    if (!needed.empty())
+        throw DeckError(sec_loc, "",
+                        "section '" + section_path + "' is missing" +
+                            (schema.doc().empty() ? std::string() : " (" + schema.doc() + ")") +
+                            "; it needs: " + join(needed));
+}
+
+/// The keys given in one section, converted and checked against the schema: an unknown key (with
+/// the nearest suggestion or the valid ones), a key given twice, a scalar where a map belongs.
+struct SectionReader {
+    using LeafLocation = std::function<Location(const std::string& full, const YAML::Node& key, const YAML::Node& value)>;
+    const ParameterSchema& schema;
+    const std::string& section_path;
+    const std::vector<std::string>& extra_keys;
+    LeafLocation leaf_location;
+    std::vector<std::string> valid; ///< every dotted name the section accepts
+
+    std::map<std::string, Parameters::Entry> entries;
+    std::vector<std::string> given_order;
+    std::vector<std::pair<std::string, YAML::Node>> extras;
+    std::map<std::string, Location> seen;
+
+    SectionReader(const ParameterSchema& sc, const std::string& path, const std::vector<std::string>& extra,
+                  LeafLocation where)
+        : schema(sc), section_path(path), extra_keys(extra), leaf_location(std::move(where))
+    {
+        for (const auto& sp : schema.specs()) valid.push_back(sp.key);
+        for (const auto& k : extra_keys) valid.push_back(k);
+    }
+    bool is_extra(const std::string& k) const
+    {
+        return std::find(extra_keys.begin(), extra_keys.end(), k) != extra_keys.end();
+    }
+    bool is_map_prefix(const std::string& k) const
+    {
+        for (const auto& v : valid)
+            if (starts_with(v, k + ".")) return true;
+        return false;
+    }
+    /// The names one level below `prefix` (with their dotted rest too, for suggestions).
+    std::vector<std::string> level_names(const std::string& prefix, bool with_suffixes) const
+    {
+        std::vector<std::string> names;
+        for (const auto& v : valid) {
+            if (!prefix.empty() && !starts_with(v, prefix + ".")) continue;
+            const std::string rest = prefix.empty() ? v : v.substr(prefix.size() + 1);
+            const std::string first = rest.substr(0, rest.find('.'));
+            if (std::find(names.begin(), names.end(), first) == names.end()) names.push_back(first);
+            if (with_suffixes && rest != first && std::find(names.begin(), names.end(), rest) == names.end())
+                names.push_back(rest);
+        }
+        return names;
+    }
+    void refuse_unknown(const std::string& k, const std::string& prefix, const Location& loc,
+                        const std::string& full) const
+    {
+        const auto names = level_names(prefix, false);
+        const std::string near = nearest(k, level_names(prefix, true));
+        std::string msg = "unknown key '" + k + "'";
+        if (!near.empty()) msg += "; did you mean '" + near + "'?";
+        else if (names.empty()) msg += "; this section takes no keys";
+        else msg += "; valid keys: " + join(names);
+        throw DeckError(loc, full, msg);
+    }
+    void read(const YAML::Node& m, const std::string& prefix)
+    {
+        for (auto it = m.begin(); it != m.end(); ++it) {
+            const std::string k = it->first.Scalar();
+            const std::string dotted = join_path(prefix, k);
+            const std::string full = join_path(section_path, dotted);
+            const Location loc = leaf_location(full, it->first, it->second);
+            const ParamSpec* spec = schema.find(dotted);
+            if (spec || is_extra(dotted)) {
+                if (seen.count(dotted))
+                    throw DeckError(loc, full, "given twice (also at " + seen.at(dotted).str() + ")");
+                seen.emplace(dotted, loc);
+            }
+            if (spec) {
+                entries[dotted] = convert(*spec, it->second, loc, full);
+                entries[dotted].given = true;
+                given_order.push_back(dotted);
+            } else if (is_extra(dotted)) {
+                extras.emplace_back(dotted, YAML::Clone(it->second));
+            } else if (is_map_prefix(dotted)) {
+                if (it->second.IsMap()) read(it->second, dotted);
+                else if (!it->second.IsNull())
+                    throw DeckError(loc, full,
+                                    std::string("expected a map with keys ") + join(level_names(dotted, false)) +
+                                        ", got " + node_kind(it->second));
+            } else {
+                refuse_unknown(k, prefix, loc, full);
+            }
+        }
+    }
+};
+
+/// Groups: at most one key each; exactly one for required groups. Returns the groups given.
+std::set<std::string> check_groups(const ParameterSchema& schema, const SectionReader& in,
+                                   const std::string& section_path, const std::string& sec_name,
+                                   const Location& sec_loc)
+{
+    std::vector<std::string> groups;
+    for (const auto& s : schema.specs())
+        if (!s.group.empty() && std::find(groups.begin(), groups.end(), s.group) == groups.end())
+            groups.push_back(s.group);
+    std::set<std::string> chosen;
+    for (const auto& g : groups) {
+        std::vector<std::string> members, given;
+        for (const auto& s : schema.specs())
+            if (s.group == g) members.push_back(s.key);
+        for (const auto& k : in.given_order)
+            if (schema.find(k)->group == g) given.push_back(k);
+        if (given.size() > 1)
+            throw DeckError(in.entries.at(given[1]).where, join_path(section_path, given[1]),
+                            "keys '" + given[0] + "' and '" + given[1] + "' cannot both be given (group '" + g +
+                                "': give only one of " + join(members) + ")");
+        const bool req = std::find(schema.required_groups().begin(), schema.required_groups().end(), g) !=
+                         schema.required_groups().end();
+        if (given.empty() && req)
+            throw DeckError(sec_loc, "",
+                            "section '" + sec_name + "' needs one of the keys " + join(members) + " (group '" + g +
+                                "')");
+        if (!given.empty()) chosen.insert(g);
+    }
+    return chosen;
+}
+
+/// The entry of a key left out: its default (a schema error if that does not convert).
+Parameters::Entry default_entry(const ParameterSchema& schema, const ParamSpec& s, const std::string& full)
+{
+    const Location def{"default", 0};
+    Parameters::Entry e;
+    try {
+        YAML::Node dn = YAML::Load(*s.default_text);
+        e = convert(s, dn, def, full);
+    } catch (const Error& err) {
+        throw Error("parameter schema '" + schema.section() + "': default '" + *s.default_text + "' of '" + s.key +
+                    "' is invalid: " + err.what());
+    } catch (const YAML::Exception& err) {
+        throw Error("parameter schema '" + schema.section() + "': default '" + *s.default_text + "' of '" + s.key +
+                    "' is not valid YAML: " + err.msg);
+    }
+    e.given = false;
+    e.text = *s.default_text;
+    return e;
+}
+
+/// Missing keys: required ones stop, others take their defaults (a chosen group's others stay out).
+void fill_defaults(const ParameterSchema& schema, const std::set<std::string>& chosen_groups,
+                   const std::string& section_path, const Location& sec_loc,
+                   std::map<std::string, Parameters::Entry>& entries)
+{
+    for (const auto& s : schema.specs()) {
+        if (entries.count(s.key)) continue;
+        if (!s.group.empty() && chosen_groups.count(s.group)) continue;
+        const std::string full = join_path(section_path, s.key);
+        if (s.default_text) {
+            entries[s.key] = default_entry(schema, s, full);
+        } else if (s.required) {
+            throw DeckError(sec_loc, full,
+                            "required key '" + s.key + "' is missing" +
+                                (s.doc.empty() ? std::string() : " (" + s.doc + ")"));
+        }
+    }
+}
+
 } // namespace
 
 Parameters Deck::validate(const std::string& section_path, const ParameterSchema& schema,
@@ -528,159 +711,28 @@ Parameters Deck::validate(const std::string& section_path, const ParameterSchema
         sec.reset(impl_->root);
     }
     const std::string sec_name = section_path.empty() ? schema.section() : section_path;
+    check_schema(schema);
+    if (!found && !section_path.empty()) refuse_missing_section(schema, section_path, sec_loc);
 
-    // Program errors in the schema.
-    for (const auto& g : schema.required_groups()) {
-        bool any = false;
-        for (const auto& s : schema.specs()) any = any || s.group == g;
-        if (!any) throw Error("parameter schema '" + schema.section() + "': required group '" + g + "' has no keys");
-    }
+    SectionReader in(schema, section_path, extra_keys,
+                     [&](const std::string& full, const YAML::Node& key_node, const YAML::Node& value) {
+                         if (const std::string* o = impl_->override_for(full)) return Location{*o, 0};
+                         const int line = key_line(key_node, value);
+                         return line >= 0 ? Location{impl_->file, line + 1} : sec_loc;
+                     });
+    in.read(sec, "");
+    const auto chosen_groups = check_groups(schema, in, section_path, sec_name, sec_loc);
+    fill_defaults(schema, chosen_groups, section_path, sec_loc, in.entries);
 
-    if (!found && !section_path.empty()) {
-        std::vector<std::string> needed;
-        for (const auto& s : schema.specs())
-            if (s.required && !s.default_text) needed.push_back(s.key);
-        for (const auto& g : schema.required_groups()) needed.push_back("one of group '" + g + "'");
-        if (!needed.empty())
-            throw DeckError(sec_loc, "",
-                            "section '" + section_path + "' is missing" +
-                                (schema.doc().empty() ? std::string() : " (" + schema.doc() + ")") +
-                                "; it needs: " + join(needed));
-    }
-
-    // All dotted names the section accepts.
-    std::vector<std::string> valid;
-    for (const auto& s : schema.specs()) valid.push_back(s.key);
-    for (const auto& k : extra_keys) valid.push_back(k);
-    auto is_extra = [&](const std::string& k) {
-        return std::find(extra_keys.begin(), extra_keys.end(), k) != extra_keys.end();
-    };
-    auto is_map_prefix = [&](const std::string& k) {
-        for (const auto& v : valid)
-            if (starts_with(v, k + ".")) return true;
-        return false;
-    };
-    auto level_names = [&](const std::string& prefix, bool with_suffixes) {
-        std::vector<std::string> names;
-        for (const auto& v : valid) {
-            if (!prefix.empty() && !starts_with(v, prefix + ".")) continue;
-            const std::string rest = prefix.empty() ? v : v.substr(prefix.size() + 1);
-            const std::string first = rest.substr(0, rest.find('.'));
-            if (std::find(names.begin(), names.end(), first) == names.end()) names.push_back(first);
-            if (with_suffixes && rest != first && std::find(names.begin(), names.end(), rest) == names.end())
-                names.push_back(rest);
-        }
-        return names;
-    };
-
-    std::map<std::string, Parameters::Entry> entries;
-    std::vector<std::string> given_order;
-    std::vector<std::pair<std::string, YAML::Node>> extras;
-    std::map<std::string, Location> seen;
-
-    auto leaf_location = [&](const std::string& full, const YAML::Node& key_node, const YAML::Node& value) {
-        if (const std::string* o = impl_->override_for(full)) return Location{*o, 0};
-        const int line = key_line(key_node, value);
-        return line >= 0 ? Location{impl_->file, line + 1} : sec_loc;
-    };
-
-    std::function<void(const YAML::Node&, const std::string&)> walk_map = [&](const YAML::Node& m,
-                                                                              const std::string& prefix) {
-        for (auto it = m.begin(); it != m.end(); ++it) {
-            const std::string k = it->first.Scalar();
-            const std::string dotted = join_path(prefix, k);
-            const std::string full = join_path(section_path, dotted);
-            const Location loc = leaf_location(full, it->first, it->second);
-            const ParamSpec* spec = schema.find(dotted);
-            if (spec || is_extra(dotted)) {
-                if (seen.count(dotted))
-                    throw DeckError(loc, full, "given twice (also at " + seen.at(dotted).str() + ")");
-                seen.emplace(dotted, loc);
-            }
-            if (spec) {
-                entries[dotted] = convert(*spec, it->second, loc, full);
-                entries[dotted].given = true;
-                given_order.push_back(dotted);
-            } else if (is_extra(dotted)) {
-                extras.emplace_back(dotted, YAML::Clone(it->second));
-            } else if (is_map_prefix(dotted)) {
-                if (it->second.IsMap()) walk_map(it->second, dotted);
-                else if (!it->second.IsNull())
-                    throw DeckError(loc, full,
-                                    std::string("expected a map with keys ") + join(level_names(dotted, false)) +
-                                        ", got " + node_kind(it->second));
-            } else {
-                const auto names = level_names(prefix, false);
-                const std::string near = nearest(k, level_names(prefix, true));
-                std::string msg = "unknown key '" + k + "'";
-                if (!near.empty()) msg += "; did you mean '" + near + "'?";
-                else if (names.empty()) msg += "; this section takes no keys";
-                else msg += "; valid keys: " + join(names);
-                throw DeckError(loc, full, msg);
-            }
-        }
-    };
-    walk_map(sec, "");
-
-    // Groups: at most one key each; exactly one for required groups.
-    std::vector<std::string> groups;
-    for (const auto& s : schema.specs())
-        if (!s.group.empty() && std::find(groups.begin(), groups.end(), s.group) == groups.end())
-            groups.push_back(s.group);
-    std::set<std::string> chosen_groups;
-    for (const auto& g : groups) {
-        std::vector<std::string> members, given;
-        for (const auto& s : schema.specs())
-            if (s.group == g) members.push_back(s.key);
-        for (const auto& k : given_order)
-            if (schema.find(k)->group == g) given.push_back(k);
-        if (given.size() > 1)
-            throw DeckError(entries.at(given[1]).where, join_path(section_path, given[1]),
-                            "keys '" + given[0] + "' and '" + given[1] + "' cannot both be given (group '" + g +
-                                "': give only one of " + join(members) + ")");
-        const bool req = std::find(schema.required_groups().begin(), schema.required_groups().end(), g) !=
-                         schema.required_groups().end();
-        if (given.empty() && req)
-            throw DeckError(sec_loc, "",
-                            "section '" + sec_name + "' needs one of the keys " + join(members) + " (group '" + g +
-                                "')");
-        if (!given.empty()) chosen_groups.insert(g);
-    }
-
-    // Missing keys: required ones stop, others take their defaults.
-    for (const auto& s : schema.specs()) {
-        if (entries.count(s.key)) continue;
-        if (!s.group.empty() && chosen_groups.count(s.group)) continue;
-        const std::string full = join_path(section_path, s.key);
-        if (s.default_text) {
-            const Location def{"default", 0};
-            try {
-                YAML::Node dn = YAML::Load(*s.default_text);
-                entries[s.key] = convert(s, dn, def, full);
-            } catch (const Error& e) {
-                throw Error("parameter schema '" + schema.section() + "': default '" + *s.default_text + "' of '" +
-                            s.key + "' is invalid: " + e.what());
-            } catch (const YAML::Exception& e) {
-                throw Error("parameter schema '" + schema.section() + "': default '" + *s.default_text + "' of '" +
-                            s.key + "' is not valid YAML: " + e.msg);
-            }
-            entries[s.key].given = false;
-            entries[s.key].text = *s.default_text;
-        } else if (s.required) {
-            throw DeckError(sec_loc, full,
-                            "required key '" + s.key + "' is missing" +
-                                (s.doc.empty() ? std::string() : " (" + s.doc + ")"));
-        }
-    }
-
+    // The Parameters handed to the module, and the section as the resolved deck writes it.
     Parameters p(section_path, &schema);
     p.set_location(sec_loc);
     Impl::Resolved r;
     r.path = section_path;
-    for (auto& [k, n] : extras) r.items.emplace_back(k, n);
+    for (auto& [k, n] : in.extras) r.items.emplace_back(k, n);
     for (const auto& s : schema.specs()) {
-        auto it = entries.find(s.key);
-        if (it == entries.end()) continue;
+        auto it = in.entries.find(s.key);
+        if (it == in.entries.end()) continue;
         r.items.emplace_back(s.key, resolved_node(s, it->second.value));
         p.set(s.key, it->second);
     }

@@ -7,8 +7,8 @@
 /// positive-semidefinite part of the stiffness -dF/dx of each entity (a symmetric 3x3 as
 /// xx, yy, zz, xy, xz, yz), for targets that treat the force linearly implicitly; extent 0: none.
 /// Units are the target's: lattice units for particles (force m_u dx/dt^2, stiffness m_u/dt^2),
-/// SI for membrane vertices (N, N/m). `step` is the step of the last evaluation: a target that
-/// finds an older one ran before the provider (a deck-order error it reports).
+/// SI for membrane vertices (N, N/m). The provider writes them in Forces and declares that write,
+/// the target declares its read, so the scheduler runs the provider first (core/module.hpp, Access).
 #pragma once
 #include <Kokkos_Core.hpp>
 
@@ -20,7 +20,6 @@ struct EntityForces {
     std::string target;                 ///< instance name of the module owning the entities
     Kokkos::View<double* [3]> f;        ///< by the target's local index
     Kokkos::View<double* [6]> K;        ///< xx yy zz xy xz yz; extent 0: no stiffness supplied
-    long step = -1;                     ///< step of the last evaluation (-1: none yet)
 };
 
 /// Solve (I + c K) x = b for symmetric positive-semidefinite K (so the matrix is SPD, its

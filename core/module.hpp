@@ -52,6 +52,24 @@ struct FieldDecl {
     bool optional = false;
 };
 
+/// What a module does to a field in one phase, from which the scheduler derives the order of
+/// the modules within that phase: writers of a field run before its readers. `field` names a
+/// field ("fluid.velocity"), a part of one after a colon ("particles.particles:x", so that writing
+/// a point set's forces and reading its positions are not ordered against each other) or every
+/// provider of a kind ("*.node_force"). A read of a field that another module writes later in the
+/// step (a later phase, or the same phase with the reader first) is a lag: it sees the previous
+/// step's value and must be declared `lagged`; the scheduler refuses an undeclared one. A
+/// module's reads of what it writes itself are its own business and need no declaration.
+struct Access {
+    Phase phase;
+    std::string field;
+    bool write = false;
+    bool lagged = false;   ///< a read of the previous step's value (reader runs before the writer)
+    static Access reads(Phase p, std::string f) { return {p, std::move(f), false, false}; }
+    static Access writes(Phase p, std::string f) { return {p, std::move(f), true, false}; }
+    static Access reads_lagged(Phase p, std::string f) { return {p, std::move(f), false, true}; }
+};
+
 class Module {
 public:
     explicit Module(std::string name) : name_(std::move(name)) {}
@@ -65,6 +83,8 @@ public:
     virtual std::vector<FieldDecl> provides() const { return {}; }
     virtual std::vector<FieldDecl> needs() const { return {}; }
     virtual std::vector<Phase> phases() const = 0;
+    /// Per phase, the fields this module writes and reads (see Access): the order within a phase.
+    virtual std::vector<Access> access() const { return {}; }
 
     /// Propose the time step (s) and reference density (kg/m^3) when this module sets the time
     /// scale (the fluid does: dt follows from dx, tau and the viscosity). 0 = no proposal.
@@ -74,8 +94,12 @@ public:
     /// (modules that turn deck times into step counts report them from here).
     virtual void time_step_known(double /*dt*/) {}
 
-    /// Allocate, publish provided fields, look up needed ones (all providers are set up first).
+    /// Set-up, stage 1: allocate and publish what this module provides; look nothing up (the
+    /// scheduler calls setup() of every module, in name order, before any connect()).
     virtual void setup(Context& ctx) = 0;
+    /// Set-up, stage 2: look up what this module needs (every field is published by now) and
+    /// finish what depends on it. Called in name order; read_checkpoint() follows.
+    virtual void connect(Context& /*ctx*/) {}
     virtual void run(Phase phase, const StepInfo& step) = 0;
     /// Sub-steps this module takes in Integrate per step (stability bounds), fixed after setup.
     virtual int substeps() const { return 1; }

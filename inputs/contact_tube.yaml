@@ -1,7 +1,7 @@
 # Morse particle-wall contact in a tube with two-way coupled Brownian particles (issue 8): the
-# block to wire into the tube scene of issue 7 (inputs/tube_hct0.yaml). The contact module is
-# listed FIRST: the particle (and membrane) modules add its forces in their own Forces phase,
-# and Forces runs in deck order (a wrong order stops the run with an error naming the fix).
+# block to wire into the tube scene of issue 7 (inputs/tube_hct0.yaml). The modules may be listed
+# in any order: the scheduler orders them within each phase from what they read and write
+# (`hemoscale info` prints the schedule; tests/extra.cmake runs this deck permuted).
 # The paper's parameters are the defaults (D_e = 1e7 kT, beta = 2 1/um, r0 = d_p/2 + 10 nm);
 # the particles step linearly implicitly in the contact stiffness (docs/contact.md), so the
 # paper's stiffness (dt k/zeta ~ 10 here, ~100 for 10 nm particles) needs no sub-steps.

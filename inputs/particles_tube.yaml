@@ -1,7 +1,6 @@
 # Two-way coupled Brownian particles in tube Poiseuille flow, for bitwise 1-vs-2-thread and
 # 1-vs-2-rank checks with `hemoscale run --state-hash` (stencils cross the slab faces). 2000 particles
 # of 200 nm seeded at 2r/d_v <= 0.9, pushed across the flow by 0.05 pN so the fluid feels them.
-# The coupler is listed before the fluid: the fluid takes node-force providers in its set-up.
 scene: {name: particles_tube}
 domain: {shape: tube, diameter: 8 um, length: 6 um, dx: 0.5 um}
 physics: {temperature: 310 K}

@@ -14,7 +14,7 @@
 # across the flow, so C_n(r) at the end is still peaked in the core (D_B t/R^2 = 0.08).
 # The wall keeps the particles off by Morse contact (eqn:Morse, the paper's D_e = 1e7 k_BT,
 # beta = 2 1/um, r0 = d_p/2 + 10 nm; docs/contact.md); brownian_ld's reflection at d_p/2 stays only
-# as a backstop. The contact module is listed first: Forces runs in deck order.
+# as a backstop.
 scene:
   name: tube_hct0
   description: 1000 particles of 100 nm released from 2r/d_v <= 0.6 in cell-free tube flow at 1000 1/s

@@ -105,3 +105,11 @@ add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+
+# The order within a phase comes from the modules' declared accesses, not from the deck: the
+# contact + particles + coupling + fluid tube deck in all 24 module orders gives the same state
+# hashes; a different particle seed (negative control) gives different ones.
+add_test(NAME permuted_deck_same_state
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/permuted_deck.sh $<TARGET_FILE:hemoscale>
+                 ${PROJECT_SOURCE_DIR}/inputs/contact_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/permuted 20)
+set_tests_properties(permuted_deck_same_state PROPERTIES LABELS "verification" TIMEOUT 90 ENVIRONMENT "${test_env}")

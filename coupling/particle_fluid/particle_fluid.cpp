@@ -67,7 +67,7 @@ ParameterSchema ParticleFluid::schema()
                       "Couples Langevin particles to the lattice-Boltzmann fluid: the fluid velocity interpolated "
                       "trilinearly at each particle (eqn:fsi3) and, two-way, the force the fluid receives spread back "
                       "with the same weights (eqn:fsi4). Overdamped particles give the fluid C_p (C_p + F^H = 0): a "
-                      "free Brownian particle gives it nothing. List this module before the fluid in two-way decks.");
+                      "free Brownian particle gives it nothing.");
     s.string("particles", "Name of the particle module (its `<name>.particles`).").default_value("particles");
     s.string("fluid", "Name of the fluid module (its `<name>.velocity`).").default_value("fluid");
     s.choice("mode", {"two_way", "one_way"},
@@ -104,9 +104,7 @@ std::vector<Phase> ParticleFluid::phases() const
 
 void ParticleFluid::setup(Context& ctx)
 {
-    ctx_ = &ctx;
     dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
-    pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
     nxg_ = domain_.nodes()[0];
     n_ = {dec_.count(), domain_.nodes()[1], domain_.nodes()[2]};
     const long nodes = n_[0] * n_[1] * n_[2];
@@ -116,14 +114,30 @@ void ParticleFluid::setup(Context& ctx)
             for (long i = 0; i < nxg_; ++i) solid_((k * n_[1] + j) * nxg_ + i) = domain_.solid(i, j, k) ? 1 : 0;
     ghost_ = Kokkos::View<double*>("particle_fluid::ghost", 3 * n_[1] * n_[2]);
     if (two_way_) {
-        // The fluid takes `*.node_force` providers in its own set-up: it must come after us.
-        if (ctx.fields().has(fluid_ + ".velocity"))
-            throw Error("module '" + name() + "' (two-way particle_fluid) was set up after the fluid '" + fluid_ +
-                        "', which therefore ignores its node force (the two modules need each other, and deck "
-                        "order decides); list '" + name() + "' before '" + fluid_ + "' under modules:");
         force_.f = Kokkos::View<double*>("particle_fluid::node_force", 3 * nodes);
         ctx.fields().publish(name() + ".node_force", force_, name());
     }
+}
+
+void ParticleFluid::connect(Context& ctx)
+{
+    pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
+    ff_ = ctx.fields().get<fluid_lbm::FluidFields>(fluid_ + ".velocity");
+}
+
+std::vector<Access> ParticleFluid::access() const
+{
+    // Both phases take the positions of the step's start: the particles move them in Integrate.
+    const std::string pts = particles_ + ".particles";
+    std::vector<Access> a{Access::reads(Phase::Interpolate, fluid_ + ".velocity"),
+                          Access::reads_lagged(Phase::Interpolate, pts + ":x"),
+                          Access::writes(Phase::Interpolate, pts + ":u")};
+    if (two_way_) {
+        a.push_back(Access::reads(Phase::Spread, pts + ":reaction"));
+        a.push_back(Access::reads_lagged(Phase::Spread, pts + ":x"));
+        a.push_back(Access::writes(Phase::Spread, name() + ".node_force"));
+    }
+    return a;
 }
 
 void ParticleFluid::run(Phase phase, const StepInfo&)
@@ -134,10 +148,6 @@ void ParticleFluid::run(Phase phase, const StepInfo&)
 
 void ParticleFluid::interpolate()
 {
-    if (!have_fluid_) {
-        ff_ = ctx_->fields().get<fluid_lbm::FluidFields>(fluid_ + ".velocity");
-        have_fluid_ = true;
-    }
     const auto x = pf_->x, u = pf_->u;
     const long np = pf_->n;
     const auto uf = ff_.u;

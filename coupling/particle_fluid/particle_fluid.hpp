@@ -37,7 +37,9 @@ public:
     std::vector<FieldDecl> provides() const override;
     std::vector<FieldDecl> needs() const override;
     std::vector<Phase> phases() const override;
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
 
@@ -54,8 +56,6 @@ private:
     bool two_way_ = true;
     brownian_ld::ParticleFields* pf_ = nullptr;
     fluid_lbm::FluidFields ff_;
-    bool have_fluid_ = false;
-    Context* ctx_ = nullptr;
     fluid_lbm::NodeForce force_;
     Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
     Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]

@@ -23,6 +23,31 @@ bool matches(const std::string& need, const std::string& provided)
     return provided.size() > suffix.size() &&
            provided.compare(provided.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
+/// Two access names denote overlapping data: the fields match (either may be "*.<what>") and
+/// the parts after ':' are equal or one of them names the whole field.
+bool overlaps(const std::string& a, const std::string& b)
+{
+    const auto ca = a.find(':'), cb = b.find(':');
+    const std::string fa = a.substr(0, ca), fb = b.substr(0, cb);
+    const std::string pa = ca == std::string::npos ? "" : a.substr(ca + 1);
+    const std::string pb = cb == std::string::npos ? "" : b.substr(cb + 1);
+    if (!pa.empty() && !pb.empty() && pa != pb) return false;
+    if (wildcard(fa) && wildcard(fb)) return fa == fb;
+    return wildcard(fa) ? matches(fa, fb) : matches(fb, fa);
+}
+/// Deterministic tie-break, never deck order: by type, then instance name.
+bool before(const Module* a, const Module* b)
+{
+    return a->type() != b->type() ? a->type() < b->type() : a->name() < b->name();
+}
+std::string label(const Module* m) { return "'" + m->name() + "' (" + m->type() + ")"; }
+bool takes_part(const Module* m, Phase p)
+{
+    const auto ph = m->phases();
+    return std::find(ph.begin(), ph.end(), p) != ph.end();
+}
+const char* lag_hint = "a read of the previous step's value is declared in the reader's access() as "
+                       "Access::reads_lagged(phase, field) (core/module.hpp)";
 } // namespace
 
 void Scheduler::add(std::unique_ptr<Module> m)
@@ -41,7 +66,6 @@ Module* Scheduler::find(const std::string& name) const
 
 std::vector<Module*> Scheduler::check() const
 {
-    // provider of each field
     std::map<std::string, Module*> provider;
     for (const auto& m : modules_)
         for (const auto& f : m->provides()) {
@@ -50,16 +74,10 @@ std::vector<Module*> Scheduler::check() const
                             m->name() + "'");
             provider[f.name] = m.get();
         }
-    std::map<Module*, std::set<Module*>> deps;
-    for (const auto& m : modules_) {
-        deps[m.get()];
+    for (const auto& m : modules_)
         for (const auto& need : m->needs()) {
             bool found = false;
-            for (const auto& [name, p] : provider)
-                if (matches(need.name, name)) {
-                    found = true;
-                    if (p != m.get()) deps[m.get()].insert(p);
-                }
+            for (const auto& [name, p] : provider) found = found || matches(need.name, name);
             if (!found && !need.optional) {
                 std::string avail;
                 for (const auto& [name, p] : provider) avail += (avail.empty() ? "" : ", ") + name;
@@ -68,32 +86,139 @@ std::vector<Module*> Scheduler::check() const
                             (avail.empty() ? "none" : avail) + "); add a module that provides it to the deck");
             }
         }
-    }
-    // Providers first; ties keep deck order. A cycle is allowed (fields are published in setup,
-    // looked up lazily) but then deck order decides.
+    plan(); // refuses a cycle or an undeclared lag before anything is set up
+    // Set-up publishes and connect looks up, so any fixed order works: by name.
     std::vector<Module*> order;
-    std::set<Module*> done;
-    while (order.size() < modules_.size()) {
-        bool progress = false;
-        for (const auto& m : modules_) {
-            if (done.count(m.get())) continue;
-            bool ready = std::all_of(deps[m.get()].begin(), deps[m.get()].end(),
-                                     [&](Module* d) { return done.count(d) != 0; });
-            if (ready) {
-                order.push_back(m.get());
-                done.insert(m.get());
-                progress = true;
-            }
-        }
-        if (!progress)
-            for (const auto& m : modules_)
-                if (!done.count(m.get())) {
-                    order.push_back(m.get());
-                    done.insert(m.get());
-                    break;
-                }
-    }
+    for (const auto& m : modules_) order.push_back(m.get());
+    std::sort(order.begin(), order.end(), [](const Module* a, const Module* b) { return a->name() < b->name(); });
     return order;
+}
+
+Scheduler::Plan Scheduler::plan() const
+{
+    const int np = static_cast<int>(Phase::Count);
+    Plan plan;
+    plan.by_phase.assign(np, {});
+    struct Acc {
+        Module* m;
+        Access a;
+    };
+    std::vector<Acc> acc;
+    for (const auto& m : modules_)
+        for (const auto& a : m->access()) {
+            if (!takes_part(m.get(), a.phase))
+                throw Error("module " + label(m.get()) + " declares an access to '" + a.field + "' in phase " +
+                            phase_name(a.phase) + ", in which it takes no part (its access() and phases() disagree)");
+            if (a.write && a.lagged)
+                throw Error("module " + label(m.get()) + " declares a lagged write of '" + a.field +
+                            "'; only reads are lagged");
+            acc.push_back({m.get(), a});
+        }
+    // Reads against writes of other modules. A module's reads of its own writes are its business.
+    for (const auto& r : acc) {
+        if (r.a.write) continue;
+        std::vector<const Acc*> earlier, same, later;
+        for (const auto& w : acc) {
+            if (!w.a.write || w.m == r.m || !overlaps(w.a.field, r.a.field)) continue;
+            if (w.a.phase < r.a.phase) earlier.push_back(&w);
+            if (w.a.phase == r.a.phase) same.push_back(&w);
+            if (w.a.phase > r.a.phase) later.push_back(&w);
+        }
+        if (!r.a.lagged) {
+            if (!later.empty())
+                throw Error("module " + label(r.m) + " reads '" + r.a.field + "' in phase " + phase_name(r.a.phase) +
+                            ", but " + label(later[0]->m) + " writes it ('" + later[0]->a.field +
+                            "') later in the step, in phase " + phase_name(later[0]->a.phase) +
+                            ", so the read sees the previous step's value; declare that lag (" + lag_hint +
+                            ") or read it in a later phase");
+            for (const Acc* w : same) plan.edges.push_back({w->m, r.m, w->a.field, r.a.phase, false});
+        } else {
+            if (same.empty() && later.empty() && !earlier.empty())
+                throw Error("module " + label(r.m) + " declares its read of '" + r.a.field + "' in phase " +
+                            phase_name(r.a.phase) + " lagged, but " + label(earlier[0]->m) +
+                            " writes it earlier in the step (phase " + phase_name(earlier[0]->a.phase) +
+                            "), so the read sees this step's value; remove the lag (Access::reads)");
+            for (const Acc* w : same) {
+                plan.edges.push_back({r.m, w->m, w->a.field, r.a.phase, true});
+                plan.lags.push_back({r.m, w->m, r.a.field, r.a.phase, w->a.phase});
+            }
+            for (const Acc* w : later) plan.lags.push_back({r.m, w->m, r.a.field, r.a.phase, w->a.phase});
+        }
+    }
+    // Printed in an order independent of the deck: by phase, module (type, name), field.
+    auto order_of = [](const Module* a, const Module* b) { return a != b && before(a, b); };
+    std::sort(plan.edges.begin(), plan.edges.end(), [&](const Edge& x, const Edge& y) {
+        if (x.phase != y.phase) return x.phase < y.phase;
+        if (x.after != y.after) return order_of(x.after, y.after);
+        if (x.before != y.before) return order_of(x.before, y.before);
+        return x.field < y.field;
+    });
+    std::sort(plan.lags.begin(), plan.lags.end(), [&](const Lag& x, const Lag& y) {
+        if (x.phase != y.phase) return x.phase < y.phase;
+        if (x.reader != y.reader) return order_of(x.reader, y.reader);
+        if (x.field != y.field) return x.field < y.field;
+        if (x.writer != y.writer) return order_of(x.writer, y.writer);
+        return x.written < y.written;
+    });
+    // Within each phase: topological order of the edges, ready modules taken by type then name.
+    for (int p = 0; p < np; ++p) {
+        std::vector<Module*> ms;
+        for (const auto& m : modules_)
+            if (takes_part(m.get(), static_cast<Phase>(p))) ms.push_back(m.get());
+        auto in_phase = [&](const Edge& e) { return e.phase == static_cast<Phase>(p); };
+        std::vector<Module*> done;
+        auto is_done = [&](const Module* m) { return std::find(done.begin(), done.end(), m) != done.end(); };
+        while (done.size() < ms.size()) {
+            Module* next = nullptr;
+            for (Module* m : ms) {
+                if (is_done(m)) continue;
+                bool ready = true;
+                for (const auto& e : plan.edges)
+                    if (e.after == m && !is_done(e.before) && in_phase(e)) ready = false;
+                if (ready && (!next || before(m, next))) next = m;
+            }
+            if (!next) {
+                // Keep the modules of the cycle: drop, again and again, those no remaining one waits for.
+                std::vector<const Module*> rest;
+                for (Module* m : ms)
+                    if (!is_done(m)) rest.push_back(m);
+                bool pruned = true;
+                while (pruned) {
+                    pruned = false;
+                    for (std::size_t i = 0; i < rest.size(); ++i) {
+                        bool waited_for = false;
+                        for (const auto& e : plan.edges)
+                            if (e.before == rest[i] && in_phase(e) &&
+                                std::find(rest.begin(), rest.end(), e.after) != rest.end())
+                                waited_for = true;
+                        if (!waited_for) {
+                            rest.erase(rest.begin() + long(i));
+                            pruned = true;
+                            break;
+                        }
+                    }
+                }
+                std::string why;
+                for (const auto& e : plan.edges)
+                    if (in_phase(e) && std::find(rest.begin(), rest.end(), e.before) != rest.end() &&
+                        std::find(rest.begin(), rest.end(), e.after) != rest.end())
+                        why += (why.empty() ? "" : "; ") +
+                               (e.lag ? "'" + e.before->name() + "' reads '" + e.field + "' lagged, before '" +
+                                            e.after->name() + "' writes it"
+                                      : "'" + e.after->name() + "' reads '" + e.field + "', which '" +
+                                            e.before->name() + "' writes");
+                std::string names;
+                for (const Module* m : rest) names += (names.empty() ? "" : ", ") + label(m);
+                throw Error(std::string("the modules ") + names + " wait for each other in phase " +
+                            phase_name(static_cast<Phase>(p)) + " (" + why +
+                            "), so no order of them is right. Where a module may use the previous step's value, "
+                            "declare that lag (" + lag_hint + "); otherwise move one of the accesses to another phase");
+            }
+            done.push_back(next);
+        }
+        plan.by_phase[p] = done;
+    }
+    return plan;
 }
 
 void Scheduler::setup(Context& ctx)
@@ -103,40 +228,47 @@ void Scheduler::setup(Context& ctx)
     for (const auto& m : modules_)
         for (const auto& n : m->needs()) needed.insert(n.name);
     ctx.set_needed(std::move(needed));
-    for (Module* m : order) m->setup(ctx);
-    by_phase_.assign(static_cast<int>(Phase::Count), {});
-    for (const auto& m : modules_)
-        for (Phase p : m->phases()) by_phase_[static_cast<int>(p)].push_back(m.get());
+    for (Module* m : order) m->setup(ctx);   // publish
+    for (Module* m : order) m->connect(ctx); // look up
+    by_phase_ = plan().by_phase;
     setup_done_ = true;
 }
 
 std::vector<std::pair<Phase, std::vector<const Module*>>> Scheduler::phase_table() const
 {
+    const Plan pl = plan();
     std::vector<std::pair<Phase, std::vector<const Module*>>> out;
-    for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
-        std::vector<const Module*> ms;
-        for (const auto& m : modules_) {
-            const auto ph = m->phases();
-            if (std::find(ph.begin(), ph.end(), static_cast<Phase>(p)) != ph.end()) ms.push_back(m.get());
-        }
-        out.emplace_back(static_cast<Phase>(p), ms);
-    }
+    for (int p = 0; p < static_cast<int>(Phase::Count); ++p)
+        out.emplace_back(static_cast<Phase>(p),
+                         std::vector<const Module*>(pl.by_phase[p].begin(), pl.by_phase[p].end()));
     return out;
 }
 
 std::string Scheduler::schedule() const
 {
-    std::string s = "schedule of one step:\n";
-    int n = 1;
-    for (const auto& [p, ms] : phase_table()) {
-        s += "  " + std::to_string(n++) + ". " + phase_name(p) + ": ";
+    const Plan pl = plan();
+    std::string s = "schedule of one step (order within a phase: writers of a field before its readers):\n";
+    for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
+        const auto& ms = pl.by_phase[p];
+        s += "  " + std::to_string(p + 1) + ". " + phase_name(static_cast<Phase>(p)) + ": ";
         if (ms.empty()) s += "(nothing)";
         for (std::size_t i = 0; i < ms.size(); ++i) {
             s += (i ? ", " : "") + ms[i]->name() + " [" + ms[i]->type() + "]";
-            if (p == Phase::Integrate && ms[i]->substeps() > 1)
+            if (static_cast<Phase>(p) == Phase::Integrate && ms[i]->substeps() > 1)
                 s += " x" + std::to_string(ms[i]->substeps()) + " sub-steps";
+            std::string after;
+            for (const auto& e : pl.edges)
+                if (e.after == ms[i] && !e.lag && e.phase == static_cast<Phase>(p))
+                    after += (after.empty() ? "" : ", ") + e.field + " of " + e.before->name();
+            if (!after.empty()) s += " (reads " + after + ")";
         }
         s += "\n";
+    }
+    if (!pl.lags.empty()) {
+        s += "  lags (declared; the reader sees the previous step's value):\n";
+        for (const auto& l : pl.lags)
+            s += "    " + l.reader->name() + " reads " + l.field + " in " + phase_name(l.phase) + ", written by " +
+                 l.writer->name() + " in " + phase_name(l.written) + "\n";
     }
     s += "  then: output and diagnostics on their trigger steps";
     return s;

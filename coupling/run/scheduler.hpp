@@ -4,8 +4,12 @@
 ///
 /// A step runs forces → spread → fluid → interpolate → integrate (sub-stepped per module);
 /// output and diagnostics follow on the steps their triggers select (coupling/simulation.cpp).
-/// At set-up the scheduler checks that every field a module needs has a provider, sets modules
-/// up providers first, and prints the schedule; at the end it prints the time per phase and module.
+/// At set-up the scheduler checks that every field a module needs has a provider, calls setup()
+/// (publish) of every module and then connect() (look up) of every module, both in name order, and
+/// derives the order within each phase from the modules' declared accesses (core/module.hpp,
+/// Access): writers of a field before its readers, ties by type then name, never by deck order.
+/// A read of what is written later in the step must be declared a lag. At the end it prints the
+/// time per phase and module.
 #pragma once
 #include "core/context.hpp"
 #include "core/module.hpp"
@@ -22,15 +26,42 @@ public:
     const std::vector<std::unique_ptr<Module>>& modules() const { return modules_; }
     Module* find(const std::string& name) const;
 
-    /// Every non-optional need has a provider; otherwise Error naming the module, the field and
-    /// the fields that are provided. Returns the set-up order (providers before consumers).
+    /// Every non-optional need has a provider (otherwise Error naming the module, the field and
+    /// the fields that are provided) and the order within each phase can be derived (otherwise
+    /// Error naming the modules and fields of the cycle or the undeclared lag). Returns the set-up
+    /// order: by module name, whatever the deck order.
     std::vector<Module*> check() const;
-    /// check(), then setup() of each module in that order.
+    /// check(), then setup() of every module, then connect() of every module, in that order.
     void setup(Context& ctx);
-    /// The schedule as text: each phase and the modules in it, with sub-steps.
+    /// The schedule as text: each phase and the modules in it in their derived order (with what
+    /// orders them), sub-steps, and the declared lags.
     std::string schedule() const;
-    /// The order phases are run in (for tests and the printed schedule).
+    /// The phases in run order, each with its modules in the derived order.
     std::vector<std::pair<Phase, std::vector<const Module*>>> phase_table() const;
+
+    /// A read of the previous step's value: `reader` reads `field` in `phase` before `writer`
+    /// writes it (in `written`, the same or a later phase).
+    struct Lag {
+        const Module* reader;
+        const Module* writer;
+        std::string field;
+        Phase phase, written;
+    };
+    /// Why `after` follows `before` within a phase: `after` reads `field`, which `before` writes.
+    struct Edge {
+        const Module* before;
+        const Module* after;
+        std::string field;
+        Phase phase;
+        bool lag = false;   ///< the reader goes first: it reads the previous step's value
+    };
+    struct Plan {
+        std::vector<std::vector<Module*>> by_phase;   ///< [phase] modules in run order
+        std::vector<Edge> edges;                      ///< the constraints within phases
+        std::vector<Lag> lags;
+    };
+    /// The derived order and lags (Error on a cycle or an undeclared lag).
+    Plan plan() const;
 
     /// One full step.
     void step(const StepInfo& s);

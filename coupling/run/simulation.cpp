@@ -460,6 +460,7 @@ std::string Simulation::info(bool json) const
       << domain_.node_count() << "), dx = " << domain_.dx() * 1e6 << " um\n";
     o << "modules:";
     for (const auto& m : scheduler_.modules()) o << " " << m->name() << " [" << m->type() << "]";
+    o << "\n" << scheduler_.schedule();
     o << "\nderived numbers:\n";
     std::string mod;
     for (const auto& it : r.items()) {

@@ -203,7 +203,6 @@ std::vector<FieldDecl> BrownianLD::provides() const
 void BrownianLD::setup(Context& ctx)
 {
     dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
-    ctx_ = &ctx;
     const UnitSystem& u = ctx.units();
     kT_si_ = ctx.physics().kT();
     kT_ = u.to_lattice(kT_si_, dim::energy);
@@ -229,6 +228,25 @@ void BrownianLD::setup(Context& ctx)
     seed();
     compute_forces();
     ctx.fields().publish(name() + ".particles", &pf_, name());
+}
+
+void BrownianLD::connect(Context& ctx)
+{
+    // Contact forces on these particles (core/entity_forces.hpp), in name order.
+    for (const auto& n : ctx.fields().matching("particle_force")) {
+        const EntityForces* e = ctx.fields().get<EntityForces*>(n);
+        if (e->target == name()) contact_.push_back(e);
+    }
+}
+
+std::vector<Access> BrownianLD::access() const
+{
+    // Forces: C_p and the contact forces; the overdamped reaction takes u of the last
+    // interpolation (previous step). Integrate: moves the particles with u of this step.
+    const std::string pts = name() + ".particles";
+    return {Access::reads(Phase::Forces, "*.particle_force"), Access::reads_lagged(Phase::Forces, pts + ":u"),
+            Access::writes(Phase::Forces, pts + ":f"),        Access::writes(Phase::Forces, pts + ":reaction"),
+            Access::reads(Phase::Integrate, pts + ":u"),      Access::writes(Phase::Integrate, pts + ":x")};
 }
 
 namespace {
@@ -369,26 +387,15 @@ void BrownianLD::compute_forces()
     Kokkos::fence();
 }
 
-void BrownianLD::add_contact_forces(const StepInfo& step)
+void BrownianLD::add_contact_forces(const StepInfo&)
 {
     // Contact forces (core/entity_forces.hpp) join C_p and, overdamped, the reaction the fluid gets.
-    if (!contact_found_ && ctx_) {
-        for (const auto& n : ctx_->fields().matching("particle_force")) {
-            const EntityForces* e = ctx_->fields().get<EntityForces*>(n);
-            if (e->target == name()) contact_.push_back(e);
-        }
-        contact_found_ = true;
-    }
     if (contact_.empty()) return;
     if (long(kc_.extent(0)) != n_) kc_ = Kokkos::View<double* [6]>("brownian_ld::contact_stiffness", n_);
     Kokkos::deep_copy(kc_, 0.0);
     const auto f = pf_.f, rf = pf_.reaction;
     const auto kc = kc_;
     for (const EntityForces* e : contact_) {
-        if (e->step != step.step || long(e->f.extent(0)) != n_)
-            throw Error("module '" + name() + "' ran its Forces phase before the contact forces of this step were "
-                        "evaluated (Forces runs in deck order); list the contact module before '" + name() +
-                        "' under modules:");
         const auto ef = e->f;
         const auto eK = e->K;
         const bool hasK = eK.extent(0) > 0;

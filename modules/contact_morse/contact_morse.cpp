@@ -82,8 +82,8 @@ ParameterSchema ContactMorse::schema()
     ParameterSchema s("contact_morse",
                       "Morse contact of the paper's eqn:Morse on its repulsive branch, U = D_e[e^{-2 beta (r - r0)} - "
                       "2 e^{-beta (r - r0)}] + D_e for r <= r0 (zero and continuous at r0), between particles and the "
-                      "walls, particles and RBC membranes, membranes and membranes, membranes and the walls. List it "
-                      "before the particle and membrane modules: they add its forces in their own Forces phase.");
+                      "walls, particles and RBC membranes, membranes and membranes, membranes and the walls. The particle "
+                      "and membrane modules add its forces in their own Forces phase, after it.");
     s.string("particles", "Name of the particle module (brownian_ld) whose particles take part; omit for none.");
     s.string("membrane", "Name of the membrane module (membrane_sl) whose cells take part; omit for none.");
     // The paper's set (Contact modeling section) for particles, with the wall and the cells alike.
@@ -219,6 +219,35 @@ void ContactMorse::setup(Context& ctx)
     kscale_ = ctx.units().scale(dim::tension);
     Morse* m[4] = {&pw_, &pc_, &cc_, &cw_};
     for (int k = 0; k < 4; ++k) m[k]->De = depth_[k] * kT_;
+    // Published now (the targets look them up in their connect()), filled in connect().
+    if (!particles_.empty()) {
+        pforce_.target = particles_;
+        ctx.fields().publish(name() + ".particle_force", &pforce_, name());
+    }
+    if (!membrane_.empty()) {
+        vforce_.target = membrane_;
+        ctx.fields().publish(name() + ".vertex_force", &vforce_, name());
+    }
+}
+
+std::vector<Access> ContactMorse::access() const
+{
+    // The contact of this step is evaluated at the positions of its start, which the particles
+    // and membranes move later in the step (Integrate): a lag, declared.
+    std::vector<Access> a;
+    if (!particles_.empty()) {
+        a.push_back(Access::reads_lagged(Phase::Forces, particles_ + ".particles:x"));
+        a.push_back(Access::writes(Phase::Forces, name() + ".particle_force"));
+    }
+    if (!membrane_.empty()) {
+        a.push_back(Access::reads_lagged(Phase::Forces, membrane_ + ".vertices:x"));
+        a.push_back(Access::writes(Phase::Forces, name() + ".vertex_force"));
+    }
+    return a;
+}
+
+void ContactMorse::connect(Context& ctx)
+{
     if (!particles_.empty()) {
         pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
         radius_si_ = pf_->radius * dx_;
@@ -227,12 +256,10 @@ void ContactMorse::setup(Context& ctx)
         pc_.r0 = radius_si_ + gap_pc_;
         if (on_pw_ && pw_.r0 >= 0.5 * domain_.width())
             params_.fail("particle_wall.gap", "r0 = d_p/2 + gap reaches across the vessel");
-        pforce_.target = particles_;
         pforce_.f = Kokkos::View<double* [3]>("contact::particle_force", pf_->n);
         pforce_.K = Kokkos::View<double* [6]>("contact::particle_stiffness", pf_->n);
         pe_ = Kokkos::View<double*>("contact::particle_energy", pf_->n);
         if (on_pc_) pcl_.resize(pf_->n);
-        ctx.fields().publish(name() + ".particle_force", &pforce_, name());
     }
     if (!membrane_.empty()) {
         mv_ = ctx.fields().get<membrane_sl::MembraneVertices>(membrane_ + ".vertices");
@@ -240,14 +267,12 @@ void ContactMorse::setup(Context& ctx)
             throw Error("module '" + name() + "': membrane '" + membrane_ + "' publishes no triangles");
         have_cells_ = true;
         const long nv = long(mv_.x.extent(0));
-        vforce_.target = membrane_;
         vforce_.f = Kokkos::View<double* [3]>("contact::vertex_force", nv);
         vforce_.K = Kokkos::View<double* [6]>("contact::vertex_stiffness", nv);
         ve_ = Kokkos::View<double*>("contact::vertex_energy", nv);
         const int ncells = int(mv_.vert_off.size()) - 1;
         if (ncells < 2) on_cc_ = false; // one cell: nothing to touch
         if (on_cc_) vcl_.resize(nv);
-        ctx.fields().publish(name() + ".vertex_force", &vforce_, name());
     }
     setup_done_ = true;
     if (on_pc_ || on_cc_) {
@@ -349,7 +374,6 @@ void ContactMorse::evaluate(long step)
         }
         particle_stats_pending_ = true;
         evaluations_ += n;
-        pforce_.step = step;
     }
     if (have_cells_) {
         const long nv = long(mv_.x.extent(0));
@@ -446,7 +470,6 @@ void ContactMorse::evaluate(long step)
             if (rmin(v, 0) <= cw_.r0) ++stats_.cell_wall;
         }
         evaluations_ += nv;
-        vforce_.step = step;
     }
     if (pf_ && pf_->distributed) overflow = dec_.sum(long(overflow)) > 0; // every rank throws alike
     if (overflow)

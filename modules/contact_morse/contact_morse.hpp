@@ -6,7 +6,8 @@
 /// Phase Forces: evaluates every active pair and publishes `<name>.particle_force` and
 /// `<name>.vertex_force` (core/entity_forces.hpp: force and the positive-semidefinite stiffness
 /// k_n n n^T per entity) that the particle and membrane modules add to their conservative forces
-/// in their own Forces phase: list this module before them under `modules:`.
+/// in their own Forces phase; the declared accesses (access()) make the scheduler run this module
+/// first, and declare its read of the positions as a lag (they are integrated later in the step).
 /// Particle-cell and cell-cell distances are signed distances to the closed triangulated cells
 /// (closest point on the nearest triangle from a cell list; sign from the angle-weighted
 /// pseudonormal of the closest feature); the reaction goes to the triangle's vertices with the
@@ -50,7 +51,9 @@ public:
     std::vector<FieldDecl> provides() const override;
     std::vector<FieldDecl> needs() const override;
     std::vector<Phase> phases() const override { return {Phase::Forces}; }
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;

@@ -206,6 +206,18 @@ void FluidLBM::setup(Context& ctx)
                lattice_->x_offset()};
     ctx.fields().publish(name() + ".velocity", fields_, name());
     ctx.fields().publish(name() + ".density", fields_, name());
+}
+
+std::vector<Access> FluidLBM::access() const
+{
+    return {Access::reads(Phase::Fluid, "*.node_force"), Access::writes(Phase::Fluid, name() + ".velocity"),
+            Access::writes(Phase::Fluid, name() + ".density")};
+}
+
+void FluidLBM::connect(Context& ctx)
+{
+    const auto n = lattice_->n();
+    const long nodes = n[0] * n[1] * n[2];
     for (const auto& src : ctx.fields().matching("node_force"))
         force_sources_.push_back(ctx.fields().get<NodeForce>(src));
     macro_every_step_ = ctx.is_needed(name() + ".velocity") || ctx.is_needed(name() + ".density");

@@ -50,7 +50,9 @@ public:
     std::vector<Phase> phases() const override { return {Phase::Fluid}; }
     double propose_dt() const override { return dt_; }
     double propose_rho_ref() const override { return rho_sim_; }
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;

@@ -378,7 +378,6 @@ std::vector<FieldDecl> MembraneSL::provides() const
 void MembraneSL::setup(Context& ctx)
 {
     dt_ = ctx.units().dt();
-    ctx_ = &ctx;
     if (!(dt_ > 0.0)) throw Error("module '" + name() + "': the scene has no time step");
     const double ratio = dt_ / dt_bound_;
     if (ratio > 1.0) {
@@ -392,6 +391,29 @@ void MembraneSL::setup(Context& ctx)
     }
     ctx.fields().publish(name() + ".vertices", MembraneVertices{x_, v_, f_, cells_.vert_off, cells_.tri, cells_.tri_off}, name());
     setup_done_ = true;
+}
+
+void MembraneSL::connect(Context& ctx)
+{
+    // Contact forces on these vertices (core/entity_forces.hpp), in name order.
+    for (const auto& n : ctx.fields().matching("vertex_force")) {
+        const EntityForces* e = ctx.fields().get<EntityForces*>(n);
+        if (e->target == name()) contact_.push_back(e);
+    }
+    if (!contact_.empty() && integrator_ != Integrator::SymplecticEuler)
+        params_.fail("integrator", "contact forces need symplectic_euler (its linearly implicit contact step)");
+    if (!contact_.empty()) {
+        fc_ = Positions("membrane_sl::contact_force", cells_.nv);
+        x0_ = Positions("membrane_sl::contact_x0", cells_.nv);
+        kc_ = Kokkos::View<double* [6]>("membrane_sl::contact_stiffness", cells_.nv);
+    }
+}
+
+std::vector<Access> MembraneSL::access() const
+{
+    // Forces: internal forces plus the contact forces; Integrate: moves the vertices.
+    return {Access::reads(Phase::Forces, "*.vertex_force"), Access::writes(Phase::Forces, name() + ".vertices:f"),
+            Access::writes(Phase::Integrate, name() + ".vertices:x")};
 }
 
 void MembraneSL::compute_all_forces(Positions x, Positions f)
@@ -488,32 +510,14 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
     if (step.substep + 1 == step.substeps) ++steps_;
 }
 
-void MembraneSL::gather_contact(const StepInfo& step)
+void MembraneSL::gather_contact(const StepInfo&)
 {
-    if (!contact_found_ && ctx_) {
-        for (const auto& n : ctx_->fields().matching("vertex_force")) {
-            const EntityForces* e = ctx_->fields().get<EntityForces*>(n);
-            if (e->target == name()) contact_.push_back(e);
-        }
-        contact_found_ = true;
-        if (!contact_.empty() && integrator_ != Integrator::SymplecticEuler)
-            params_.fail("integrator", "contact forces need symplectic_euler (its linearly implicit contact step)");
-        if (!contact_.empty()) {
-            fc_ = Positions("membrane_sl::contact_force", cells_.nv);
-            x0_ = Positions("membrane_sl::contact_x0", cells_.nv);
-            kc_ = Kokkos::View<double* [6]>("membrane_sl::contact_stiffness", cells_.nv);
-        }
-    }
     if (contact_.empty()) return;
     Kokkos::deep_copy(fc_, 0.0);
     Kokkos::deep_copy(kc_, 0.0);
     Kokkos::deep_copy(x0_, x_); // where the contact was evaluated (this step's positions)
     double w2 = 0.0;
     for (const EntityForces* e : contact_) {
-        if (e->step != step.step || int(e->f.extent(0)) != cells_.nv)
-            throw Error("module '" + name() + "' ran its Forces phase before the contact forces of this step were "
-                        "evaluated (Forces runs in deck order); list the contact module before '" + name() +
-                        "' under modules:");
         const bool hasK = e->K.extent(0) > 0;
         for (int i = 0; i < cells_.nv; ++i) { // host, vertex order: bitwise across threads
             for (int k = 0; k < 3; ++k) fc_(i, k) += e->f(i, k);

@@ -52,7 +52,9 @@ public:
     std::string type() const override { return "membrane_sl"; }
     std::vector<FieldDecl> provides() const override;
     std::vector<Phase> phases() const override { return {Phase::Forces, Phase::Integrate}; }
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     int substeps() const override { return substeps_; }
     void report(Report& r) const override;
@@ -128,8 +130,6 @@ private:
     std::vector<double> written_times_;
     // Forces of `*.vertex_force` providers aimed at this module (name order), found at the first
     // Forces phase: force fc_ and stiffness kc_ at the positions x0_, linearized over the step.
-    Context* ctx_ = nullptr;
-    bool contact_found_ = false;
     std::vector<const EntityForces*> contact_;
     Positions fc_, x0_;
     Kokkos::View<double* [6]> kc_;

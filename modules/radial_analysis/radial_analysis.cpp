@@ -119,6 +119,16 @@ void RadialAnalysis::setup(Context& ctx)
 {
     comm_ = ctx.comm();
     MPI_Comm_rank(comm_, &rank_);
+}
+
+std::vector<Access> RadialAnalysis::access() const
+{
+    // Samples the positions at the start of a step, which the particles move in Integrate.
+    return {Access::reads_lagged(Phase::Forces, particles_ + ".particles:x")};
+}
+
+void RadialAnalysis::connect(Context& ctx)
+{
     pf_ = ctx.fields().get<brownian_ld::ParticleFields*>(particles_ + ".particles");
     // D_B = kT / zeta (Stokes-Einstein) for the D_rr/D_B columns.
     const double zeta = ctx.units().to_si(pf_->zeta, Dimension{0, 1, -1, 0});

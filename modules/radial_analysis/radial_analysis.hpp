@@ -7,8 +7,8 @@
 /// multiples of the sampling interval the (y, z) of every particle are gathered by global id to
 /// rank 0 (MPI_Gatherv when the particles are distributed; rank 0's own copy when replicated) and
 /// handed to a RadialAccumulator, so results do not depend on ranks or threads. Forces runs before
-/// anything moves in a step, so the sample of step s holds the positions after s steps whatever
-/// the deck order. Results (radial_stats.hpp, radial_io.hpp) are written on every output time and
+/// anything moves in a step, so the sample of step s holds the positions after s steps (a declared
+/// lagged read of the positions). Results (radial_stats.hpp, radial_io.hpp) are written on every output time and
 /// at the end of the run; then tools/plot_radial.py draws them when python3 with matplotlib is
 /// there, otherwise the command is printed.
 #pragma once
@@ -41,7 +41,9 @@ public:
     std::vector<FieldDecl> needs() const override;
     std::vector<Phase> phases() const override { return {Phase::Forces}; }
     void time_step_known(double dt) override;
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
     void write_output(OutputWriter& out, const StepInfo& step) override;

@@ -352,19 +352,22 @@ TEST(ContactSearch, SignedDistanceIsNegativeInsideACell)
     EXPECT_EQ(out, cl.nv);
 }
 
-TEST(ContactModule, RefusesToRunAfterItsTargetsAndBuildsOnlyThePairsOfTheScene)
+TEST(ContactModule, RunsBeforeItsTargetsWhateverTheDeckOrderAndBuildsOnlyThePairsOfTheScene)
 {
-    // Listed after the particles: their Forces phase would miss this step's contact force.
-    Scene wrong(tube_deck("  particles: {type: brownian_ld, count: 10, diameter: 10 nm}\n"
-                          "  contact: {type: contact_morse, particles: particles}\n",
-                          "4 um"));
-    try {
-        wrong.sim->advance(1);
-        FAIL() << "the wrong order was accepted";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("list the contact module before 'particles'"), std::string::npos)
-            << e.what();
-    }
+    // Listed after the particles: the scheduler still runs the contact first in Forces (it writes
+    // what they read), so the particles take this step's contact force, and the state is the
+    // same as with the contact listed first.
+    const std::string particles = "  particles: {type: brownian_ld, count: 10, diameter: 10 nm, "
+                                  "placement: {region: uniform, radius_fraction: 0.98}, external_force: [0, 0.2, 0]}\n";
+    const std::string contact = "  contact: {type: contact_morse, particles: particles}\n";
+    Scene after(tube_deck(particles + contact, "4 um"));
+    Scene first(tube_deck(contact + particles, "4 um"));
+    const auto forces = after.sim->scheduler().phase_table()[0].second;
+    ASSERT_EQ(forces.size(), 2u);
+    EXPECT_EQ(forces[0]->name(), "contact");
+    after.sim->advance(5);
+    first.sim->advance(5);
+    EXPECT_EQ(after.ld->state_hash(), first.ld->state_hash());
     // A box has no walls and this scene no cells: no pair, no surface, no search.
     Scene box("scene: {name: box}\ndomain: {shape: box, length: 4 um, width: 4 um, height: 4 um, dx: 0.5 um}\n"
               "time: {steps: 1, dt: 1e-7 s}\nmodules:\n"

@@ -234,21 +234,24 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
                 sum[0] / F[0] - 1.0);
 }
 
-TEST(ParticleFluid, TwoWayCouplerAfterTheFluidIsRefused)
+TEST(ParticleFluid, TwoWayCouplerListedAfterTheFluidStillDrivesIt)
 {
-    try {
-        CRun r(R"(
-scene: {name: pf_order}
-domain: {shape: box, length: 4 um, width: 4 um, height: 4 um, dx: 0.5 um}
-time: {steps: 1}
-modules:
-  fluid: {type: fluid_lbm}
-  particles: {type: brownian_ld, count: 5}
-  coupling: {type: particle_fluid}
-output: {snapshots: 0, series: 0, checkpoints: 0}
-)");
-        FAIL() << "accepted";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("list 'coupling' before 'fluid'"), std::string::npos) << e.what();
-    }
+    // The fluid finds the coupler's node force in connect(), whatever the deck order: with the
+    // fluid listed first it still receives the particles' force (an undriven box gains momentum
+    // only from them) and the state is bitwise that of the coupler listed first.
+    auto deck = [](bool fluid_first) {
+        const std::string fluid = "  fluid: {type: fluid_lbm}\n";
+        const std::string rest = "  particles: {type: brownian_ld, count: 5, external_force: [0.2, 0, 0]}\n"
+                                 "  coupling: {type: particle_fluid}\n";
+        return std::string("scene: {name: pf_order}\n"
+                           "domain: {shape: box, length: 4 um, width: 4 um, height: 4 um, dx: 0.5 um}\n"
+                           "time: {steps: 3}\nmodules:\n") +
+               (fluid_first ? fluid + rest : rest + fluid) + "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
+    };
+    CRun a(deck(true)), b(deck(false));
+    a.sim->advance(3);
+    b.sim->advance(3);
+    EXPECT_GT(a.fluid_momentum()[0], 0.0) << "the fluid listed first ignored the coupler's force";
+    EXPECT_EQ(a.fluid->state_hash(), b.fluid->state_hash());
+    EXPECT_EQ(a.ld->state_hash(), b.ld->state_hash());
 }
