@@ -14,9 +14,10 @@
 
 namespace hemoscale {
 
-/// Scene-wide physical settings (deck section `physics`).
+/// Scene-wide physical settings (deck section `physics`), known to modules from construction.
 struct Physics {
     double temperature = 310.0;                 ///< K
+    double viscosity = 1.2e-3;                  ///< Pa s: dynamic viscosity of the plasma (paper: 1.2 cP)
     double kT() const { return k_boltzmann * temperature; } ///< J
 };
 

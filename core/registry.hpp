@@ -20,11 +20,12 @@
 namespace hemoscale {
 
 class Domain;
+struct Physics;
 
 class Registry {
 public:
     using Factory = std::function<std::unique_ptr<Module>(const std::string& name, const Parameters& p,
-                                                          const Domain& domain)>;
+                                                          const Domain& domain, const Physics& physics)>;
     struct Entry {
         std::string kind;   ///< "fluid", "membrane", "particles", "contact", "coupling"
         std::string doc;
@@ -46,9 +47,9 @@ public:
         return it->second;
     }
     std::unique_ptr<Module> create(const std::string& type, const std::string& name, const Parameters& p,
-                                   const Domain& d) const
+                                   const Domain& d, const Physics& ph) const
     {
-        return at(type).factory(name, p, d);
+        return at(type).factory(name, p, d, ph);
     }
     std::vector<std::string> types() const
     {

@@ -67,7 +67,7 @@ int run_analyze(const AnalyzeOptions& o, const Registry& /*registry*/, MPI_Comm 
     c.radius = domain.tube_radius();
     c.length = domain.length();
     // D_B = kT / (3 pi mu d_p) (Stokes-Einstein, as brownian_ld).
-    c.diffusivity = k_boltzmann * phys.real("temperature") / (3.0 * pi * pp.real("viscosity") * pp.real("diameter"));
+    c.diffusivity = k_boltzmann * phys.real("temperature") / (3.0 * pi * phys.real("viscosity") * pp.real("diameter"));
     if (o.blocks > 0) c.blocks = o.blocks;
     if (o.average_from >= 0) c.average_from = o.average_from;
 

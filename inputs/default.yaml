@@ -10,13 +10,13 @@ domain:
   dx: 0.5 um
 physics:
   temperature: 310 K
+  viscosity: 1.2 cP       # plasma: the fluid and any particles read it
 time:
   duration: 1 ms          # about 1.7 viscous times R^2/nu at the relaxed Re: the flow is developed
 modules:
   fluid:
     type: fluid_lbm
     collision: bgk
-    viscosity: 1.2 cP
     density: 1025 kg/m^3
     tau: 1.0
     reynolds_mode: relaxed

@@ -25,6 +25,7 @@ domain:
   dx: 0.5 um
 physics:
   temperature: 310 K
+  viscosity: 1.2 cP       # plasma (Setup), for the fluid and the particles: D_B = kT/(3 pi mu d_p) = 3.78e-12 m^2/s at 310 K
 time:
   strain: 2000            # t * gamma_w (paper: equilibrium at ~2000)
 modules:
@@ -35,13 +36,11 @@ modules:
     type: brownian_ld
     count: 1000
     diameter: 100 nm
-    viscosity: 1.2 cP     # plasma (Setup): D_B = kT/(3 pi mu d_p) = 3.78e-12 m^2/s at 310 K
     placement: {region: uniform, radius_fraction: 0.6}
   coupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: one_way}
   fluid:
     type: fluid_lbm
     collision: bgk
-    viscosity: 1.2 cP
     density: 1025 kg/m^3
     tau: 1.0
     reynolds_mode: relaxed

@@ -18,7 +18,7 @@ void register_particle_fluid(Registry& r)
     r.add("particle_fluid",
           {"coupling", "Fluid-particle coupling: trilinear interpolation and spreading (eqn:fsi3, eqn:fsi4)",
            &coupling::ParticleFluid::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<coupling::ParticleFluid>(name, p, d);
            }});
 }

@@ -35,6 +35,11 @@ ParameterSchema physics_schema()
     s.quantity("temperature", dim::temperature, "K", "Temperature of the suspension (paper: body temperature).")
         .default_value("310 K")
         .min(0.0, false, "an absolute temperature must be positive");
+    s.quantity("viscosity", dim::dynamic_viscosity, "cP",
+               "Dynamic viscosity mu of the plasma (paper: 1.2 cP), one for the scene: the fluid's relaxation "
+               "(with tau and dx it sets dt) and the particles' friction zeta = 3 pi mu d_p both read it.")
+        .default_value("1.2 cP")
+        .min(0.0, false, "a viscosity must be positive");
     return s;
 }
 
@@ -118,6 +123,7 @@ Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunO
     domain_ = Domain(deck.validate("domain", dsc));
     const Parameters phys = deck.validate("physics", psc);
     physics_.temperature = phys.real("temperature");
+    physics_.viscosity = phys.real("viscosity");
     const Parameters time = deck.validate("time", tsc);
     const Parameters out = deck.validate("output", osc);
 
@@ -135,9 +141,17 @@ Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunO
             throw DeckError(deck.where(path + ".type"), path + ".type",
                             "unknown module type '" + type + "'" + registry.suggestion(type) + registry.known());
         const auto& entry = registry.at(type);
+        // The plasma viscosity is physics.viscosity; a module key of it (older decks) is refused with the fix.
+        if (deck.has(path + ".viscosity") && !entry.schema().find("viscosity"))
+            throw DeckError(deck.where(path + ".viscosity"), path + ".viscosity",
+                            "the plasma viscosity is one value for the scene, physics.viscosity (" +
+                                (phys.given("viscosity") ? "given at " + phys.where("viscosity").str()
+                                                         : std::string("default 1.2 cP")) +
+                                "), which the fluid and the particles both read; move this value there "
+                                "(physics: {viscosity: ...}) and remove it here");
         schemas_.push_back(std::make_unique<ParameterSchema>(entry.schema())); // Parameters keep a pointer
         const Parameters p = deck.validate(path, *schemas_.back(), {"type"});
-        scheduler_.add(entry.factory(mname, p, domain_));
+        scheduler_.add(entry.factory(mname, p, domain_, physics_));
     }
     deck.check_consumed(sections());
 
@@ -413,6 +427,7 @@ Report Simulation::report() const
     r.add("scene", "duration", total_steps_ * units_.dt(), "s", "simulated time");
     r.add("scene", "temperature", physics_.temperature, "K");
     r.add("scene", "kT", physics_.kT(), "J");
+    r.add("scene", "viscosity", physics_.viscosity, "Pa s", "plasma (physics.viscosity)");
     for (const auto& m : scheduler_.modules()) m->report(r);
     return r;
 }

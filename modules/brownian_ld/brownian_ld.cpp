@@ -23,8 +23,8 @@ void register_brownian_ld(Registry& r)
           {"particles",
            "Langevin-dynamics point particles, overdamped or inertial (exact Ornstein-Uhlenbeck); eqn:ld1-ld5",
            &brownian_ld::BrownianLD::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
-               return std::make_unique<brownian_ld::BrownianLD>(name, p, d);
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics& ph) {
+               return std::make_unique<brownian_ld::BrownianLD>(name, p, d, ph);
            }});
 }
 
@@ -70,9 +70,6 @@ ParameterSchema BrownianLD::schema()
     s.quantity("diameter", dim::length, "nm", "Particle diameter d_p (paper: 10 nm to 2.5 um).")
         .default_value("100 nm")
         .min(0.0, false, "a diameter must be positive");
-    s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Viscosity mu of the solvent in zeta = 3 pi mu d_p.")
-        .default_value("1.2 cP")
-        .min(0.0, false, "a viscosity must be positive");
     s.quantity("density", dim::density, "kg/m^3", "Particle density (mass m_p of the inertial integrator).")
         .default_value("1050 kg/m^3")
         .min(0.0, false, "a density must be positive");
@@ -116,11 +113,11 @@ ParameterSchema BrownianLD::schema()
     return s;
 }
 
-BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domain& domain)
+BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics)
     : Module(name), params_(p), domain_(domain)
 {
     dp_ = p.real("diameter");
-    mu_ = p.real("viscosity");
+    mu_ = physics.viscosity;
     rho_p_ = p.real("density");
     integrator_ = p.string("integrator") == "inertial" ? Integrator::Inertial : Integrator::Overdamped;
     noise_ = p.boolean("noise");
@@ -175,7 +172,7 @@ BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domai
     const auto& fe = p.list("external_force");
     for (int d = 0; d < 3; ++d) fext_[d] = fe[d] * 1e-12;
     trap_k_ = p.real("trap.stiffness");
-    // Ahlrichs-Duenweg: 1/zeta = 1/zeta_in + 1/(g eta dx) (eta: this module's solvent viscosity).
+    // Ahlrichs-Duenweg: 1/zeta = 1/zeta_in + 1/(g eta dx) (eta: the plasma viscosity, physics.viscosity).
     zeta_in_si_ = zeta_si_;
     g_ = p.real("hydrodynamics.g");
     if (p.string("hydrodynamics.correction") == "ahlrichs_dunweg") {

@@ -41,7 +41,8 @@ OUCoefficients ou_coefficients(double gamma, double h);
 class BrownianLD final : public Module {
 public:
     static ParameterSchema schema();
-    BrownianLD(const std::string& name, const Parameters& p, const Domain& domain);
+    /// `physics.viscosity` is the plasma viscosity mu (the scene has one).
+    BrownianLD(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics);
 
     std::string type() const override { return "brownian_ld"; }
     std::vector<FieldDecl> provides() const override;

@@ -16,7 +16,7 @@ void register_contact_morse(Registry& r)
           {"contact",
            "Morse contact (eqn:Morse, repulsive branch) of particles and membranes with walls and membranes",
            &contact_morse::ContactMorse::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<contact_morse::ContactMorse>(name, p, d);
            }});
 }

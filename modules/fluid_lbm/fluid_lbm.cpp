@@ -17,8 +17,8 @@ void register_fluid_lbm(Registry& r)
 {
     r.add("fluid_lbm", {"fluid", "D3Q19 lattice-Boltzmann fluid (BGK, Guo forcing, half-way bounce-back walls)",
                         &fluid_lbm::FluidLBM::schema,
-                        [](const std::string& name, const Parameters& p, const Domain& d) {
-                            return std::make_unique<fluid_lbm::FluidLBM>(name, p, d);
+                        [](const std::string& name, const Parameters& p, const Domain& d, const Physics& ph) {
+                            return std::make_unique<fluid_lbm::FluidLBM>(name, p, d, ph);
                         }});
 }
 
@@ -51,9 +51,6 @@ ParameterSchema FluidLBM::schema()
     s.real("tau", "Relaxation time in lattice units; with dx it sets the time step dt = (tau - 1/2)/3 dx^2 / nu.")
         .default_value("1.0")
         .min(0.5, false, "the lattice viscosity nu = (tau - 1/2)/3 must be positive");
-    s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Dynamic viscosity of the plasma (paper: 1.2 cP).")
-        .default_value("1.2 cP")
-        .min(0.0, false, "a viscosity must be positive");
     s.quantity("density", dim::density, "kg/m^3", "Mass density of the plasma.")
         .default_value("1025 kg/m^3")
         .min(0.0, false, "a density must be positive");
@@ -75,11 +72,11 @@ ParameterSchema FluidLBM::schema()
     return s;
 }
 
-FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& domain)
+FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics)
     : Module(name), domain_(domain), params_(p)
 {
     tau_ = p.real("tau");
-    mu_ = p.real("viscosity");
+    mu_ = physics.viscosity;
     rho_phys_ = p.real("density");
     dx_ = domain.dx();
     reynolds_mode_ = p.string("reynolds_mode");

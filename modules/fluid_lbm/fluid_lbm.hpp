@@ -41,7 +41,8 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
 class FluidLBM final : public Module {
 public:
     static ParameterSchema schema();
-    FluidLBM(const std::string& name, const Parameters& p, const Domain& domain);
+    /// `physics.viscosity` is the plasma viscosity mu (the scene has one).
+    FluidLBM(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics);
     ~FluidLBM() override;
 
     std::string type() const override { return "fluid_lbm"; }

@@ -25,7 +25,7 @@ void register_membrane_sl(Registry& r)
           {"membrane",
            "Spectrin-link RBC membranes (WLC-POW, dihedral bending, area and volume constraints; eqn:sl1-sl3)",
            &membrane_sl::MembraneSL::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<membrane_sl::MembraneSL>(name, p, d);
            }});
 }

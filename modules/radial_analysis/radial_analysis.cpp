@@ -28,7 +28,7 @@ void register_radial_analysis(Registry& r)
            "Radial concentration C_n(r)/<C_n> (eqn:radcon), n(r)/N and radial diffusivity D_rr(r) (eqn:raddiff) of "
            "a particle module's particles in a tube, with block-average errors",
            &radial::RadialAnalysis::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<radial::RadialAnalysis>(name, p, d);
            }});
 }

@@ -155,11 +155,23 @@ TEST(Decks, UnknownSectionSuggestsTheNearestOne)
 
 TEST(Decks, WrongDimensionIsRefused)
 {
-    const auto d = edit("    tau: 1.0", "    tau: 1.0\n    viscosity: 1.2 m");
+    const auto d = edit("time:", "physics:\n  viscosity: 1.2 m\ntime:");
     const auto m = error_of(d);
     EXPECT_MESSAGE(m, "bad.yaml:" + std::to_string(line_of(d, "viscosity")));
     EXPECT_MESSAGE(m, "viscosity");
     EXPECT_MESSAGE(m, "length");
+}
+
+TEST(Decks, AModuleViscosityIsRefusedWithTheLineOfEachValueAndTheFix)
+{
+    // The plasma has one viscosity, physics.viscosity; a module key of it (older decks) is refused.
+    const auto d = edit("time:", "physics:\n  viscosity: 1.3 cP\ntime:");
+    const auto d2 = std::regex_replace(d, std::regex("    tau: 1.0\n"), "    tau: 1.0\n    viscosity: 1.2 cP\n");
+    const auto m = error_of(d2);
+    EXPECT_MESSAGE(m, "bad.yaml:" + std::to_string(line_of(d2, "    viscosity")) + ": key 'modules.fluid.viscosity'");
+    EXPECT_MESSAGE(m, "given at bad.yaml:" + std::to_string(line_of(d2, "  viscosity: 1.3")));
+    EXPECT_MESSAGE(m, "physics.viscosity");
+    EXPECT_MESSAGE(m, "move this value there");
 }
 
 TEST(Decks, UnknownChoiceListsTheChoices)

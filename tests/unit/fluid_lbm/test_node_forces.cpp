@@ -50,7 +50,7 @@ void register_test(Registry& r)
                s.quantity("pressure_gradient", dim::pressure_gradient, "Pa/m", "force density").required();
                return s;
            },
-           [](const std::string& n, const Parameters& p, const Domain& d) {
+           [](const std::string& n, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<UniformForce>(n, p, d);
            }});
 }

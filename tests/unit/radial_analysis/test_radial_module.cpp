@@ -80,7 +80,7 @@ void register_fake(Registry& r)
                                       s.boolean("split", "distribute over ranks").default_value("false");
                                       return s;
                                   },
-                                  [](const std::string& n, const Parameters& p, const Domain&) {
+                                  [](const std::string& n, const Parameters& p, const Domain&, const Physics&) {
                                       return std::make_unique<FakeParticles>(n, p);
                                   }});
 }
