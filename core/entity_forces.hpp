@@ -7,8 +7,9 @@
 /// positive-semidefinite part of the stiffness -dF/dx of each entity (a symmetric 3x3 as
 /// xx, yy, zz, xy, xz, yz), for targets that treat the force linearly implicitly; extent 0: none.
 /// Lattice units for every target, like every seam type (core/seams.hpp): force m_u dx/dt^2,
-/// stiffness m_u/dt^2. A target with SI internals (membrane_sl) converts on receipt. `step` is the step of the last evaluation: a target that
-/// finds an older one ran before the provider (a deck-order error it reports).
+/// stiffness m_u/dt^2; a target with SI internals (membrane_sl) converts on receipt. The provider
+/// writes them in Forces and declares that write, the target declares its read, so the scheduler
+/// runs the provider first (core/module.hpp, Access).
 #pragma once
 #include "kokkos_types.hpp"
 
@@ -20,7 +21,6 @@ struct EntityForces {
     std::string target;                 ///< instance name of the module owning the entities
     Vec3View f;                         ///< by the target's local index
     Sym6View K;                         ///< xx yy zz xy xz yz; extent 0: no stiffness supplied
-    long step = -1;                     ///< step of the last evaluation (-1: none yet)
 };
 
 /// Solve (I + c K) x = b for symmetric positive-semidefinite K (so the matrix is SPD, its

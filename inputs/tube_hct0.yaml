@@ -14,7 +14,7 @@
 # across the flow, so C_n(r) at the end is still peaked in the core (D_B t/R^2 = 0.08).
 # The wall keeps the particles off by Morse contact (eqn:Morse, the paper's D_e = 1e7 k_BT,
 # beta = 2 1/um, r0 = d_p/2 + 10 nm; docs/contact.md); brownian_ld's reflection at d_p/2 stays only
-# as a backstop. The contact module is listed first: Forces runs in deck order.
+# as a backstop.
 scene:
   name: tube_hct0
   description: 1000 particles of 100 nm released from 2r/d_v <= 0.6 in cell-free tube flow at 1000 1/s
@@ -25,6 +25,7 @@ domain:
   dx: 0.5 um
 physics:
   temperature: 310 K
+  viscosity: 1.2 cP       # plasma (Setup), for the fluid and the particles: D_B = kT/(3 pi mu d_p) = 3.78e-12 m^2/s at 310 K
 time:
   strain: 2000            # t * gamma_w (paper: equilibrium at ~2000)
 modules:
@@ -35,13 +36,11 @@ modules:
     type: brownian_ld
     count: 1000
     diameter: 100 nm
-    viscosity: 1.2 cP     # plasma (Setup): D_B = kT/(3 pi mu d_p) = 3.78e-12 m^2/s at 310 K
     placement: {region: uniform, radius_fraction: 0.6}
   coupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: one_way}
   fluid:
     type: fluid_lbm
     collision: bgk
-    viscosity: 1.2 cP
     density: 1025 kg/m^3
     tau: 1.0
     reynolds_mode: relaxed

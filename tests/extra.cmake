@@ -151,3 +151,11 @@ add_test(NAME output_doc_matches_run
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/output_files.yaml ${PROJECT_SOURCE_DIR}/docs/output.md
                  ${CMAKE_CURRENT_BINARY_DIR}/out/output_doc)
 set_tests_properties(output_doc_matches_run PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+
+# The order within a phase comes from the modules' declared accesses, not from the deck: the
+# contact + particles + coupling + fluid tube deck in all 24 module orders gives the same state
+# hashes; a different particle seed (negative control) gives different ones.
+add_test(NAME permuted_deck_same_state
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/permuted_deck.sh $<TARGET_FILE:hemoscale>
+                 ${PROJECT_SOURCE_DIR}/inputs/contact_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/permuted 20)
+set_tests_properties(permuted_deck_same_state PROPERTIES LABELS "verification" TIMEOUT 90 ENVIRONMENT "${test_env}")

@@ -36,7 +36,9 @@ public:
     std::vector<FieldDecl> provides() const override;
     std::vector<FieldDecl> needs() const override;
     std::vector<Phase> phases() const override;
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
 
@@ -53,8 +55,6 @@ private:
     bool two_way_ = true;
     PointSet* pf_ = nullptr;
     const LatticeFields* ff_ = nullptr;
-    bool have_fluid_ = false;
-    Context* ctx_ = nullptr;
     NodeForce force_;
     Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
     Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]

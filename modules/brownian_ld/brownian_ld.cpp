@@ -23,8 +23,8 @@ void register_brownian_ld(Registry& r)
           {"particles",
            "Langevin-dynamics point particles, overdamped or inertial (exact Ornstein-Uhlenbeck); eqn:ld1-ld5",
            &brownian_ld::BrownianLD::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
-               return std::make_unique<brownian_ld::BrownianLD>(name, p, d);
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics& ph) {
+               return std::make_unique<brownian_ld::BrownianLD>(name, p, d, ph);
            }});
 }
 
@@ -70,9 +70,6 @@ ParameterSchema BrownianLD::schema()
     s.quantity("diameter", dim::length, "nm", "Particle diameter d_p (paper: 10 nm to 2.5 um).")
         .default_value("100 nm")
         .min(0.0, false, "a diameter must be positive");
-    s.quantity("viscosity", dim::dynamic_viscosity, "cP", "Viscosity mu of the solvent in zeta = 3 pi mu d_p.")
-        .default_value("1.2 cP")
-        .min(0.0, false, "a viscosity must be positive");
     s.quantity("density", dim::density, "kg/m^3", "Particle density (mass m_p of the inertial integrator).")
         .default_value("1050 kg/m^3")
         .min(0.0, false, "a density must be positive");
@@ -116,11 +113,11 @@ ParameterSchema BrownianLD::schema()
     return s;
 }
 
-BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domain& domain)
+BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics)
     : Module(name), params_(p), domain_(domain)
 {
     dp_ = p.real("diameter");
-    mu_ = p.real("viscosity");
+    mu_ = physics.viscosity;
     rho_p_ = p.real("density");
     integrator_ = p.string("integrator") == "inertial" ? Integrator::Inertial : Integrator::Overdamped;
     noise_ = p.boolean("noise");
@@ -175,7 +172,7 @@ BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domai
     const auto& fe = p.list("external_force");
     for (int d = 0; d < 3; ++d) fext_[d] = fe[d] * 1e-12;
     trap_k_ = p.real("trap.stiffness");
-    // Ahlrichs-Duenweg: 1/zeta = 1/zeta_in + 1/(g eta dx) (eta: this module's solvent viscosity).
+    // Ahlrichs-Duenweg: 1/zeta = 1/zeta_in + 1/(g eta dx) (eta: the plasma viscosity, physics.viscosity).
     zeta_in_si_ = zeta_si_;
     g_ = p.real("hydrodynamics.g");
     if (p.string("hydrodynamics.correction") == "ahlrichs_dunweg") {
@@ -203,7 +200,6 @@ std::vector<FieldDecl> BrownianLD::provides() const
 void BrownianLD::setup(Context& ctx)
 {
     dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
-    ctx_ = &ctx;
     const UnitSystem& u = ctx.units();
     kT_si_ = ctx.physics().kT();
     kT_ = u.to_lattice(kT_si_, dim::energy);
@@ -229,6 +225,25 @@ void BrownianLD::setup(Context& ctx)
     seed();
     compute_forces();
     ctx.fields().publish(name() + ".points", &pf_, name());
+}
+
+void BrownianLD::connect(Context& ctx)
+{
+    // Contact forces on these particles (core/entity_forces.hpp), in name order.
+    for (const auto& n : ctx.fields().matching("particle_force")) {
+        const EntityForces* e = ctx.fields().get<EntityForces*>(n);
+        if (e->target == name()) contact_.push_back(e);
+    }
+}
+
+std::vector<Access> BrownianLD::access() const
+{
+    // Forces: C_p and the contact forces; the overdamped reaction takes u of the last
+    // interpolation (previous step). Integrate: moves the particles with u of this step.
+    const std::string pts = name() + ".points";
+    return {Access::reads(Phase::Forces, "*.particle_force"), Access::reads_lagged(Phase::Forces, pts + ":u"),
+            Access::writes(Phase::Forces, pts + ":f"),        Access::writes(Phase::Forces, pts + ":reaction"),
+            Access::reads(Phase::Integrate, pts + ":u"),      Access::writes(Phase::Integrate, pts + ":x")};
 }
 
 namespace {
@@ -369,26 +384,15 @@ void BrownianLD::compute_forces()
     Kokkos::fence();
 }
 
-void BrownianLD::add_contact_forces(const StepInfo& step)
+void BrownianLD::add_contact_forces(const StepInfo&)
 {
     // Contact forces (core/entity_forces.hpp) join C_p and, overdamped, the reaction the fluid gets.
-    if (!contact_found_ && ctx_) {
-        for (const auto& n : ctx_->fields().matching("particle_force")) {
-            const EntityForces* e = ctx_->fields().get<EntityForces*>(n);
-            if (e->target == name()) contact_.push_back(e);
-        }
-        contact_found_ = true;
-    }
     if (contact_.empty()) return;
     if (long(kc_.extent(0)) != n_) kc_ = Kokkos::View<double* [6]>("brownian_ld::contact_stiffness", n_);
     Kokkos::deep_copy(kc_, 0.0);
     const auto f = pf_.f, rf = pf_.reaction;
     const auto kc = kc_;
     for (const EntityForces* e : contact_) {
-        if (e->step != step.step || long(e->f.extent(0)) != n_)
-            throw Error("module '" + name() + "' ran its Forces phase before the contact forces of this step were "
-                        "evaluated (Forces runs in deck order); list the contact module before '" + name() +
-                        "' under modules:");
         const auto ef = e->f;
         const auto eK = e->K;
         const bool hasK = eK.extent(0) > 0;

@@ -30,7 +30,8 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
 class FluidLBM final : public Module {
 public:
     static ParameterSchema schema();
-    FluidLBM(const std::string& name, const Parameters& p, const Domain& domain);
+    /// `physics.viscosity` is the plasma viscosity mu (the scene has one).
+    FluidLBM(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics);
     ~FluidLBM() override;
 
     std::string type() const override { return "fluid_lbm"; }
@@ -39,7 +40,9 @@ public:
     std::vector<Phase> phases() const override { return {Phase::Fluid}; }
     double propose_dt() const override { return dt_; }
     double propose_rho_ref() const override { return rho_sim_; }
+    std::vector<Access> access() const override;
     void setup(Context& ctx) override;
+    void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;

@@ -28,7 +28,7 @@ void register_radial_analysis(Registry& r)
            "Radial concentration C_n(r)/<C_n> (eqn:radcon), n(r)/N and radial diffusivity D_rr(r) (eqn:raddiff) of "
            "a particle module's particles in a tube, with block-average errors",
            &radial::RadialAnalysis::schema,
-           [](const std::string& name, const Parameters& p, const Domain& d) {
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
                return std::make_unique<radial::RadialAnalysis>(name, p, d);
            }});
 }
@@ -119,6 +119,16 @@ void RadialAnalysis::setup(Context& ctx)
 {
     comm_ = ctx.comm();
     MPI_Comm_rank(comm_, &rank_);
+}
+
+std::vector<Access> RadialAnalysis::access() const
+{
+    // Samples the positions at the start of a step, which the particles move in Integrate.
+    return {Access::reads_lagged(Phase::Forces, particles_ + ".points:x")};
+}
+
+void RadialAnalysis::connect(Context& ctx)
+{
     pf_ = ctx.fields().get<PointSet*>(particles_ + ".points");
     // D_B = kT / zeta (Stokes-Einstein) for the D_rr/D_B columns.
     const double zeta = ctx.units().to_si(pf_->zeta, Dimension{0, 1, -1, 0});
