@@ -105,3 +105,15 @@ add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+
+# Issue 13 (particles): the Ahlrichs-Duenweg lattice sum vs the solver, fluctuation-dissipation in one
+# two-way run, near-wall consistency. Each < ~60 s on 2 idle cores.
+if(TEST test_ahlrichs_dunweg)
+  set_tests_properties(test_ahlrichs_dunweg PROPERTIES TIMEOUT 240)
+endif()
+if(TEST test_ad_fluctuation_dissipation)
+  set_tests_properties(test_ad_fluctuation_dissipation PROPERTIES TIMEOUT 300)
+endif()
+if(TEST test_near_wall)
+  set_tests_properties(test_near_wall PROPERTIES TIMEOUT 240)
+endif()

@@ -123,6 +123,11 @@ void ParticleFluid::setup(Context& ctx)
                         "order decides); list '" + name() + "' before '" + fluid_ + "' under modules:");
         force_.f = Kokkos::View<double*>("particle_fluid::node_force", 3 * nodes);
         ctx.fields().publish(name() + ".node_force", force_, name());
+        // The particles' Ahlrichs-Duenweg g depends on the fluid's collision (docs/brownian.md); the
+        // fluid publishes it in its set-up, after ours, so the particles ask at their first step.
+        Context* c = &ctx;
+        const std::string fluid = fluid_;
+        pf_->coupled_lambda = [c, fluid] { return c->fields().get<fluid_lbm::FluidFields>(fluid + ".velocity").lambda; };
     }
 }
 

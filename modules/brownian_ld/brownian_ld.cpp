@@ -1,5 +1,6 @@
 // hemoscale — modules/brownian_ld/brownian_ld.cpp
 #include "brownian_ld.hpp"
+#include "ahlrichs_dunweg.hpp"
 #include "core/hash.hpp"
 
 #include "core/checkpoint.hpp"
@@ -103,15 +104,16 @@ ParameterSchema BrownianLD::schema()
         .default_value("0 N/m")
         .min(0.0, true, "a stiffness cannot be negative");
     s.real_list("trap.center", 3, "Trap centre (um, domain coordinates); default the box centre.");
-    s.choice("hydrodynamics.correction", {"none", "ahlrichs_dunweg"},
+    s.choice("hydrodynamics.correction", {"auto", "none", "ahlrichs_dunweg"},
              "Two-way coupling drags the fluid along, so a pulled particle drifts at F (1/zeta + 1/(g eta dx)). "
              "ahlrichs_dunweg: input friction zeta_in with 1/zeta_in = 1/zeta - 1/(g eta dx) so that the drift is F/zeta, "
-             "and the noise set so that the free diffusivity stays kT/zeta (docs/brownian.md). Needs 3 pi d_p < g dx.")
-        .default_value("none");
+             "and the noise set so that the free diffusivity stays kT/zeta (docs/brownian.md). Needs 3 pi d_p < g dx "
+             "(else a warning and no correction). auto: ahlrichs_dunweg when a two-way coupler moves the fluid, none "
+             "otherwise. none: the uncorrected coupling (drift mobility 1/zeta + 1/(g eta dx), diffusivity kT/zeta).")
+        .default_value("auto");
     s.real("hydrodynamics.g", "Ahlrichs-Duenweg g of the trilinear point force: eta dx times the fluid's self-mobility at "
-                              "the particle, averaged over positions in a cell (13.6 measured in tests/verification/brownian_ld/"
-                              "test_mobility.cpp, BGK tau = 1, periodic boxes extrapolated in 1/L; docs/brownian.md).")
-        .default_value("13.6")
+                              "the particle, averaged over positions in a cell. Default: computed from the coupled fluid's "
+                              "collision by a lattice sum (BGK tau = 1: 13.56, TRT Lambda = 3/16: 14.29; docs/brownian.md).")
         .min(0.0, false, "g must be positive");
     return s;
 }
@@ -176,23 +178,31 @@ BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domai
     for (int d = 0; d < 3; ++d) fext_[d] = fe[d] * 1e-12;
     trap_k_ = p.real("trap.stiffness");
     // Ahlrichs-Duenweg: 1/zeta = 1/zeta_in + 1/(g eta dx) (eta: this module's solvent viscosity).
+    // Decided at the first step (resolve_correction): g needs the coupled fluid's collision.
     zeta_in_si_ = zeta_si_;
-    g_ = p.real("hydrodynamics.g");
-    if (p.string("hydrodynamics.correction") == "ahlrichs_dunweg") {
-        const double bound = g_ * mu_ * dx_;
-        if (zeta_si_ < bound) {
-            zeta_in_si_ = 1.0 / (1.0 / zeta_si_ - 1.0 / bound);
-            corrected_ = true;
-        } else {
-            correction_warning_ = log::fmt(
-                "module '", name, "': no Ahlrichs-Duenweg correction exists for d_p = ", dp_, " m at dx = ", dx_,
-                " m: 3 pi d_p = ", 3.0 * pi * dp_ / dx_, " dx >= g dx = ", g_,
-                " dx (it needs d_p < g dx/(3 pi) = ", g_ * dx_ / (3.0 * pi),
-                " m). The fluid dragged by the point force alone already gives more mobility than 1/zeta, so the "
-                "particles run uncorrected: a pulled particle drifts about ", 1.0 + zeta_si_ / bound,
-                " times faster than F/zeta (the diffusivity stays kT/zeta). Coarsen dx (above 3 pi d_p / g) or use smaller particles: a point particle must be small against dx.");
-        }
-    }
+    correction_mode_ = p.string("hydrodynamics.correction");
+    g_deck_ = p.has("hydrodynamics.g") ? p.real("hydrodynamics.g") : 0.0;
+}
+
+CorrectionChoice BrownianLD::correction_choice() const
+{
+    const bool coupled = bool(pf_.coupled_lambda);
+    return choose_correction(name(), correction_mode_, g_deck_, coupled, coupled ? pf_.coupled_lambda() : 0.0,
+                             zeta_si_, mu_ * dx_, dp_, dx_);
+}
+
+void BrownianLD::resolve_correction()
+{
+    const CorrectionChoice c = correction_choice();
+    corrected_ = c.corrected;
+    g_ = c.g;
+    correction_warning_ = c.warning;
+    correction_text_ = c.description;
+    zeta_in_ = zeta_ * (c.zeta_in / zeta_si_);
+    zeta_in_si_ = c.zeta_in;
+    pf_.zeta = zeta_in_;
+    if (!correction_warning_.empty()) log::warn(correction_warning_);
+    resolved_ = true;
 }
 
 std::vector<FieldDecl> BrownianLD::provides() const
@@ -208,8 +218,7 @@ void BrownianLD::setup(Context& ctx)
     kT_si_ = ctx.physics().kT();
     kT_ = u.to_lattice(kT_si_, dim::energy);
     zeta_ = u.to_lattice(zeta_si_, drag_dim);
-    zeta_in_ = u.to_lattice(zeta_in_si_, drag_dim);
-    if (!correction_warning_.empty()) log::warn(correction_warning_);
+    zeta_in_ = zeta_;
     mass_ = u.to_lattice(mass_si_, dim::mass);
     radius_ = 0.5 * dp_ / dx_;
     for (int d = 0; d < 3; ++d) fext_[d] = u.to_lattice(fext_[d], dim::force);
@@ -420,6 +429,7 @@ void BrownianLD::add_contact_forces(const StepInfo& step)
 
 void BrownianLD::run(Phase phase, const StepInfo& step)
 {
+    if (!resolved_) resolve_correction(); // every module is set up now (the coupled fluid too)
     if (phase == Phase::Forces) {
         compute_forces();
         add_contact_forces(step);
@@ -566,11 +576,12 @@ void BrownianLD::report(Report& r) const
     // kT comes with the context (physics.temperature): known after set-up.
     if (kT_si_ > 0) r.add(m, "diffusivity", kT_si_ / zeta_si_, "m^2/s", "Stokes-Einstein D_B = kT/zeta");
     r.add(m, "relaxation_time", mass_si_ / zeta_si_, "s", "m_p/zeta");
-    if (corrected_)
-        r.add(m, "input_friction", zeta_in_si_, "N s/m", "Ahlrichs-Duenweg: 1/zeta_in = 1/zeta - 1/(g eta dx)");
-    r.text(m, "hydrodynamic_correction",
-           corrected_ ? log::fmt("ahlrichs_dunweg, g = ", g_)
-                      : (correction_warning_.empty() ? std::string("none") : std::string("none possible (3 pi d_p >= g dx)")));
+    // Before the first step (hemoscale info) the choice is evaluated without being applied.
+    const CorrectionChoice c = resolved_ ? CorrectionChoice{corrected_, zeta_in_si_, g_, correction_warning_, correction_text_}
+                                         : correction_choice();
+    if (c.corrected)
+        r.add(m, "input_friction", c.zeta_in, "N s/m", "Ahlrichs-Duenweg: 1/zeta_in = 1/zeta - 1/(g eta dx)");
+    r.text(m, "hydrodynamic_correction", c.description);
     r.text(m, "integrator", integrator_ == Integrator::Inertial ? "inertial" : "overdamped");
     r.text(m, "wall", "reflection at d_p/2 from the wall (a backstop; contact_morse keeps particles off the wall)");
 }

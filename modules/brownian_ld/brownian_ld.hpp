@@ -12,6 +12,7 @@
 /// x-slab of floor(X) (ParticleFields::distributed) and moves to a neighbour after Integrate;
 /// outputs, checkpoints, diagnostics and the state hash gather by global id (rank-count free).
 #pragma once
+#include "ahlrichs_dunweg.hpp"
 #include "particles.hpp"
 
 #include "core/context.hpp"
@@ -74,7 +75,9 @@ public:
     double zeta_si() const { return zeta_si_; }
     /// Friction the integrators use: zeta, or the Ahlrichs-Duenweg input friction when corrected.
     double input_zeta_si() const { return zeta_in_si_; }
+    /// Whether the Ahlrichs-Duenweg correction is on (decided at the first step); g it uses.
     bool corrected() const { return corrected_; }
+    double g() const { return g_; }
     double diffusivity_si() const { return kT_si_ / zeta_si_; } ///< Stokes-Einstein D_B = kT / (3 pi mu d_p)
     double mass_si() const { return mass_si_; }
     double kT_si() const { return kT_si_; }
@@ -97,6 +100,9 @@ private:
     /// Send particles that left the slab to the neighbours; error when one jumped past a neighbour.
     void migrate(double max_dx);
     void compute_forces();
+    /// The Ahlrichs-Duenweg choice (ahlrichs_dunweg.hpp) for this module and its coupling.
+    CorrectionChoice correction_choice() const;
+    void resolve_correction();
     void add_contact_forces(const StepInfo& step);
     void integrate(const StepInfo& step);
 
@@ -110,9 +116,9 @@ private:
     int substeps_ = 1;
     // lattice units
     double kT_ = 0, zeta_ = 0, mass_ = 0, radius_ = 0, dx_ = 0;
-    double zeta_in_si_ = 0, zeta_in_ = 0, g_ = 0;
-    bool corrected_ = false;
-    std::string correction_warning_;
+    double zeta_in_si_ = 0, zeta_in_ = 0, g_ = 0, g_deck_ = 0;
+    bool corrected_ = false, resolved_ = false;
+    std::string correction_mode_, correction_warning_, correction_text_;
     std::array<double, 3> fext_{0, 0, 0}, trap_c_{0, 0, 0};
     double trap_k_ = 0;
     ParticleFields pf_;

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <functional>
 
 namespace hemoscale::brownian_ld {
 
@@ -36,6 +37,10 @@ struct ParticleFields {
     bool distributed = false;        ///< false: every rank holds every particle
     double radius = 0.0;             ///< d_p / 2, lattice units
     double zeta = 0.0;               ///< friction 3 pi mu d_p, lattice units
+    /// Set by a two-way coupler at its set-up: the coupled fluid's TRT Lambda (BGK: (tau - 1/2)^2),
+    /// callable once every module is set up (the fluid sets up after its coupler). Empty: no
+    /// two-way coupling. The particle module takes the Ahlrichs-Duenweg g from it.
+    std::function<double()> coupled_lambda;
 };
 
 /// What a random draw is for (the last word of the Philox counter).

@@ -204,6 +204,7 @@ void FluidLBM::setup(Context& ctx)
     const long nodes = n[0] * n[1] * n[2];
     fields_ = {Kokkos::View<double*>("fluid_lbm::rho", nodes), Kokkos::View<double*>("fluid_lbm::u", 3 * nodes), n,
                lattice_->x_offset()};
+    fields_.lambda = (1.0 / collision_.omega_plus - 0.5) * (1.0 / collision_.omega_minus - 0.5);
     ctx.fields().publish(name() + ".velocity", fields_, name());
     ctx.fields().publish(name() + ".density", fields_, name());
     for (const auto& src : ctx.fields().matching("node_force"))

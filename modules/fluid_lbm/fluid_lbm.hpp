@@ -28,6 +28,9 @@ struct FluidFields {
     Kokkos::View<double*> u;   ///< [nz][ny][nx][3], half-force velocity
     std::array<long, 3> n;     ///< this rank's slab (x: owned planes)
     long x_offset = 0;         ///< global index of the slab's first plane
+    /// TRT Lambda = (1/w+ - 1/2)(1/w- - 1/2) of the collision (BGK: (tau - 1/2)^2): with the
+    /// viscosity it fixes the steady Stokes response, e.g. a point force's self-mobility.
+    double lambda = 0.0;
 };
 
 /// A node force density (lattice units) that a coupling module provides to the fluid: [3][nz][ny][nx].
