@@ -27,5 +27,6 @@ modules:
   fluid:
     type: fluid_lbm
     collision: trt
+    wall: bouzidi           # the fluid's no-slip surface on the true circle, where the particles' Morse wall and reflection are (docs/contact.md)
     drive: {wall_shear_rate: 1000 1/s}
 output: {snapshots: 2, series: 10, checkpoints: 0}

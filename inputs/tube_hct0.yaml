@@ -41,6 +41,7 @@ modules:
   fluid:
     type: fluid_lbm
     collision: bgk
+    wall: bouzidi           # the fluid's no-slip surface on the true circle, where the particles' Morse wall and reflection are (docs/contact.md)
     viscosity: 1.2 cP
     density: 1025 kg/m^3
     tau: 1.0

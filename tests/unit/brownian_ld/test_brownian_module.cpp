@@ -178,15 +178,23 @@ TEST(BrownianModule, CheckpointRestartsBitwise)
 TEST(BrownianModule, AhlrichsDuenwegCorrectionOnlyWhereItExists)
 {
     // 1/zeta_in = 1/zeta - 1/(g eta dx) needs zeta < g eta dx, i.e. d_p < g dx/(3 pi) = 0.72 um at
-    // dx = 0.5 um and g = 13.6: 200 nm is corrected (zeta_in/zeta = 1/(1 - 3 pi 0.4/13.6) = 1.384),
-    // 1 um is not (it runs uncorrected, with the warning; the friction stays zeta).
-    LdRun small(tube_deck("count: 4, diameter: 200 nm, hydrodynamics: {correction: ahlrichs_dunweg}", "1e-4 s", 1));
+    // dx = 0.5 um and g = 13.6 (given in the deck: no fluid here): 200 nm is corrected (zeta_in/zeta =
+    // 1/(1 - 3 pi 0.4/13.6) = 1.384), 1 um is not (it runs uncorrected, with the warning; the friction
+    // stays zeta). The choice is made at the first step (g may need the coupled fluid).
+    LdRun small(tube_deck("count: 4, diameter: 200 nm, hydrodynamics: {correction: ahlrichs_dunweg, g: 13.6}", "1e-4 s", 1));
+    small.sim->advance(1);
     EXPECT_TRUE(small.ld->corrected());
     EXPECT_NEAR(small.ld->input_zeta_si() / small.ld->zeta_si(), 1.0 / (1.0 - 3.0 * M_PI * 0.4 / 13.6), 1e-12);
-    LdRun big(tube_deck("count: 4, diameter: 1 um, hydrodynamics: {correction: ahlrichs_dunweg}", "1e-4 s", 1));
+    LdRun big(tube_deck("count: 4, diameter: 1 um, hydrodynamics: {correction: ahlrichs_dunweg, g: 13.6}", "1e-4 s", 1));
+    big.sim->advance(1);
     EXPECT_FALSE(big.ld->corrected());
     EXPECT_EQ(big.ld->input_zeta_si(), big.ld->zeta_si());
+    // auto (the default) without a two-way coupler: nothing to correct.
     LdRun off(tube_deck("count: 4, diameter: 200 nm", "1e-4 s", 1));
+    off.sim->advance(1);
     EXPECT_FALSE(off.ld->corrected());
     EXPECT_EQ(off.ld->input_zeta_si(), off.ld->zeta_si());
+    // Asked for without a coupler or a g: a clear error, not a silent guess.
+    LdRun bad(tube_deck("count: 4, diameter: 200 nm, hydrodynamics: {correction: ahlrichs_dunweg}", "1e-4 s", 1));
+    EXPECT_THROW(bad.sim->advance(1), Error);
 }

@@ -149,11 +149,13 @@ TEST(Mobility, CorrectedPulledParticleDriftsAtFOverZeta)
 TEST(Mobility, CorrectedFreeParticlesDiffuseAtStokesEinstein)
 {
     // Requirement (issue 6): with the correction the free particle's diffusivity is within 3 % of
-    // D_B, two-way, for both integrators. The noise is set for that (overdamped: amplitude from zeta;
+    // D_B, two-way. Inertial only: a free overdamped particle spreads nothing, so the fluid stays at
+    // rest and the run would test nothing of the coupling; the overdamped corrected branch is tested
+    // with pulled particles, drift and diffusion in one run, in test_ad_fluctuation_dissipation.cpp. The noise is set for that (overdamped: amplitude from zeta;
     // inertial: temperature kT zeta_in/zeta in the OU step at friction zeta_in). 1e4 particles:
     // the standard error of MSD/(6t) is sqrt(2/(3N)) = 0.8 %, so 3 % is 3.7 sigma. The inertial
     // MSD is 6 D [t - (1 - e^{-gamma t})/gamma], with 1/gamma = m/zeta_in far below one step here.
-    for (const char* integ : {"overdamped", "inertial"}) {
+    for (const char* integ : {"inertial"}) {
         Registry reg;
         register_all(reg);
         const std::string text = std::string(R"(
@@ -174,9 +176,9 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
         Simulation sim(deck, reg, MPI_COMM_WORLD, o);
         sim.setup();
         auto* ld = dynamic_cast<brownian_ld::BrownianLD*>(sim.scheduler().find("particles"));
+        sim.advance(sim.total_steps());
         ASSERT_TRUE(ld->corrected());
         ASSERT_GT(ld->input_zeta_si(), 1.3 * ld->zeta_si()) << "the correction must raise the input friction";
-        sim.advance(sim.total_steps());
         const auto x = ld->unwrapped_si(), x0 = ld->initial_si();
         double msd = 0.0;
         for (std::size_t i = 0; i < x.size(); ++i) msd += (x[i] - x0[i]) * (x[i] - x0[i]);
