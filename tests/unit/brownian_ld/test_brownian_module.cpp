@@ -195,6 +195,10 @@ TEST(BrownianModule, AhlrichsDuenwegCorrectionOnlyWhereItExists)
     EXPECT_FALSE(off.ld->corrected());
     EXPECT_EQ(off.ld->input_zeta_si(), off.ld->zeta_si());
     // Asked for without a coupler or a g: a clear error, not a silent guess.
-    LdRun bad(tube_deck("count: 4, diameter: 200 nm, hydrodynamics: {correction: ahlrichs_dunweg}", "1e-4 s", 1));
-    EXPECT_THROW(bad.sim->advance(1), Error);
+    EXPECT_THROW(
+        {
+            LdRun bad(tube_deck("count: 4, diameter: 200 nm, hydrodynamics: {correction: ahlrichs_dunweg}", "1e-4 s", 1));
+            bad.sim->advance(1);
+        },
+        Error);
 }
