@@ -48,6 +48,9 @@ struct PointSet {
     double radius = 0.0;  ///< hydrodynamic radius (dx)
     double zeta = 0.0;    ///< Stokes friction 3 pi mu d (m_u/dt)
     long layout_version = 0; ///< changes whenever indices are permuted or the views resized
+    /// Set by a two-way coupler in its connect(): the coupled fluid's TRT Lambda (LatticeFields::
+    /// lambda), from which the owner takes the Ahlrichs-Duenweg g; 0: not coupled two-way.
+    double coupled_lambda = 0.0;
 };
 
 /// Closed triangulated surfaces (membrane_sl's cells). Cells are contiguous vertex ranges
@@ -105,6 +108,9 @@ struct LatticeFields {
     LatticeLayout layout;
     ScalarView rho;   ///< density [node] (rho_ref = 1)
     Vec3View u;       ///< half-force (Guo) velocity [node][3]
+    /// TRT Lambda = (1/w+ - 1/2)(1/w- - 1/2) of the collision (BGK: (tau - 1/2)^2): with the
+    /// viscosity it fixes the steady Stokes response, e.g. a point force's self-mobility.
+    double lambda = 0.0;
     long step = -1;   ///< step the fields belong to (-1: not yet computed)
 };
 

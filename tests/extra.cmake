@@ -159,3 +159,15 @@ add_test(NAME permuted_deck_same_state
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/permuted_deck.sh $<TARGET_FILE:hemoscale>
                  ${PROJECT_SOURCE_DIR}/inputs/contact_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/permuted 20)
 set_tests_properties(permuted_deck_same_state PROPERTIES LABELS "verification" TIMEOUT 90 ENVIRONMENT "${test_env}")
+
+# Issue 13 (particles): the Ahlrichs-Duenweg lattice sum vs the solver, fluctuation-dissipation in one
+# two-way run, near-wall consistency. Each < ~60 s on 2 idle cores.
+if(TEST test_ahlrichs_dunweg)
+  set_tests_properties(test_ahlrichs_dunweg PROPERTIES TIMEOUT 240)
+endif()
+if(TEST test_ad_fluctuation_dissipation)
+  set_tests_properties(test_ad_fluctuation_dissipation PROPERTIES TIMEOUT 300)
+endif()
+if(TEST test_near_wall)
+  set_tests_properties(test_near_wall PROPERTIES TIMEOUT 240)
+endif()

@@ -123,6 +123,8 @@ void ParticleFluid::connect(Context& ctx)
 {
     pf_ = ctx.fields().get<PointSet*>(particles_ + ".points");
     ff_ = ctx.fields().get<LatticeFields*>(fluid_ + ".lattice");
+    // The particles' Ahlrichs-Duenweg g depends on the coupled fluid's collision (docs/brownian.md).
+    if (two_way_) pf_->coupled_lambda = ff_->lambda;
 }
 
 std::vector<Access> ParticleFluid::access() const

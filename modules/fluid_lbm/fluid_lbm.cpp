@@ -210,6 +210,7 @@ void FluidLBM::setup(Context& ctx)
             for (long i = 0; i < n[0]; ++i) lay.solid(lay.index(i, j, k)) = lattice_->solid(i, j, k) ? 1 : 0;
     fields_.rho = ScalarView("fluid_lbm::rho", nodes);
     fields_.u = Vec3View("fluid_lbm::u", nodes);
+    fields_.lambda = (1.0 / collision_.omega_plus - 0.5) * (1.0 / collision_.omega_minus - 0.5);
     ctx.fields().publish(name() + ".lattice", &fields_, name());
 }
 
