@@ -15,6 +15,7 @@ option(HEMOSCALE_NATIVE "Compile for the build machine's CPU (-march=native)" ON
 option(HEMOSCALE_BUILD_TESTS "Build the test suite" ON)
 
 include(cmake/Dependencies.cmake)
+include(cmake/HemoscaleModule.cmake)   # hemoscale_add_module() and the seam-rule check
 
 add_compile_options(-Wall -Wextra)
 if(HEMOSCALE_NATIVE AND NOT HEMOSCALE_SANITIZE)

@@ -148,12 +148,17 @@ bool Domain::solid(long i, long j, long k) const
 
 double Domain::wall_distance(const std::array<double, 3>& x) const
 {
-    switch (shape_) {
-    case Shape::Box: return std::numeric_limits<double>::infinity();
-    case Shape::Channel: return 0.5 * height_ - std::abs(x[1]);
-    case Shape::Tube: return radius_ - std::sqrt(x[1] * x[1] + x[2] * x[2]);
-    }
-    return 0.0;
+    if (shape_ == Shape::Box) return std::numeric_limits<double>::infinity();
+    const Wall w = wall();
+    const double p[3] = {x[0], x[1], x[2]};
+    double r, n[3];
+    hemoscale::wall_distance(w, p, r, n); // core/wall.hpp
+    return r;
+}
+
+Wall Domain::wall() const
+{
+    return {shape_ == Shape::Tube ? 2 : (shape_ == Shape::Channel ? 1 : 0), radius_, height_};
 }
 
 double Domain::fluid_volume() const

@@ -8,6 +8,7 @@
 /// staircase approximation is the fluid's business). The flow axis is always x, periodic.
 #pragma once
 #include "parameters.hpp"
+#include "wall.hpp"
 
 #include <array>
 #include <string>
@@ -46,6 +47,8 @@ public:
     bool solid(long i, long j, long k) const;
     /// Signed distance (m) from a point to the wall, positive in the fluid (inf for a box).
     double wall_distance(const std::array<double, 3>& x) const;
+    /// The wall geometry (SI, axis at y = z = 0) for kernels: core/wall.hpp.
+    Wall wall() const;
     /// Fluid volume of the exact geometry (m^3).
     double fluid_volume() const;
 

@@ -9,7 +9,7 @@ function(hemoscale_add_test name)
   cmake_parse_arguments(T "" "THREADS;RANKS;TIMEOUT" "SOURCES;LABELS;LIBS;ARGS" ${ARGN})
   if(NOT TARGET ${name})
     add_executable(${name} ${T_SOURCES})
-    target_link_libraries(${name} PRIVATE hemoscale_test_main hemoscale_all ${T_LIBS})
+    target_link_libraries(${name} PRIVATE hemoscale_test_main ${T_LIBS})
     target_compile_definitions(${name} PRIVATE HEMOSCALE_TEST_DATA="${HEMOSCALE_TEST_DATA}"
                                HEMOSCALE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endif()
@@ -36,12 +36,61 @@ function(hemoscale_add_test name)
     ENVIRONMENT "OMP_NUM_THREADS=${T_THREADS};OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
 endfunction()
 
+# Each unit test links only the library of its directory (tests/unit/fluid_lbm -> hemoscale_fluid_lbm,
+# tests/unit/core -> hemoscale_core, ...), so a test cannot lean on a module it does not test. A
+# test that runs whole decks (it or a header beside it includes drivers/register_all.hpp) links
+# the registry; one that drives the scheduler (coupling/run/) links hemoscale_run. Verification
+# tests run whole decks and link the registry.
+set(HEMOSCALE_UNIT_LIBS_core hemoscale_core)
+set(HEMOSCALE_UNIT_LIBS_coupling hemoscale_run)
+set(HEMOSCALE_UNIT_LIBS_drivers hemoscale_all)
+foreach(m fluid_lbm membrane_sl brownian_ld contact_morse radial_analysis)
+  set(HEMOSCALE_UNIT_LIBS_${m} hemoscale_${m})
+endforeach()
+function(hemoscale_test_libs src tier out)
+  if(tier STREQUAL "verification")
+    set(${out} hemoscale_all PARENT_SCOPE)
+    return()
+  endif()
+  get_filename_component(dir ${src} DIRECTORY)
+  get_filename_component(key ${dir} NAME)
+  if(NOT DEFINED HEMOSCALE_UNIT_LIBS_${key})
+    message(FATAL_ERROR "tests/unit/${key}: no library declared for this test directory (tests/CMakeLists.txt)")
+  endif()
+  set(libs ${HEMOSCALE_UNIT_LIBS_${key}})
+  file(GLOB local_headers ${dir}/*.hpp)
+  set(text "")
+  foreach(f ${src} ${local_headers})
+    file(READ ${f} t)
+    string(APPEND text "${t}")
+  endforeach()
+  if(text MATCHES "#include \"drivers/register_all.hpp\"")
+    list(APPEND libs hemoscale_all)
+  elseif(text MATCHES "#include \"coupling/run/")
+    list(APPEND libs hemoscale_run)
+  endif()
+  set(${out} ${libs} PARENT_SCOPE)
+endfunction()
+
 foreach(tier unit verification)
   file(GLOB_RECURSE tier_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${tier}/test_*.cpp)
   foreach(src ${tier_sources})
     get_filename_component(base ${src} NAME_WE)
-    hemoscale_add_test(${base} SOURCES ${src} LABELS ${tier})
+    hemoscale_test_libs(${src} ${tier} libs)
+    hemoscale_add_test(${base} SOURCES ${src} LABELS ${tier} LIBS ${libs})
   endforeach()
 endforeach()
+
+# The seam rule (cmake/check_includes.cmake): the real tree passes; a fixture tree with one stray
+# include must fail, naming the file and line (negative control: the check can fail).
+add_test(NAME include_check_tree
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake)
+add_test(NAME include_check_stray_fails
+         COMMAND ${CMAKE_COMMAND} -DROOT=${HEMOSCALE_TEST_DATA}/include_check/stray
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_includes.cmake)
+set_tests_properties(include_check_tree PROPERTIES LABELS unit TIMEOUT 60)
+# PASS_REGULAR_EXPRESSION: passes only if the output reports exactly the one stray include.
+set_tests_properties(include_check_stray_fails PROPERTIES LABELS unit TIMEOUT 60
+  PASS_REGULAR_EXPRESSION "\\(1 include\\(s\\)\\).*modules/a/a.cpp:3: includes \"modules/b/b.hpp\"")
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

@@ -7,6 +7,7 @@
 #include "core/log.hpp"
 #include "core/output.hpp"
 #include "core/registry.hpp"
+#include "core/wall.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -432,83 +433,111 @@ void BrownianLD::run(Phase phase, const StepInfo& step)
 
 void BrownianLD::integrate(const StepInfo& step)
 {
+    // Largest |dX| along the slab axis this sub-step (infinite when not finite): the migration check.
+    const double max_dx = integrator_ == Integrator::Overdamped ? step_overdamped(step) : step_inertial(step);
+    apply_boundaries();
+    migrate(max_dx);
+}
+
+double BrownianLD::step_overdamped(const StepInfo& step)
+{
     const auto x = pf_.x, f = pf_.f, u = pf_.u, v = v_;
     const auto ids = pf_.id;
-    const auto img = img_;
     const double h = 1.0 / substeps_; // lattice time units
     // Drift through the input friction (zeta_in = zeta unless corrected); the noise keeps the
     // free diffusivity at kT/zeta.
     const double zeta = zeta_in_;
     const std::uint64_t seed = seed_, st = std::uint64_t(step.step), sub = std::uint64_t(step.substep);
     const bool noise = noise_;
+    const long n = n_;
+    double max_dx = 0.0;
+    const double sigma = noise ? std::sqrt(2.0 * kT_ * h / zeta_) : 0.0;
+    const auto kc = kc_;
+    const bool implicit = long(kc_.extent(0)) == n && !contact_.empty();
+    Kokkos::parallel_reduce("brownian_ld::overdamped", Kokkos::RangePolicy<>(0, n),
+                            KOKKOS_LAMBDA(const long i, double& mx) {
+        double g[4] = {0, 0, 0, 0};
+        if (noise) normals4(seed, std::uint64_t(ids(i)), st, sub, Purpose::Noise, g);
+        // eqn:ld1 overdamped with eqn:ld3, eqn:ld5: dx = [u + C/zeta] h + sqrt(2 kT h/zeta) xi
+        double dxi[3];
+        for (int d = 0; d < 3; ++d) dxi[d] = (u(i, d) + f(i, d) / zeta) * h + sigma * g[d];
+        if (implicit) { // linearly implicit in the contact stiffness: dx = (I + h K/zeta)^-1 dx_explicit
+            const double K[6] = {kc(i, 0), kc(i, 1), kc(i, 2), kc(i, 3), kc(i, 4), kc(i, 5)};
+            const double b[3] = {dxi[0], dxi[1], dxi[2]};
+            solve_i_plus_k(K, h / zeta, b, dxi);
+        }
+        for (int d = 0; d < 3; ++d) {
+            x(i, d) += dxi[d];
+            if (d == 0) mx = std::isfinite(dxi[0]) ? (std::abs(dxi[0]) > mx ? std::abs(dxi[0]) : mx) : INFINITY;
+        }
+    }, Kokkos::Max<double>(max_dx));
+    return max_dx;
+}
+
+double BrownianLD::step_inertial(const StepInfo& step)
+{
+    const auto x = pf_.x, f = pf_.f, u = pf_.u, v = v_;
+    const auto ids = pf_.id;
+    const double h = 1.0 / substeps_; // lattice time units
+    // Drift through the input friction (zeta_in = zeta unless corrected); the noise keeps the
+    // free diffusivity at kT/zeta.
+    const double zeta = zeta_in_;
+    const std::uint64_t seed = seed_, st = std::uint64_t(step.step), sub = std::uint64_t(step.substep);
+    const bool noise = noise_;
+    const long n = n_;
+    double max_dx = 0.0;
+    const auto dmv = dmv_;
+    const double m = mass_;
+    const bool first = step.substep == 0;
+    const double gamma = zeta / mass_;
+    const OUCoefficients c = ou_coefficients(gamma, h);
+    // Noise temperature kT zeta_in/zeta: the long-time diffusivity kT_eff/zeta_in is kT/zeta (the
+    // fluid does not feel the noise); the particle's kinetic temperature is raised by zeta_in/zeta.
+    const double kTm = noise ? kT_ * (zeta_in_ / zeta_) / mass_ : 0.0;
+    const double sv = std::sqrt(kTm * c.s_vv);
+    const double a_xv = sv > 0 ? kTm * c.s_xv / sv : 0.0;
+    const double s_x = std::sqrt(std::max(0.0, kTm * c.s_xx - a_xv * a_xv));
+    const double E = c.decay, B = c.one_minus_decay_over_gamma;
+    Kokkos::parallel_reduce("brownian_ld::inertial", Kokkos::RangePolicy<>(0, n),
+                            KOKKOS_LAMBDA(const long i, double& mx) {
+        double g1[4] = {0, 0, 0, 0}, g2[4] = {0, 0, 0, 0};
+        if (noise) {
+            const std::uint64_t id = std::uint64_t(ids(i));
+            normals4(seed, id, st, 2 * sub, Purpose::Noise, g1);
+            normals4(seed, id, st, 2 * sub + 1, Purpose::Noise, g2);
+        }
+        for (int d = 0; d < 3; ++d) {
+            // Exact OU step about the terminal velocity w = u + C/zeta (eqn:ld1, eqn:ld3, eqn:ld5).
+            const double w = u(i, d) + f(i, d) / zeta, dv = v(i, d) - w;
+            const double dX = w * h + dv * B + a_xv * g1[d] + s_x * g2[d];
+            x(i, d) += dX;
+            if (d == 0) mx = std::isfinite(dX) ? (std::abs(dX) > mx ? std::abs(dX) : mx) : INFINITY;
+            const double vn = w + dv * E + sv * g1[d];
+            dmv(i, d) = (first ? 0.0 : dmv(i, d)) + m * (vn - v(i, d));
+            v(i, d) = vn;
+        }
+    }, Kokkos::Max<double>(max_dx));
+    return max_dx;
+}
+
+void BrownianLD::apply_boundaries()
+{
+    // Periodic wrap (images counted) and the wall backstop (contact_morse does the physics): the
+    // centre stays d_p/2 inside the wall, reflected back (core/wall.hpp).
+    const auto x = pf_.x;
+    const auto img = img_;
     const auto nn = domain_.nodes();
     const auto per = domain_.periodic();
     const double L[3] = {double(nn[0]), double(nn[1]), double(nn[2])};
     const bool P[3] = {per[0], per[1], per[2]};
     const int shape = int(domain_.shape());
+    const int wshape = shape == int(Shape::Tube) ? 2 : (shape == int(Shape::Channel) ? 1 : 0);
     const auto o = domain_.origin();
     const double yc = -o[1] / dx_, zc = -o[2] / dx_;
-    // Wall backstop (contact_morse does the physics): the centre stays d_p/2 inside the wall (reflected back).
     const double lim = shape == int(Shape::Tube)      ? domain_.tube_radius() / dx_ - radius_
                        : shape == int(Shape::Channel) ? 0.5 * domain_.channel_height() / dx_ - radius_
                                                       : 0.0;
-    // Largest |dX| along the slab axis this sub-step (infinite when not finite): the migration check.
-    double max_dx = 0.0;
     const long n = n_;
-    if (integrator_ == Integrator::Overdamped) {
-        const double sigma = noise ? std::sqrt(2.0 * kT_ * h / zeta_) : 0.0;
-        const auto kc = kc_;
-        const bool implicit = long(kc_.extent(0)) == n && !contact_.empty();
-        Kokkos::parallel_reduce("brownian_ld::overdamped", Kokkos::RangePolicy<>(0, n),
-                                KOKKOS_LAMBDA(const long i, double& mx) {
-            double g[4] = {0, 0, 0, 0};
-            if (noise) normals4(seed, std::uint64_t(ids(i)), st, sub, Purpose::Noise, g);
-            // eqn:ld1 overdamped with eqn:ld3, eqn:ld5: dx = [u + C/zeta] h + sqrt(2 kT h/zeta) xi
-            double dxi[3];
-            for (int d = 0; d < 3; ++d) dxi[d] = (u(i, d) + f(i, d) / zeta) * h + sigma * g[d];
-            if (implicit) { // linearly implicit in the contact stiffness: dx = (I + h K/zeta)^-1 dx_explicit
-                const double K[6] = {kc(i, 0), kc(i, 1), kc(i, 2), kc(i, 3), kc(i, 4), kc(i, 5)};
-                const double b[3] = {dxi[0], dxi[1], dxi[2]};
-                solve_i_plus_k(K, h / zeta, b, dxi);
-            }
-            for (int d = 0; d < 3; ++d) {
-                x(i, d) += dxi[d];
-                if (d == 0) mx = std::isfinite(dxi[0]) ? (std::abs(dxi[0]) > mx ? std::abs(dxi[0]) : mx) : INFINITY;
-            }
-        }, Kokkos::Max<double>(max_dx));
-    } else {
-        const auto dmv = dmv_;
-        const double m = mass_;
-        const bool first = step.substep == 0;
-        const double gamma = zeta / mass_;
-        const OUCoefficients c = ou_coefficients(gamma, h);
-        // Noise temperature kT zeta_in/zeta: the long-time diffusivity kT_eff/zeta_in is kT/zeta (the
-        // fluid does not feel the noise); the particle's kinetic temperature is raised by zeta_in/zeta.
-        const double kTm = noise ? kT_ * (zeta_in_ / zeta_) / mass_ : 0.0;
-        const double sv = std::sqrt(kTm * c.s_vv);
-        const double a_xv = sv > 0 ? kTm * c.s_xv / sv : 0.0;
-        const double s_x = std::sqrt(std::max(0.0, kTm * c.s_xx - a_xv * a_xv));
-        const double E = c.decay, B = c.one_minus_decay_over_gamma;
-        Kokkos::parallel_reduce("brownian_ld::inertial", Kokkos::RangePolicy<>(0, n),
-                                KOKKOS_LAMBDA(const long i, double& mx) {
-            double g1[4] = {0, 0, 0, 0}, g2[4] = {0, 0, 0, 0};
-            if (noise) {
-                const std::uint64_t id = std::uint64_t(ids(i));
-                normals4(seed, id, st, 2 * sub, Purpose::Noise, g1);
-                normals4(seed, id, st, 2 * sub + 1, Purpose::Noise, g2);
-            }
-            for (int d = 0; d < 3; ++d) {
-                // Exact OU step about the terminal velocity w = u + C/zeta (eqn:ld1, eqn:ld3, eqn:ld5).
-                const double w = u(i, d) + f(i, d) / zeta, dv = v(i, d) - w;
-                const double dX = w * h + dv * B + a_xv * g1[d] + s_x * g2[d];
-                x(i, d) += dX;
-                if (d == 0) mx = std::isfinite(dX) ? (std::abs(dX) > mx ? std::abs(dX) : mx) : INFINITY;
-                const double vn = w + dv * E + sv * g1[d];
-                dmv(i, d) = (first ? 0.0 : dmv(i, d)) + m * (vn - v(i, d));
-                v(i, d) = vn;
-            }
-        }, Kokkos::Max<double>(max_dx));
-    }
     Kokkos::parallel_for("brownian_ld::boundaries", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i) {
         for (int d = 0; d < 3; ++d)
             if (P[d]) {
@@ -519,25 +548,9 @@ void BrownianLD::integrate(const StepInfo& step)
                     img(i, d) += std::int64_t(k);
                 }
             }
-        if (shape == int(Shape::Tube)) {
-            const double dy = x(i, 1) - yc, dz = x(i, 2) - zc, r = std::sqrt(dy * dy + dz * dz);
-            if (r > lim) {
-                double rn = 2.0 * lim - r;
-                if (rn < 0.0) rn = lim; // a step longer than the diameter: back onto the limit
-                x(i, 1) = yc + dy * (rn / r);
-                x(i, 2) = zc + dz * (rn / r);
-            }
-        } else if (shape == int(Shape::Channel)) {
-            const double dy = x(i, 1) - yc, ady = std::abs(dy);
-            if (ady > lim) {
-                double an = 2.0 * lim - ady;
-                if (an < 0.0) an = lim;
-                x(i, 1) = yc + (dy > 0 ? an : -an);
-            }
-        }
+        reflect_inside(wshape, lim, yc, zc, x(i, 1), x(i, 2)); // core/wall.hpp
     });
     Kokkos::fence();
-    migrate(max_dx);
 }
 
 std::vector<double> BrownianLD::unwrapped_si() const

@@ -100,6 +100,11 @@ private:
     void compute_forces();
     void add_contact_forces(const StepInfo& step);
     void integrate(const StepInfo& step);
+    /// One overdamped / inertial (exact OU) sub-step of the positions; returns the largest |dX| along x.
+    double step_overdamped(const StepInfo& step);
+    double step_inertial(const StepInfo& step);
+    /// Periodic wrap and the wall reflection after a sub-step.
+    void apply_boundaries();
 
     Parameters params_;
     const Domain domain_;

@@ -1,8 +1,5 @@
 # Morse contact (issue 8): particle-wall, particle-cell, cell-cell and cell-wall repulsion.
-add_library(hemoscale_contact_morse STATIC contact_morse.cpp surface.cpp)
-target_link_libraries(hemoscale_contact_morse PUBLIC hemoscale_core)
-# Bitwise results across thread counts: no fused multiply-add contraction (see membrane_sl).
-target_compile_options(hemoscale_contact_morse PRIVATE -ffp-contract=off)
+hemoscale_add_module(hemoscale_contact_morse SOURCES contact_morse.cpp surface.cpp)
 
 # Not a test: contact evaluations per second and the long hard case (docs/contact.md).
 add_executable(hemoscale_bench_contact bench_contact.cpp)

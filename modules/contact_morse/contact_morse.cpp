@@ -161,9 +161,7 @@ ContactMorse::ContactMorse(const std::string& name, const Parameters& p, const D
     cw_.r0 = p.real("cell_wall.r0");
     bin_size_ = p.real("search.bin_size");
     depth_in_ = p.real("search.depth");
-    wall_.shape = domain.shape() == Shape::Tube ? 2 : (domain.shape() == Shape::Channel ? 1 : 0);
-    wall_.R = domain.tube_radius();
-    wall_.H = domain.channel_height();
+    wall_ = domain.wall();
     if (on_cw_ && cw_.r0 >= 0.5 * domain.width())
         p.fail("cell_wall.r0", "the range reaches across the vessel (width " + log::fmt(domain.width()) + " m)");
 }

@@ -4,6 +4,8 @@
 /// eqn:Morse on its repulsive branch, the distance to the analytic walls of core/domain.hpp, and
 /// the closest point on a triangle with its barycentric weights and feature. SI units.
 #pragma once
+#include "core/wall.hpp"
+
 #include <Kokkos_Core.hpp>
 
 #include <cmath>
@@ -37,35 +39,9 @@ KOKKOS_INLINE_FUNCTION MorseValue morse(const Morse& m, double r)
 /// Stiffness at the cut-off, 2 beta^2 D_e (N/m): the smallest over the repulsive branch.
 inline double morse_stiffness_r0(const Morse& m) { return 2.0 * m.beta * m.beta * m.De; }
 
-/// The walls of core/domain.hpp in SI coordinates (axis / mid-plane at y = z = 0): shape 0 box
-/// (none), 1 channel (walls y = +-H/2), 2 tube (r = R). Same formulas as Domain::wall_distance.
-struct Wall {
-    int shape = 0;
-    double R = 0.0;  ///< tube radius (m)
-    double H = 0.0;  ///< channel height (m)
-};
-
-/// Distance of p to the wall (positive in the fluid) and the unit gradient n = grad r (pointing
-/// away from the wall). Returns false where there is no wall (box) or n is undefined (tube axis).
-KOKKOS_INLINE_FUNCTION bool wall_distance(const Wall& w, const double p[3], double& r, double n[3])
-{
-    n[0] = n[1] = n[2] = 0.0;
-    if (w.shape == 2) {
-        const double rho = std::sqrt(p[1] * p[1] + p[2] * p[2]);
-        r = w.R - rho;
-        if (!(rho > 0.0)) return false;
-        n[1] = -p[1] / rho;
-        n[2] = -p[2] / rho;
-        return true;
-    }
-    if (w.shape == 1) {
-        r = 0.5 * w.H - std::abs(p[1]);
-        n[1] = p[1] >= 0.0 ? -1.0 : 1.0;
-        return true;
-    }
-    r = 1e300;
-    return false;
-}
+/// The walls (SI here): core/wall.hpp.
+using hemoscale::Wall;
+using hemoscale::wall_distance;
 
 /// Closest-point features of a triangle (a, b, c).
 enum Feature : int { Face = 0, EdgeAB = 1, EdgeBC = 2, EdgeCA = 3, VertA = 4, VertB = 5, VertC = 6 };

@@ -1,6 +1,6 @@
 file(GLOB FLUID_LBM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_library(hemoscale_fluid_lbm STATIC ${FLUID_LBM_SOURCES})
-target_link_libraries(hemoscale_fluid_lbm PUBLIC hemoscale_core)
+# KEEP_FP_CONTRACT: measured and reasoned in cmake/HemoscaleModule.cmake.
+hemoscale_add_module(hemoscale_fluid_lbm SOURCES ${FLUID_LBM_SOURCES} KEEP_FP_CONTRACT)
 # GCC 12 treats this CPU as znver3 and prefers 128-bit vectors; the collision is compute-heavy
 # enough that 256-bit vectors pay (docs/performance.md).
 if(HEMOSCALE_NATIVE AND NOT HEMOSCALE_SANITIZE)

@@ -1,0 +1,2 @@
+#pragma once
+#include "core/kokkos_types.hpp"

@@ -1,0 +1,2 @@
+#pragma once
+#include "b_detail.hpp"
