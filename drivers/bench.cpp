@@ -54,7 +54,7 @@ Result fluid_mlups(const Domain& d, int repeats, int steps, MPI_Comm comm)
     const SlabDecomposition dec(comm, d.nodes()[0]);
     fluid_lbm::AALattice lat(d, 1.0, {0, 0, 0}, &dec);
     const double nodes = dec.sum(double(lat.fluid_nodes()));
-    const Kokkos::View<double*> none;
+    const Kokkos::View<double* [3]> none;
     const auto c = fluid_lbm::Collision::bgk(0.8);
     lat.step(c, {1e-6, 0, 0}, none);
     lat.step(c, {1e-6, 0, 0}, none);

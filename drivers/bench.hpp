@@ -15,11 +15,12 @@ struct BenchOptions {
     long box = 128;
     int repeats = 5;
     int steps = 20;
-    long particles = 100000;       ///< bench particles
+    long particles = 0;            ///< bench particles: count (0: 1e4 and 1e5)
 };
 
-/// `hemoscale bench particles`: `particles` two-way coupled particles on a box^3 fluid (--size), in this
-/// process; per-phase times of one run, the particle phases against the fluid step.
+/// `hemoscale bench particles`: two-way coupled particles (1e4 and 1e5, or `particles`) on a box^3
+/// fluid (--size), in this process: per-phase times, spreading and interpolation per particle, and
+/// the coupled fluid step against the same fluid without particles, all in one run.
 int run_bench_particles(const BenchOptions& o, MPI_Comm comm);
 
 /// `hemoscale bench fluid`: STREAM-like triad bandwidth, then MLUPS of the fluid on a periodic

@@ -75,7 +75,7 @@ int main(int argc, char** argv)
     BenchOptions bopt;
     auto* bench = app.add_subcommand("bench", "Benchmarks (fluid: MLUPS against the measured memory bandwidth; particles: coupled particle updates/s against the fluid step)");
     bench->add_option("what", bopt.what, "What to benchmark: fluid, particles")->required()->check(CLI::IsMember({"fluid", "particles"}));
-    bench->add_option("--particles", bopt.particles, "bench particles: particle count (default 1e5)");
+    bench->add_option("--particles", bopt.particles, "bench particles: particle count (default: 1e4 and 1e5)");
     bench->add_flag("--json", bopt.json, "Machine-readable output");
     bench->add_option("--size", bopt.box, "Periodic box edge in nodes (default 128)");
     bench->add_option("--repeats", bopt.repeats, "Repeats per case; the best is reported (default 5)");

@@ -105,3 +105,7 @@ add_test(NAME resolved_deck_reloads
          COMMAND sh -c "set -e; $0 run $1 --steps 2 --out $2 >/dev/null; $0 info $2/resolved.yaml >/dev/null; if $0 info $1 --set modules.fluid.magic=0.25 >/dev/null 2>&1; then echo 'magic under bgk accepted'; exit 1; fi"
                  $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs/tube_hct0.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/resolved_reload)
 set_tests_properties(resolved_deck_reloads PROPERTIES LABELS "verification" ENVIRONMENT "${test_env}")
+# The core lattice-point mapping on 2 ranks: routing to the neighbour, bitwise equal to one rank.
+if(TARGET test_lattice_map)
+  hemoscale_add_test(test_lattice_map SOURCES unit/core/test_lattice_map.cpp LABELS unit RANKS 2 THREADS 1 TIMEOUT 120)
+endif()

@@ -6,17 +6,14 @@
 ///
 /// Needs `<particles>.particles` (brownian_ld::ParticleFields) and `<fluid>.velocity`; provides
 /// `<name>.node_force` in two-way mode. Phases: Spread (two-way), Interpolate.
-/// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
-/// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
-/// the fluid receives every particle's force exactly and solid nodes receive none.
-/// MPI: a particle is interpolated by the rank owning its lower stencil plane (with one ghost
-/// velocity plane from the right neighbour); distributed particles live there already, replicated
-/// ones get u by a sum over ranks. Spreading gathers each node's contributions, keyed by (particle
-/// id, corner), and sums them in key order; contributions to a neighbour's first plane are sent to
-/// it (distributed) or made by it (replicated), so the sums match one rank and one thread bitwise.
+/// The mapping itself (kernel, wall rule, keyed scatter, routing) is core/lattice_map.hpp: solid
+/// nodes carry the wall velocity 0 when interpolating and receive nothing when spreading (their
+/// share goes to the wall), so the two are exact transposes (docs/brownian.md, The coupling).
 #pragma once
 #include "core/context.hpp"
 #include "core/decomposition.hpp"
+#include "core/lattice_map.hpp"
+#include "core/seams.hpp"
 #include "core/module.hpp"
 #include "modules/brownian_ld/particles.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
@@ -42,7 +39,8 @@ public:
     void report(Report& r) const override;
 
     bool two_way() const { return two_way_; }
-    const fluid_lbm::NodeForce& node_force() const { return force_; }
+    const NodeForce& node_force() const { return force_; }
+    const LatticeMap& map() const { return map_; }
     /// Interpolate now (tests).
     void interpolate();
     void spread();
@@ -56,21 +54,9 @@ private:
     fluid_lbm::FluidFields ff_;
     bool have_fluid_ = false;
     Context* ctx_ = nullptr;
-    fluid_lbm::NodeForce force_;
-    Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
-    Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]
+    NodeForce force_;                    ///< [node][3] over the owned planes (core seam type)
     SlabDecomposition dec_;
-    std::array<long, 3> n_{0, 0, 0};     ///< local extents (x: owned planes)
-    long nxg_ = 0;
-    long fallbacks_ = 0;
-    // Spreading scratch: per-particle corner entries (global node, key 8 id + corner, value) and
-    // the per-node runs of the gather.
-    Kokkos::View<long*> e_node_;
-    Kokkos::View<std::int64_t*> e_key_;
-    Kokkos::View<double* [3]> e_val_;
-    Kokkos::View<long*> start_, fill_;
-    Kokkos::View<std::int64_t*> skey_;
-    Kokkos::View<double* [3]> sval_;
+    LatticeMap map_;
 };
 
 } // namespace hemoscale::coupling

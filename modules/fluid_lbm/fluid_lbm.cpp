@@ -207,24 +207,33 @@ void FluidLBM::setup(Context& ctx)
     ctx.fields().publish(name() + ".velocity", fields_, name());
     ctx.fields().publish(name() + ".density", fields_, name());
     for (const auto& src : ctx.fields().matching("node_force"))
-        force_sources_.push_back(ctx.fields().get<NodeForce>(src));
+        force_sources_.push_back(ctx.fields().get<hemoscale::NodeForce*>(src));
     macro_every_step_ = ctx.is_needed(name() + ".velocity") || ctx.is_needed(name() + ".density");
-    if (!force_sources_.empty()) node_force_ = Kokkos::View<double*>("fluid_lbm::node_force", 3 * nodes);
+    if (force_sources_.size() > 1) force_sum_ = Kokkos::View<double* [3]>("fluid_lbm::node_force", nodes);
+    gather_forces();
     update_macroscopic();
 }
 
 void FluidLBM::gather_forces()
 {
     if (force_sources_.empty()) return;
-    // Sum of the providers in a fixed (name) order: a gather, no atomics.
-    Kokkos::deep_copy(node_force_, force_sources_[0].f);
-    for (std::size_t s = 1; s < force_sources_.size(); ++s) {
-        auto dst = node_force_;
-        auto src = force_sources_[s].f;
-        Kokkos::parallel_for(
-            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, dst.extent(0)),
-            KOKKOS_LAMBDA(const long i) { dst(i) += src(i); });
+    // One provider: its view, read directly by the collision (no copy). Several: their sum in a
+    // fixed (name) order, a gather without atomics.
+    if (force_sources_.size() == 1) {
+        node_force_ = force_sources_[0]->f;
+        return;
     }
+    auto dst = force_sum_;
+    Kokkos::deep_copy(dst, force_sources_[0]->f);
+    for (std::size_t s = 1; s < force_sources_.size(); ++s) {
+        auto src = force_sources_[s]->f;
+        Kokkos::parallel_for(
+            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, dst.extent(0)), KOKKOS_LAMBDA(const long i) {
+                for (int d = 0; d < 3; ++d) dst(i, d) += src(i, d);
+            });
+    }
+    Kokkos::fence();
+    node_force_ = dst;
 }
 
 void FluidLBM::run(Phase phase, const StepInfo&)
@@ -326,7 +335,7 @@ void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
         for (int d = 0; d < 3; ++d) {
             const bool fluid = fields_.rho(c) != 0.0;
             double f = fluid ? body_force_[d] : 0.0;
-            if (fluid && node_force_.extent(0)) f += node_force_(d * nodes + c);
+            if (fluid && node_force_.extent(0)) f += node_force_(c, d);
             buf[3 * c + d] = f * fscale;
         }
     out.grid_field("force", buf.data(), slab, 3, "N/m^3", g);

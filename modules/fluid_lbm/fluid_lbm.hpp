@@ -4,12 +4,14 @@
 ///
 /// Provides `<name>.velocity` and `<name>.density` (FluidFields, lattice units, refreshed after
 /// each step when a consumer needs them, otherwise on output steps); takes every `*.node_force`
-/// field (NodeForce, lattice force density) and gathers them in name order before collision.
+/// field (core NodeForce* [node][3], lattice force density): one provider's view is read directly
+/// by the collision, several are summed in name order first.
 #pragma once
 #include "lattice.hpp"
 
 #include "core/context.hpp"
 #include "core/module.hpp"
+#include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
 
@@ -30,10 +32,6 @@ struct FluidFields {
     long x_offset = 0;         ///< global index of the slab's first plane
 };
 
-/// A node force density (lattice units) that a coupling module provides to the fluid: [3][nz][ny][nx].
-struct NodeForce {
-    Kokkos::View<double*> f;
-};
 
 /// The interpolated-wall links of a tube: every fluid-to-solid link with its cut fraction.
 std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat);
@@ -92,8 +90,9 @@ private:
     SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
     FluidFields fields_;
-    Kokkos::View<double*> node_force_;           ///< gathered, lattice units; empty without providers
-    std::vector<NodeForce> force_sources_;
+    Kokkos::View<double* [3]> node_force_;       ///< this step's node force; empty without providers
+    Kokkos::View<double* [3]> force_sum_;        ///< sum of several providers (name order)
+    std::vector<hemoscale::NodeForce*> force_sources_;
     bool macro_every_step_ = false;
     long macro_step_ = -1;
     UnitSystem units_;

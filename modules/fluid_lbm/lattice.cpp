@@ -26,7 +26,7 @@ struct AAStep {
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const double*> uw; ///< wall velocity of solid nodes [padded][3] (Moving only)
     Kokkos::View<const long* [2]> rows;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     Collision c;
@@ -61,9 +61,9 @@ struct AAStep {
             });
             double fx = bfx, fy = bfy, fz = bfz;
             if constexpr (Field) {
-                fx += nf(cbase + i);
-                fy += nf(nodes + cbase + i);
-                fz += nf(2 * nodes + cbase + i);
+                fx += nf(cbase + i, 0);
+                fy += nf(cbase + i, 1);
+                fz += nf(cbase + i, 2);
             }
             collide(fl, fx, fy, fz, c);
             for_each_q([&](auto qc) {
@@ -93,7 +93,7 @@ struct AAMoments {
     PopView f;
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const long* [2]> rows;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     bool field;
@@ -122,9 +122,9 @@ struct AAMoments {
             });
             double fx = bfx, fy = bfy, fz = bfz;
             if (field) {
-                fx += nf(c);
-                fy += nf(nodes + c);
-                fz += nf(2 * nodes + c);
+                fx += nf(c, 0);
+                fy += nf(c, 1);
+                fz += nf(c, 2);
             }
             double r0, ux, uy, uz;
             moments(fl, fx, fy, fz, r0, ux, uy, uz);
@@ -481,7 +481,7 @@ struct StepArgs {
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const double*> uw;
     Kokkos::View<const long* [2]> bulk, boundary;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     Collision c;
@@ -509,7 +509,7 @@ void launch_parity(const StepArgs& a, bool field, bool moving)
 }
 } // namespace
 
-void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double*>& nf)
+void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf)
 {
     const bool odd = steps_ % 2 != 0;
     Kokkos::Array<long, Q> off;
@@ -630,7 +630,7 @@ void AALattice::interpolate_links(bool before_odd)
         });
 }
 
-void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*>& nf, Kokkos::View<double*> rho,
+void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf, Kokkos::View<double*> rho,
                             Kokkos::View<double*> u)
 {
     const bool odd = steps_ % 2 != 0;

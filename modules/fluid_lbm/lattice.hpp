@@ -24,6 +24,7 @@
 
 #include <array>
 #include <functional>
+#include <stdexcept>
 #include <cstdint>
 #include <vector>
 
@@ -51,8 +52,8 @@ public:
     AALattice& operator=(const AALattice&) = delete;
 
     /// One step (even or odd by the step count) with a uniform body force and an optional node
-    /// force density field (lattice units, compact [3][nz][ny][nx] x fastest; empty = none).
-    void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double*>& node_force);
+    /// force density field (lattice units, compact [nz][ny][nx][3] x fastest; empty = none).
+    void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force);
     long steps() const { return steps_; }
     void set_steps(long s) { steps_ = s; links_ready_ = -1; }
 
@@ -68,8 +69,15 @@ public:
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
-    void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double*>& node_force,
+    void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
                      Kokkos::View<double*> rho, Kokkos::View<double*> u);
+    /// Without a node force (older callers' signature; `none` must be empty).
+    void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double*>& none, Kokkos::View<double*> rho,
+                     Kokkos::View<double*> u)
+    {
+        if (none.extent(0) != 0) throw std::invalid_argument("AALattice::macroscopic: node forces are [node][3] views");
+        macroscopic(body_force, Kokkos::View<double* [3]>(), rho, u);
+    }
     /// Set every fluid node to equilibrium at (rho, u) (natural state, steps = 0).
     void initialise(double rho, std::array<double, 3> u);
     /// Set node (i,j,k) to a given population set (natural state); for tests and restarts.

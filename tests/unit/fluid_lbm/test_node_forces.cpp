@@ -29,16 +29,17 @@ public:
     {
         const SlabDecomposition dec(ctx.comm(), domain_.nodes()[0]);
         const long nodes = dec.count() * domain_.nodes()[1] * domain_.nodes()[2];
-        fluid_lbm::NodeForce nf{Kokkos::View<double*>("test::force", 3 * nodes)};
+        nf_.f = Vec3View("test::force", nodes);
         const double f = ctx.units().to_lattice(g_, dim::pressure_gradient);
-        for (long c = 0; c < nodes; ++c) nf.f(c) = f;
-        ctx.fields().publish(name() + ".node_force", nf, name());
+        for (long c = 0; c < nodes; ++c) nf_.f(c, 0) = f;
+        ctx.fields().publish<NodeForce*>(name() + ".node_force", &nf_, name());
     }
     void run(Phase, const StepInfo&) override {}
 
 private:
     double g_;
     Domain domain_;
+    NodeForce nf_;
 };
 
 void register_test(Registry& r)

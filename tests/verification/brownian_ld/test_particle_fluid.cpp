@@ -167,7 +167,8 @@ TEST(ParticleFluid, FreeBrownianParticlesGiveTheFluidNothing)
     CRun r(with_force("0, 0, 0"));
     r.sim->advance(30);
     const auto f = r.pf->node_force().f;
-    for (long i = 0; i < long(f.extent(0)); ++i) ASSERT_EQ(f(i), 0.0) << "node force entry " << i;
+    for (long i = 0; i < long(f.extent(0)); ++i)
+        for (int d = 0; d < 3; ++d) ASSERT_EQ(f(i, d), 0.0) << "node force entry " << i;
     // The fluid is bitwise the fluid of the same scene without particles.
     CRun bare(R"(
 scene: {name: pf_momentum}
@@ -184,9 +185,13 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     EXPECT_NE(x[0], r.ld->initial_si()[0]);
 }
 
-TEST(ParticleFluid, SpreadingNearTheWallLosesNoMomentum)
+TEST(ParticleFluid, SpreadingNearTheWallGivesTheWallTheSolidCornersShare)
 {
-    // Particles at the wall (2r/d_v up to 0.99 for 100 nm in a 6 um tube: stencils reach solid nodes).
+    // The wall rule of core/lattice_map.hpp: spreading is the transpose of interpolation, which
+    // gives solid corners the wall velocity 0; so solid nodes receive nothing and the fluid gets
+    // sum_p W_p F_p, W_p the fluid corners' trilinear weight (computed here from the geometry,
+    // independently of the mapping). Particles at the wall (2r/d_v up to 0.96 for 100 nm in a
+    // 6 um tube: stencils reach solid nodes).
     CRun r(R"(
 scene: {name: pf_wall}
 domain: {shape: tube, diameter: 6 um, length: 3 um, dx: 0.5 um}
@@ -201,37 +206,49 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     r.pf->spread();
     const auto f = r.pf->node_force().f;
     const auto nn = r.sim->domain().nodes();
-    const long nodes = nn[0] * nn[1] * nn[2];
     double sum[3] = {0, 0, 0};
-    long touching = 0;
     for (long k = 0; k < nn[2]; ++k)
         for (long j = 0; j < nn[1]; ++j)
             for (long i = 0; i < nn[0]; ++i) {
                 const long c = (k * nn[1] + j) * nn[0] + i;
                 for (int d = 0; d < 3; ++d) {
                     if (r.sim->domain().solid(i, j, k)) {
-                        EXPECT_EQ(f(d * nodes + c), 0.0) << "solid node";
+                        EXPECT_EQ(f(c, d), 0.0) << "solid node";
                     }
-                    sum[d] += f(d * nodes + c);
+                    sum[d] += f(c, d);
                 }
             }
-    // How many particles have a solid corner (the test must exercise the renormalisation).
     const auto x = r.ld->fields().x;
+    const auto F = r.ld->fields().reaction;
+    double expect[3] = {0, 0, 0}, applied[3] = {0, 0, 0};
+    long touching = 0;
     for (long q = 0; q < r.ld->count(); ++q) {
+        double W = 0.0;
         bool s = false;
         for (int c = 0; c < 8; ++c) {
-            const long i = (long(std::floor(x(q, 0))) + (c & 1)) % nn[0], j = long(std::floor(x(q, 1))) + ((c >> 1) & 1),
-                       k = long(std::floor(x(q, 2))) + (c >> 2);
-            s = s || r.sim->domain().solid(i, j, k);
+            const long i0 = long(std::floor(x(q, 0))), j0 = long(std::floor(x(q, 1))), k0 = long(std::floor(x(q, 2)));
+            const long i = (i0 + (c & 1)) % nn[0], j = j0 + ((c >> 1) & 1), k = k0 + (c >> 2);
+            const double fx = x(q, 0) - i0, fy = x(q, 1) - j0, fz = x(q, 2) - k0;
+            const double w = ((c & 1) ? fx : 1 - fx) * (((c >> 1) & 1) ? fy : 1 - fy) * ((c >> 2) ? fz : 1 - fz);
+            const bool sol = r.sim->domain().solid(i, j, k);
+            s = s || sol;
+            if (!sol) W += w;
         }
         touching += s;
+        for (int d = 0; d < 3; ++d) {
+            expect[d] += W * F(q, d);
+            applied[d] += F(q, d);
+        }
     }
     EXPECT_GT(touching, 100) << "too few stencils reach the wall to test anything";
-    const double fl = r.sim->units().to_lattice(1e-12, dim::force);
-    const double F[3] = {0.2 * fl * 3000, 0.1 * fl * 3000, -0.3 * fl * 3000};
-    for (int d = 0; d < 3; ++d) EXPECT_NEAR(sum[d] / F[d], 1.0, 1e-12) << "component " << d; // round-off
-    std::printf("[ measured ] wall: %ld of 3000 stencils touch solid nodes; spread/applied - 1 = %.1e\n", touching,
-                sum[0] / F[0] - 1.0);
+    // Round-off: the same sum in another order (3000 terms of one sign pattern, ~1e-14 relative).
+    for (int d = 0; d < 3; ++d) EXPECT_NEAR(sum[d] / expect[d], 1.0, 1e-12) << "component " << d;
+    // Negative control: the wall's share is not negligible, so renormalising (giving the fluid
+    // everything, the rule before) would fail the line above.
+    EXPECT_GT(std::abs(applied[0] / expect[0] - 1.0), 1e-3);
+    std::printf("[ measured ] wall: %ld of 3000 stencils touch solid nodes; fluid receives %.4f of the applied "
+                "force, spread/expected - 1 = %.1e\n",
+                touching, expect[0] / applied[0], sum[0] / expect[0] - 1.0);
 }
 
 TEST(ParticleFluid, TwoWayCouplerAfterTheFluidIsRefused)
