@@ -155,4 +155,39 @@ void SlabDecomposition::exchange(const std::vector<double>& to_left, const std::
                  comm_, MPI_STATUS_IGNORE);
 }
 
+std::vector<double> sort_records(std::vector<double> rec, int width, int keys)
+{
+    if (width < 1 || keys < 1 || keys > width || rec.size() % std::size_t(width) != 0)
+        throw Error("sort_records: " + std::to_string(rec.size()) + " values are not records of width " +
+                    std::to_string(width) + " with " + std::to_string(keys) + " key values");
+    const std::size_t n = rec.size() / width;
+    auto less = [&](std::size_t a, std::size_t b) {
+        for (int k = 0; k < keys; ++k)
+            if (rec[a * width + k] != rec[b * width + k]) return rec[a * width + k] < rec[b * width + k];
+        return false;
+    };
+    bool sorted = true;
+    for (std::size_t r = 1; r < n && sorted; ++r) sorted = !less(r, r - 1);
+    if (sorted) return rec;
+    std::vector<std::size_t> order(n);
+    for (std::size_t r = 0; r < n; ++r) order[r] = r;
+    std::stable_sort(order.begin(), order.end(), less);
+    std::vector<double> out(rec.size());
+    for (std::size_t r = 0; r < n; ++r)
+        std::copy(&rec[order[r] * width], &rec[order[r] * width] + width, &out[r * width]);
+    return out;
+}
+
+std::vector<double> gather_by_id(MPI_Comm comm, const std::vector<double>& mine, int width, bool all, int keys)
+{
+    int size = 1;
+    MPI_Comm_size(comm, &size);
+    return SlabDecomposition(comm, size, 1).gather_by_id(mine, width, all, keys); // one plane per rank: any comm
+}
+
+std::vector<double> SlabDecomposition::gather_by_id(const std::vector<double>& mine, int width, bool all, int keys) const
+{
+    return sort_records(size_ == 1 ? mine : gather(mine, all), width, keys);
+}
+
 } // namespace hemoscale

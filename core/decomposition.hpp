@@ -54,6 +54,13 @@ public:
     void exchange(const std::vector<double>& to_left, const std::vector<double>& to_right,
                   std::vector<double>& from_left, std::vector<double>& from_right) const;
 
+    /// Records of `width` doubles whose first `keys` values are their sort key (global ids, exact
+    /// in a double below 2^53): every rank's records, ordered by key (lexicographic over the key
+    /// values), on every rank (`all`) or on rank 0 (the others get an empty vector). Keys must be
+    /// unique, so the order is unique: the gather by global id that outputs, checkpoints, hashes
+    /// and fixed-order sums use. One rank: the records sorted.
+    std::vector<double> gather_by_id(const std::vector<double>& mine, int width, bool all, int keys = 1) const;
+
 private:
     template <class T>
     std::vector<T> gather_impl(const std::vector<T>& mine, MPI_Datatype type, bool all) const;
@@ -61,5 +68,11 @@ private:
     int rank_ = 0, size_ = 1, left_ = 0, right_ = 0;
     long nx_ = 1, offset_ = 0, count_ = 1;
 };
+
+/// SlabDecomposition::gather_by_id for a module that has only a communicator.
+std::vector<double> gather_by_id(MPI_Comm comm, const std::vector<double>& mine, int width, bool all, int keys = 1);
+
+/// Records of `width` doubles sorted by their first `keys` values (stable; see gather_by_id).
+std::vector<double> sort_records(std::vector<double> records, int width, int keys = 1);
 
 } // namespace hemoscale

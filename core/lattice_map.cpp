@@ -356,6 +356,69 @@ void LatticeMap::spread(const Vec3View& x, const Vec3View& F, const IdView& id, 
     ntouched_ = nh;
 }
 
+void LatticeMap::stencil_nodes(const Vec3View& x, long np, NodeList& list)
+{
+    const auto solid = layout_.solid;
+    const MapKernel k = kernel_;
+    const int S = support(), S3 = S * S * S;
+    const long nx = layout_.n[0], ny = layout_.n[1], nz = layout_.n[2], plane = ny * nz, off = layout_.x_offset;
+    const bool py = layout_.periodic[1], pz = layout_.periodic[2], single = dec_.size() == 1;
+    const long faces = plane * std::min<long>(nx, gl_ + gr_);
+    const long cap = S3 * np + faces;
+    Kokkos::View<long*> all("lattice_map::stencil_nodes", cap);
+    const int gl = gl_, gr = gr_;
+    // Face planes: first gr, last gl (each plane once even when the slab is thin).
+    Kokkos::parallel_for("lattice_map::face_nodes", Kokkos::RangePolicy<ExecSpace>(0, faces), KOKKOS_LAMBDA(const long t) {
+        const long g = t / plane, jk = t % plane;
+        const long i = g < gr ? g : nx - gl + (g - gr);
+        all(t) = jk * nx + i;
+    });
+    Kokkos::parallel_for("lattice_map::point_nodes", Kokkos::RangePolicy<ExecSpace>(0, np), KOKKOS_LAMBDA(const long q) {
+        long t = faces + S3 * q;
+        for (int c = 0; c < S3; ++c) all(t + c) = -1;
+        const double X = x(q, 0);
+        const long own = long(std::floor(X)) - off;
+        if (!(X >= 0.0 && own >= 0 && own < nx)) return;
+        const Stencil s = make_stencil(k, X, x(q, 1), x(q, 2));
+        for (int e = 0; e < S; ++e)
+            for (int b = 0; b < S; ++b)
+                for (int a = 0; a < S; ++a, ++t) {
+                    const long kk = wrap_yz(s.base[2] + e, nz, pz), jj = wrap_yz(s.base[1] + b, ny, py);
+                    if (kk < 0 || jj < 0) continue;
+                    long li = s.base[0] + a - off;
+                    if (single) li = ((li % nx) + nx) % nx;
+                    if (li < 0 || li >= nx) continue; // a ghost: the neighbour's face planes
+                    const long c = (kk * ny + jj) * nx + li;
+                    if (!solid(c)) all(t) = c;
+                }
+    });
+    Kokkos::fence();
+    // Sort and keep each node once (the radix sort by node with all keys equal).
+    long valid = 0;
+    Kokkos::View<long*> nodes("lattice_map::stencil_valid", cap);
+    Kokkos::parallel_scan("lattice_map::stencil_compact", Kokkos::RangePolicy<ExecSpace>(0, cap),
+                          KOKKOS_LAMBDA(const long t, long& acc, const bool final) {
+        if (all(t) < 0) return;
+        if (final) nodes(acc) = all(t);
+        ++acc;
+    }, valid);
+    Kokkos::View<std::int64_t*> zero("lattice_map::zero_keys", valid);
+    Kokkos::View<long*> perm, scratch;
+    sort_by_node_key(nodes, zero, valid, perm, scratch, true);
+    if (long(list.nodes.extent(0)) < valid) list.nodes = Kokkos::View<long*>("lattice_map::node_list", valid + valid / 4 + 64);
+    const auto out = list.nodes;
+    long nu = 0;
+    Kokkos::parallel_scan("lattice_map::stencil_unique", Kokkos::RangePolicy<ExecSpace>(0, valid),
+                          KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
+        if (i > 0 && nodes(perm(i)) == nodes(perm(i - 1))) return;
+        if (final) out(acc) = nodes(perm(i));
+        ++acc;
+    }, nu);
+    Kokkos::fence();
+    list.n = nu;
+    ++list.version;
+}
+
 void sort_by_node_key(const Kokkos::View<long*>& node, const Kokkos::View<std::int64_t*>& key, long n,
                       Kokkos::View<long*>& perm, Kokkos::View<long*>& scratch, bool key_sorted)
 {

@@ -98,6 +98,18 @@ KOKKOS_INLINE_FUNCTION long weights(MapKernel k, double X, double* w)
 }
 } // namespace kernel1d
 
+/// `<consumer>.velocity_nodes` (published as NodeList*): the owned nodes (compact indices, sorted,
+/// unique) at which a consumer will read the fluid's velocity and density after the coming Fluid
+/// phase, set before it (phase Spread). A fluid that finds such lists refreshes its published
+/// fields every step only at those nodes (the same arithmetic, so the same bits), on output steps
+/// everywhere: the cost of the every-step refresh then grows with the points, not the nodes.
+/// Contract: a module that reads the whole field every step must not rely on such a fluid.
+struct NodeList {
+    Kokkos::View<long*> nodes;
+    long n = 0;
+    long version = 0;  ///< bumped at every update
+};
+
 /// Interpolation and spreading between the nodes of one rank's slab and points, for one kernel.
 /// Construct once (collective: it exchanges the solid mask of the ghost planes); the layout must
 /// carry the solid mask of the owned planes.
@@ -126,6 +138,11 @@ public:
     /// written by nothing else). Replicated points (every rank holds all): each rank adds only the
     /// entries of its own planes.
     void spread(const Vec3View& x, const Vec3View& F, const IdView& id, long n, bool distributed, const Vec3View& f);
+
+    /// The owned nodes interpolate() reads for these points (their stencils' local nodes) and the
+    /// face planes the neighbours' interpolation reads as ghosts (first ghost_right() planes, last
+    /// ghost_left()), sorted and unique, into `list`. Not collective.
+    void stencil_nodes(const Vec3View& x, long n, NodeList& list);
 
     /// Nodes written by the last spread (sorted local indices) and their count.
     long touched() const { return ntouched_; }

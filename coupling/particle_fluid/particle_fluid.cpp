@@ -52,8 +52,9 @@ ParticleFluid::ParticleFluid(const std::string& name, const Parameters& p, const
 
 std::vector<FieldDecl> ParticleFluid::provides() const
 {
-    if (!two_way_) return {};
-    return {{name() + ".node_force", "particle reaction forces spread onto the fluid nodes (eqn:fsi4)"}};
+    std::vector<FieldDecl> p{{name() + ".velocity_nodes", "nodes whose fluid velocity the particles interpolate"}};
+    if (two_way_) p.push_back({name() + ".node_force", "particle reaction forces spread onto the fluid nodes (eqn:fsi4)"});
+    return p;
 }
 
 std::vector<FieldDecl> ParticleFluid::needs() const
@@ -64,8 +65,7 @@ std::vector<FieldDecl> ParticleFluid::needs() const
 
 std::vector<Phase> ParticleFluid::phases() const
 {
-    if (two_way_) return {Phase::Spread, Phase::Interpolate};
-    return {Phase::Interpolate};
+    return {Phase::Spread, Phase::Interpolate}; // Spread: the force (two-way) and the velocity nodes
 }
 
 void ParticleFluid::setup(Context& ctx)
@@ -87,6 +87,8 @@ void ParticleFluid::setup(Context& ctx)
             for (long i = 0; i < lay.n[0]; ++i)
                 lay.solid(lay.index(i, j, k)) = domain_.solid(lay.x_offset + i, j, k) ? 1 : 0;
     map_ = LatticeMap(lay, dec_, MapKernel::trilinear);
+    // The fluid refreshes its velocity every step only where we read it (set up before the fluid).
+    ctx.fields().publish<NodeList*>(name() + ".velocity_nodes", &velocity_nodes_, name());
     if (two_way_) {
         // The fluid takes `*.node_force` providers in its own set-up: it must come after us.
         if (ctx.fields().has(fluid_ + ".velocity"))
@@ -100,7 +102,12 @@ void ParticleFluid::setup(Context& ctx)
 
 void ParticleFluid::run(Phase phase, const StepInfo&)
 {
-    if (phase == Phase::Spread) spread();
+    if (phase == Phase::Spread) {
+        // Positions are final for this step (after migration): the nodes the interpolation of
+        // this step will read, for the fluid's refresh after its step.
+        map_.stencil_nodes(pf_->x, pf_->n, velocity_nodes_);
+        if (two_way_) spread();
+    }
     if (phase == Phase::Interpolate) interpolate();
 }
 

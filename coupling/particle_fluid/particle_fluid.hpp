@@ -55,6 +55,7 @@ private:
     bool have_fluid_ = false;
     Context* ctx_ = nullptr;
     NodeForce force_;                    ///< [node][3] over the owned planes (core seam type)
+    NodeList velocity_nodes_;            ///< the nodes interpolation reads (the fluid refreshes only those)
     SlabDecomposition dec_;
     LatticeMap map_;
 };

@@ -76,16 +76,7 @@ std::vector<double> BrownianLD::gather_records(bool all) const
     const int W = record_width();
     std::vector<double> mine(std::size_t(n_) * W);
     for (long i = 0; i < n_; ++i) pack(i, &mine[std::size_t(i) * W]);
-    if (dec_.size() == 1) return mine; // already in id order
-    const std::vector<double> got = dec_.gather(mine, all);
-    if (got.empty()) return got;
-    // Ids are 0 .. n_global - 1, each on one rank: place every record at its id.
-    std::vector<double> out(std::size_t(n_global_) * W);
-    for (std::size_t r = 0; r < got.size() / W; ++r) {
-        const long id = long(got[r * W]);
-        std::copy(&got[r * W], &got[r * W] + W, &out[std::size_t(id) * W]);
-    }
-    return out;
+    return dec_.gather_by_id(mine, W, all); // ids 0 .. n_global - 1, each on one rank
 }
 
 void BrownianLD::migrate(double max_dx)

@@ -414,13 +414,8 @@ void ContactMorse::evaluate(long step)
                         mine.push_back(pcl_.k(i, c));
                         for (int d = 0; d < 3; ++d) mine.push_back(pcl_.m(i, c, d));
                     }
-                const std::vector<double> all = dec_.gather(mine, true);
-                std::vector<long> order(all.size() / R);
-                for (std::size_t r = 0; r < order.size(); ++r) order[r] = long(r);
-                std::sort(order.begin(), order.end(), [&](long a, long b) {
-                    return all[R * a] != all[R * b] ? all[R * a] < all[R * b] : all[R * a + 1] < all[R * b + 1];
-                });
-                for (const long r : order) {
+                const std::vector<double> all = dec_.gather_by_id(mine, R, true, 2); // by (id, contact)
+                for (std::size_t r = 0; r < all.size() / R; ++r) {
                     const double* e = &all[R * r];
                     const int t = int(e[2]);
                     for (int j = 0; j < 3; ++j) {
@@ -527,12 +522,9 @@ void ContactMorse::gather_particle_stats()
     // all ranks; added to the vertices' part kept in stats_.
     particle_stats_pending_ = false;
     const std::vector<double>& mine = prec_;
-    const std::vector<double> all = pf_->distributed ? dec_.gather(mine, true) : mine;
-    std::vector<long> order(all.size() / 5);
-    for (std::size_t r = 0; r < order.size(); ++r) order[r] = long(r);
-    std::sort(order.begin(), order.end(), [&](long a, long b) { return all[5 * a] < all[5 * b]; });
+    const std::vector<double> all = pf_->distributed ? dec_.gather_by_id(mine, 5, true) : sort_records(mine, 5);
     double e = 0.0;
-    for (const long r : order) {
+    for (std::size_t r = 0; r < all.size() / 5; ++r) {
         const double* v = &all[5 * r];
         e += v[1];
         stats_.min_particle_wall = std::min(stats_.min_particle_wall, v[2]);

@@ -178,7 +178,8 @@ std::vector<FieldDecl> FluidLBM::provides() const
 
 std::vector<FieldDecl> FluidLBM::needs() const
 {
-    return {{"*.node_force", "force densities from coupled modules, gathered before collision", true}};
+    return {{"*.node_force", "force densities from coupled modules, gathered before collision", true},
+            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true}};
 }
 
 void FluidLBM::setup(Context& ctx)
@@ -209,6 +210,8 @@ void FluidLBM::setup(Context& ctx)
     for (const auto& src : ctx.fields().matching("node_force"))
         force_sources_.push_back(ctx.fields().get<hemoscale::NodeForce*>(src));
     macro_every_step_ = ctx.is_needed(name() + ".velocity") || ctx.is_needed(name() + ".density");
+    for (const auto& src : ctx.fields().matching("velocity_nodes"))
+        velocity_nodes_.push_back(ctx.fields().get<NodeList*>(src));
     if (force_sources_.size() > 1) force_sum_ = Kokkos::View<double* [3]>("fluid_lbm::node_force", nodes);
     gather_forces();
     update_macroscopic();
@@ -241,7 +244,16 @@ void FluidLBM::run(Phase phase, const StepInfo&)
     if (phase != Phase::Fluid) return;
     gather_forces();
     lattice_->step(collision_, body_force_, node_force_);
-    if (macro_every_step_) update_macroscopic();
+    if (!macro_every_step_) return;
+    if (velocity_nodes_.empty()) {
+        update_macroscopic();
+        return;
+    }
+    // Consumers read only their listed nodes: refresh those (the same values as a full pass) and
+    // leave the full pass to output steps (update_macroscopic sees the fields incomplete).
+    for (const NodeList* l : velocity_nodes_)
+        lattice_->macroscopic_at(body_force_, node_force_, fields_.rho, fields_.u, l->nodes, l->n);
+    macro_step_ = -1;
 }
 
 void FluidLBM::update_macroscopic()

@@ -11,6 +11,7 @@
 
 #include "core/context.hpp"
 #include "core/module.hpp"
+#include "core/lattice_map.hpp"
 #include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -94,6 +95,7 @@ private:
     Kokkos::View<double* [3]> force_sum_;        ///< sum of several providers (name order)
     std::vector<hemoscale::NodeForce*> force_sources_;
     bool macro_every_step_ = false;
+    std::vector<NodeList*> velocity_nodes_;      ///< consumers' node lists (every-step refresh only there)
     long macro_step_ = -1;
     UnitSystem units_;
 };

@@ -103,12 +103,17 @@ struct AAMoments {
     KOKKOS_INLINE_FUNCTION void operator()(const long r) const
     {
         const long base = rows(r, 0), cbase = rows(r, 1);
-        for (long i = 0; i < nx; ++i) {
-            const long x = base + i, c = cbase + i;
+        for (long i = 0; i < nx; ++i) node(base + i, cbase + i);
+    }
+
+    /// Padded index x, compact index c.
+    KOKKOS_INLINE_FUNCTION void node(const long x, const long c) const
+    {
+        {
             if (mask(x)) {
                 rho(c) = 0.0;
                 u(3 * c) = u(3 * c + 1) = u(3 * c + 2) = 0.0;
-                continue;
+                return;
             }
             double fl[Q];
             for_each_q([&](auto qc) {
@@ -653,6 +658,29 @@ void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*
                                  AAMoments<false>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
                                                   nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
     }
+    Kokkos::fence();
+}
+
+void AALattice::macroscopic_at(std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf, Kokkos::View<double*> rho,
+                               Kokkos::View<double*> u, const Kokkos::View<long*>& nodes, long count)
+{
+    const bool odd = steps_ % 2 != 0;
+    if (odd) fill_ghosts();
+    prepare_links();
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long nc = n_[0] * n_[1] * n_[2], nx = n_[0], ny = n_[1], px = px_, py = py_;
+    const Kokkos::View<const long* [2]> none;
+    auto run = [&](auto kernel) {
+        Kokkos::parallel_for("fluid_lbm::moments_at", Kokkos::RangePolicy<ExecSpace>(0, count), KOKKOS_LAMBDA(const long t) {
+            const long c = nodes(t), i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
+            kernel.node((i + 1) + px * ((j + 1) + py * (k + 1)), c);
+        });
+    };
+    if (odd)
+        run(AAMoments<true>{f_, mask_h_, none, nf, off, nx, padded_, nc, nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
+    else
+        run(AAMoments<false>{f_, mask_h_, none, nf, off, nx, padded_, nc, nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
     Kokkos::fence();
 }
 

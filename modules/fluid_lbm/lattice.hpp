@@ -71,6 +71,10 @@ public:
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
     void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
                      Kokkos::View<double*> rho, Kokkos::View<double*> u);
+    /// The same values as macroscopic() at the compact nodes nodes[0, count) only (bitwise: the same
+    /// arithmetic per node); the other entries of rho and u are left as they are.
+    void macroscopic_at(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
+                        Kokkos::View<double*> rho, Kokkos::View<double*> u, const Kokkos::View<long*>& nodes, long count);
     /// Without a node force (older callers' signature; `none` must be empty).
     void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double*>& none, Kokkos::View<double*> rho,
                      Kokkos::View<double*> u)

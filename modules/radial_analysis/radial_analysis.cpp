@@ -3,6 +3,7 @@
 
 #include "radial_io.hpp"
 
+#include "core/decomposition.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
@@ -148,23 +149,13 @@ void RadialAnalysis::sample(const StepInfo& step)
             }
         }
     } else {
-        int nranks = 1;
-        MPI_Comm_size(comm_, &nranks);
         std::vector<double> mine(3 * pf.n);
         for (long i = 0; i < pf.n; ++i) {
             mine[3 * i] = double(id(i)); // ids < 2^53: exact in a double
             mine[3 * i + 1] = o[1] + x(i, 1) * dx;
             mine[3 * i + 2] = o[2] + x(i, 2) * dx;
         }
-        const int cnt = int(mine.size());
-        std::vector<int> counts(nranks), displs(nranks, 0);
-        MPI_Gather(&cnt, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, comm_);
-        std::vector<double> all;
-        if (rank_ == 0) {
-            for (int r = 1; r < nranks; ++r) displs[r] = displs[r - 1] + counts[r - 1];
-            all.resize(displs[nranks - 1] + counts[nranks - 1]);
-        }
-        MPI_Gatherv(mine.data(), cnt, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, 0, comm_);
+        const std::vector<double> all = gather_by_id(comm_, mine, 3, false); // on rank 0, by id
         if (rank_ == 0) {
             if (long(all.size()) != 3 * N)
                 throw Error(log::fmt("radial analysis: gathered ", all.size() / 3, " particles from the ranks, the scene has ", N));

@@ -4,6 +4,7 @@
 // periodic neighbours, and sum vectors element-wise; on one rank they are plain copies. Runs on 1
 // and (tests/extra.cmake) 2 ranks.
 #include "core/decomposition.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -66,4 +67,34 @@ TEST(Decomposition, VectorSumIsElementWise)
     EXPECT_EQ(v[0], double(dec.size()));
     EXPECT_EQ(v[1], dec.size() * (dec.size() - 1) / 2.0);
     EXPECT_EQ(v[2], 7.0);
+}
+
+TEST(Decomposition, GatherByIdOrdersRecordsFromAllRanksById)
+{
+    // Rank r holds ids r, r + size, r + 2 size, ... in descending order, two contacts each with
+    // the second key descending too: the gather returns ids ascending, then contacts ascending.
+    const SlabDecomposition dec(MPI_COMM_WORLD, 16);
+    const int W = 3;
+    std::vector<double> mine;
+    for (int t = 4; t >= 0; --t)
+        for (int c = 1; c >= 0; --c) {
+            const double id = dec.rank() + t * dec.size();
+            mine.insert(mine.end(), {id, double(c), 10.0 * id + c});
+        }
+    for (const bool all : {true, false}) {
+        const auto got = dec.gather_by_id(mine, W, all, 2);
+        if (!all && dec.rank() != 0) {
+            EXPECT_TRUE(got.empty());
+            continue;
+        }
+        ASSERT_EQ(got.size(), std::size_t(W * 2 * 5 * dec.size()));
+        for (std::size_t r = 0; r < got.size() / W; ++r) {
+            EXPECT_EQ(got[W * r], double(r / 2)) << "record " << r;
+            EXPECT_EQ(got[W * r + 1], double(r % 2)) << "record " << r;
+            EXPECT_EQ(got[W * r + 2], 10.0 * double(r / 2) + double(r % 2)) << "record " << r; // payload travels along
+        }
+    }
+    // A communicator-only caller gets the same.
+    EXPECT_EQ(gather_by_id(MPI_COMM_WORLD, mine, W, true, 2), dec.gather_by_id(mine, W, true, 2));
+    EXPECT_THROW(sort_records({1.0, 2.0}, 3), Error);
 }
