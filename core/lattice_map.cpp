@@ -6,6 +6,7 @@
 #include "error.hpp"
 
 #include <algorithm>
+#include <type_traits>
 #include <utility>
 
 namespace hemoscale {
@@ -331,7 +332,9 @@ void LatticeMap::spread(const Vec3View& x, const Vec3View& F, const IdView& id, 
     sort_by_node_key(en, ek, nloc, sorted_, tmp_, unsorted == 0);
     const auto perm = sorted_;
     if (long(touched_.extent(0)) < nloc + 1) touched_ = Kokkos::View<long*>("lattice_map::touched", nloc + nloc / 4 + 64);
-    Kokkos::View<long*> head("lattice_map::head", nloc + 1);
+    if (long(head_.extent(0)) < nloc + 1)
+        head_ = Kokkos::View<long*>(Kokkos::view_alloc(std::string("lattice_map::head"), Kokkos::WithoutInitializing), nloc + nloc / 4 + 64);
+    const auto head = head_;
     const auto touched = touched_;
     long nh = 0;
     Kokkos::parallel_scan("lattice_map::heads", Kokkos::RangePolicy<ExecSpace>(0, nloc),
@@ -365,7 +368,13 @@ void LatticeMap::stencil_nodes(const Vec3View& x, long np, NodeList& list)
     const bool py = layout_.periodic[1], pz = layout_.periodic[2], single = dec_.size() == 1;
     const long faces = plane * std::min<long>(nx, gl_ + gr_);
     const long cap = S3 * np + faces;
-    Kokkos::View<long*> all("lattice_map::stencil_nodes", cap);
+    // Scratch reused between calls (fresh allocations of this size cost page faults every step).
+    auto grow = [](auto& v, long n, const char* label) {
+        if (long(v.extent(0)) < n) v = std::decay_t<decltype(v)>(Kokkos::view_alloc(std::string(label), Kokkos::WithoutInitializing), n + n / 4 + 64);
+    };
+    grow(sn_all_, cap, "lattice_map::stencil_nodes");
+    grow(sn_valid_, cap, "lattice_map::stencil_valid");
+    const auto all = sn_all_;
     const int gl = gl_, gr = gr_;
     // Face planes: first gr, last gl (each plane once even when the slab is thin).
     Kokkos::parallel_for("lattice_map::face_nodes", Kokkos::RangePolicy<ExecSpace>(0, faces), KOKKOS_LAMBDA(const long t) {
@@ -395,16 +404,16 @@ void LatticeMap::stencil_nodes(const Vec3View& x, long np, NodeList& list)
     Kokkos::fence();
     // Sort and keep each node once (the radix sort by node with all keys equal).
     long valid = 0;
-    Kokkos::View<long*> nodes("lattice_map::stencil_valid", cap);
+    const auto nodes = sn_valid_;
     Kokkos::parallel_scan("lattice_map::stencil_compact", Kokkos::RangePolicy<ExecSpace>(0, cap),
                           KOKKOS_LAMBDA(const long t, long& acc, const bool final) {
         if (all(t) < 0) return;
         if (final) nodes(acc) = all(t);
         ++acc;
     }, valid);
-    Kokkos::View<std::int64_t*> zero("lattice_map::zero_keys", valid);
-    Kokkos::View<long*> perm, scratch;
-    sort_by_node_key(nodes, zero, valid, perm, scratch, true);
+    if (long(sn_zero_.extent(0)) < valid) sn_zero_ = Kokkos::View<std::int64_t*>("lattice_map::zero_keys", valid + valid / 4 + 64);
+    sort_by_node_key(nodes, sn_zero_, valid, sn_perm_, sn_tmp_, true);
+    const auto perm = sn_perm_;
     if (long(list.nodes.extent(0)) < valid) list.nodes = Kokkos::View<long*>("lattice_map::node_list", valid + valid / 4 + 64);
     const auto out = list.nodes;
     long nu = 0;
@@ -422,8 +431,10 @@ void LatticeMap::stencil_nodes(const Vec3View& x, long np, NodeList& list)
 void sort_by_node_key(const Kokkos::View<long*>& node, const Kokkos::View<std::int64_t*>& key, long n,
                       Kokkos::View<long*>& perm, Kokkos::View<long*>& scratch, bool key_sorted)
 {
-    if (long(perm.extent(0)) < n) perm = Kokkos::View<long*>("lattice_map::perm", n + n / 4 + 64);
-    if (long(scratch.extent(0)) < n) scratch = Kokkos::View<long*>("lattice_map::perm_scratch", perm.extent(0));
+    if (long(perm.extent(0)) < n || long(scratch.extent(0)) < n) {
+        perm = Kokkos::View<long*>(Kokkos::view_alloc(std::string("lattice_map::perm"), Kokkos::WithoutInitializing), n + n / 4 + 64);
+        scratch = Kokkos::View<long*>(Kokkos::view_alloc(std::string("lattice_map::perm_scratch"), Kokkos::WithoutInitializing), perm.extent(0));
+    }
     {
         const auto p = perm;
         Kokkos::parallel_for("lattice_map::iota", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long i) { p(i) = i; });

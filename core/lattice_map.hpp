@@ -167,7 +167,9 @@ private:
     Kokkos::View<long*> count_, enode_, touched_;
     Kokkos::View<std::int64_t*> ekey_;
     Kokkos::View<double* [3]> eval_;
-    Kokkos::View<long*> sorted_, tmp_;
+    Kokkos::View<long*> sorted_, tmp_, head_;
+    Kokkos::View<long*> sn_all_, sn_valid_, sn_perm_, sn_tmp_;  ///< stencil_nodes scratch (reused: no per-step allocation)
+    Kokkos::View<std::int64_t*> sn_zero_;
     long ntouched_ = 0, nreceived_ = 0;
 };
 

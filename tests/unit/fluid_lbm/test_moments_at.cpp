@@ -29,6 +29,7 @@ TEST(MomentsAt, ListedNodesEqualTheFullPassBitwiseAtBothParities)
     long m = 0;
     for (long c = 0; c < nodes; c += 3) list(m++) = c; // every third node, solid ones included
     const std::array<double, 3> bf{1e-5, 0, 0};
+    double last = 0.0;
     for (int s = 0; s < 7; ++s) {
         lat.step(Collision::trt(0.9, 3.0 / 16.0), bf, nf);
         Kokkos::View<double*> rho("rho", nodes), u("u", 3 * nodes), rho2("rho2", nodes), u2("u2", 3 * nodes);
@@ -45,7 +46,9 @@ TEST(MomentsAt, ListedNodesEqualTheFullPassBitwiseAtBothParities)
         for (long c = 1; c < nodes; c += 3) untouched += rho2(c) == -7.0;
         EXPECT_EQ(diff, 0) << "after step " << s + 1 << (lat.steps() % 2 ? " (odd)" : " (even)");
         EXPECT_EQ(untouched, (nodes - 1) / 3 + ((nodes - 1) % 3 ? 1 : 0)) << "unlisted nodes were written";
-        // Negative control: the moments move with the flow, so a stale copy would differ.
-        if (s > 0) EXPECT_NE(u(3 * (nodes / 2)), 0.0);
+        // Negative control: the flow accelerates, so a stale copy of the moments would differ.
+        const long centre = (n[2] / 2 * n[1] + n[1] / 2) * n[0] + n[0] / 2;
+        EXPECT_NE(u(3 * centre), last) << "the velocity did not change: the comparison is vacuous";
+        last = u(3 * centre);
     }
 }
