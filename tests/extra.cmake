@@ -171,3 +171,7 @@ endif()
 if(TEST test_near_wall)
   set_tests_properties(test_near_wall PROPERTIES TIMEOUT 240)
 endif()
+# The core lattice-point mapping on 2 ranks: routing to the neighbour, bitwise equal to one rank.
+if(TARGET test_lattice_map)
+  hemoscale_add_test(test_lattice_map SOURCES unit/core/test_lattice_map.cpp LABELS unit RANKS 2 THREADS 1 TIMEOUT 120)
+endif()

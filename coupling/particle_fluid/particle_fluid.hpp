@@ -5,20 +5,17 @@
 /// with the same weights as a node force density.
 ///
 /// Needs `<particles>.points` (PointSet) and `<fluid>.lattice` (LatticeFields); provides
-/// `<name>.node_force` (NodeForce, [node][3]) in two-way mode. Phases: Spread (two-way), Interpolate.
-/// Solid nodes in the stencil: interpolation takes the wall velocity (0) there (no slip); spreading
-/// renormalises the weights over the stencil's fluid nodes (all solid: the nearest fluid node), so
-/// the fluid receives every particle's force exactly and solid nodes receive none.
-/// MPI: a particle is interpolated by the rank owning its lower stencil plane (with one ghost
-/// velocity plane from the right neighbour); distributed particles live there already, replicated
-/// ones get u by a sum over ranks. Spreading gathers each node's contributions, keyed by (particle
-/// id, corner), and sums them in key order; contributions to a neighbour's first plane are sent to
-/// it (distributed) or made by it (replicated), so the sums match one rank and one thread bitwise.
+/// `<name>.node_force` (NodeForce, [node][3]) in two-way mode and `<name>.velocity_nodes` (the nodes
+/// it interpolates from, which the fluid refreshes every step). Phases: Spread, Interpolate.
+/// The mapping itself (kernel, wall rule, keyed scatter, routing) is core/lattice_map.hpp: solid
+/// nodes carry the wall velocity 0 when interpolating and receive nothing when spreading (their
+/// share goes to the wall), so the two are exact transposes (docs/brownian.md, The coupling).
 #pragma once
 #include "core/context.hpp"
 #include "core/decomposition.hpp"
-#include "core/module.hpp"
+#include "core/lattice_map.hpp"
 #include "core/seams.hpp"
+#include "core/module.hpp"
 
 namespace hemoscale {
 class Registry;
@@ -44,6 +41,7 @@ public:
 
     bool two_way() const { return two_way_; }
     const NodeForce& node_force() const { return force_; }
+    const LatticeMap& map() const { return map_; }
     /// Interpolate now (tests).
     void interpolate();
     void spread();
@@ -55,21 +53,10 @@ private:
     bool two_way_ = true;
     PointSet* pf_ = nullptr;
     const LatticeFields* ff_ = nullptr;
-    NodeForce force_;
-    Kokkos::View<unsigned char*> solid_; ///< [nz][ny][nx_global]: stencils see both sides of a slab face
-    Kokkos::View<double*> ghost_;        ///< velocity of the right neighbour's first plane [nz][ny][3]
+    NodeForce force_;                    ///< [node][3] over the owned planes (core seam type)
+    NodeList velocity_nodes_;            ///< the nodes interpolation reads (the fluid refreshes only those)
     SlabDecomposition dec_;
-    std::array<long, 3> n_{0, 0, 0};     ///< local extents (x: owned planes)
-    long nxg_ = 0;
-    long fallbacks_ = 0;
-    // Spreading scratch: per-particle corner entries (global node, key 8 id + corner, value) and
-    // the per-node runs of the gather.
-    Kokkos::View<long*> e_node_;
-    Kokkos::View<std::int64_t*> e_key_;
-    Kokkos::View<double* [3]> e_val_;
-    Kokkos::View<long*> start_, fill_;
-    Kokkos::View<std::int64_t*> skey_;
-    Kokkos::View<double* [3]> sval_;
+    LatticeMap map_;
 };
 
 } // namespace hemoscale::coupling

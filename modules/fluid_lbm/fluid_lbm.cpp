@@ -174,7 +174,8 @@ std::vector<FieldDecl> FluidLBM::provides() const
 
 std::vector<FieldDecl> FluidLBM::needs() const
 {
-    return {{"*.node_force", "force densities from coupled modules, gathered before collision", true}};
+    return {{"*.node_force", "force densities from coupled modules, gathered before collision", true},
+            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true}};
 }
 
 void FluidLBM::setup(Context& ctx)
@@ -216,7 +217,8 @@ void FluidLBM::setup(Context& ctx)
 
 std::vector<Access> FluidLBM::access() const
 {
-    return {Access::reads(Phase::Fluid, "*.node_force"), Access::writes(Phase::Fluid, name() + ".lattice")};
+    return {Access::reads(Phase::Fluid, "*.node_force"), Access::reads(Phase::Fluid, "*.velocity_nodes"),
+            Access::writes(Phase::Fluid, name() + ".lattice")};
 }
 
 void FluidLBM::connect(Context& ctx)
@@ -226,27 +228,33 @@ void FluidLBM::connect(Context& ctx)
     for (const auto& src : ctx.fields().matching("node_force"))
         force_sources_.push_back(ctx.fields().get<NodeForce*>(src));
     macro_every_step_ = ctx.is_needed(name() + ".lattice");
-    if (!force_sources_.empty()) node_force_ = Kokkos::View<double*>("fluid_lbm::node_force", 3 * nodes);
+    for (const auto& src : ctx.fields().matching("velocity_nodes"))
+        velocity_nodes_.push_back(ctx.fields().get<NodeList*>(src));
+    if (force_sources_.size() > 1) force_sum_ = Kokkos::View<double* [3]>("fluid_lbm::node_force", nodes);
+    gather_forces();
     update_macroscopic();
 }
 
 void FluidLBM::gather_forces()
 {
     if (force_sources_.empty()) return;
-    // Sum of the providers in a fixed (name) order: a gather, no atomics. Providers lay forces out
-    // [node][3] (core/seams.hpp); the lattice reads them [3][node].
-    const auto dst = node_force_;
-    const long nodes = long(dst.extent(0)) / 3;
-    for (std::size_t s = 0; s < force_sources_.size(); ++s) {
-        const auto src = force_sources_[s]->f;
-        if (long(src.extent(0)) != nodes)
-            throw Error(log::fmt("module '", name(), "': a node force holds ", src.extent(0), " nodes, the slab ", nodes));
-        const bool first = s == 0;
+    // One provider: its view, read directly by the collision (no copy). Several: their sum in a
+    // fixed (name) order, a gather without atomics.
+    if (force_sources_.size() == 1) {
+        node_force_ = force_sources_[0]->f;
+        return;
+    }
+    auto dst = force_sum_;
+    Kokkos::deep_copy(dst, force_sources_[0]->f);
+    for (std::size_t s = 1; s < force_sources_.size(); ++s) {
+        auto src = force_sources_[s]->f;
         Kokkos::parallel_for(
-            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, nodes), KOKKOS_LAMBDA(const long c) {
-                for (int d = 0; d < 3; ++d) dst(d * nodes + c) = first ? src(c, d) : dst(d * nodes + c) + src(c, d);
+            "fluid_lbm::gather_forces", Kokkos::RangePolicy<ExecSpace>(0, dst.extent(0)), KOKKOS_LAMBDA(const long i) {
+                for (int d = 0; d < 3; ++d) dst(i, d) += src(i, d);
             });
     }
+    Kokkos::fence();
+    node_force_ = dst;
 }
 
 void FluidLBM::run(Phase phase, const StepInfo&)
@@ -254,7 +262,17 @@ void FluidLBM::run(Phase phase, const StepInfo&)
     if (phase != Phase::Fluid) return;
     gather_forces();
     lattice_->step(collision_, body_force_, node_force_);
-    if (macro_every_step_) update_macroscopic();
+    if (!macro_every_step_) return;
+    if (velocity_nodes_.empty()) {
+        update_macroscopic();
+        return;
+    }
+    // Consumers read only their listed nodes: refresh those (the same values as a full pass) and
+    // leave the full pass to output steps (update_macroscopic sees the fields incomplete).
+    const Kokkos::View<double*, Unmanaged> u_flat(fields_.u.data(), fields_.u.span());
+    for (const NodeList* l : velocity_nodes_)
+        lattice_->macroscopic_at(body_force_, node_force_, fields_.rho, u_flat, l->nodes, l->n);
+    macro_step_ = -1;
 }
 
 void FluidLBM::update_macroscopic()
@@ -351,7 +369,7 @@ void FluidLBM::write_output(OutputWriter& out, const StepInfo&)
         for (int d = 0; d < 3; ++d) {
             const bool fluid = fields_.rho(c) != 0.0;
             double f = fluid ? body_force_[d] : 0.0;
-            if (fluid && node_force_.extent(0)) f += node_force_(d * nodes + c);
+            if (fluid && node_force_.extent(0)) f += node_force_(c, d);
             buf[3 * c + d] = f * fscale;
         }
     out.grid_field("force", buf.data(), slab, 3, "N/m^3", g);

@@ -4,13 +4,15 @@
 ///
 /// Provides `<name>.lattice` (core/seams.hpp LatticeFields*: the slab layout with its solid mask,
 /// rho and u [node][3] in lattice units, refreshed after each step when a consumer needs them,
-/// otherwise on output steps); takes every `*.node_force` field (NodeForce*, lattice force density
-/// [node][3]) and gathers them in name order before collision.
+/// otherwise on output steps; where consumers publish `*.velocity_nodes` lists, only at those
+/// nodes); takes every `*.node_force` field (NodeForce*, lattice force density [node][3]): one
+/// provider's view is read directly by the collision, several are summed in name order first.
 #pragma once
 #include "lattice.hpp"
 
 #include "core/context.hpp"
 #include "core/module.hpp"
+#include "core/lattice_map.hpp"
 #include "core/seams.hpp"
 
 #include <Kokkos_Core.hpp>
@@ -84,9 +86,11 @@ private:
     SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
     LatticeFields fields_;
-    Kokkos::View<double*> node_force_;           ///< gathered [3][node] (the lattice's layout); empty without providers
+    Kokkos::View<double* [3]> node_force_;       ///< this step's node force; empty without providers
+    Kokkos::View<double* [3]> force_sum_;        ///< sum of several providers (name order)
     std::vector<const NodeForce*> force_sources_;
     bool macro_every_step_ = false;
+    std::vector<NodeList*> velocity_nodes_;      ///< consumers' node lists (every-step refresh only there)
     long macro_step_ = -1;
     UnitSystem units_;
 };

@@ -26,7 +26,7 @@ struct AAStep {
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const double*> uw; ///< wall velocity of solid nodes [padded][3] (Moving only)
     Kokkos::View<const long* [2]> rows;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     Collision c;
@@ -61,9 +61,9 @@ struct AAStep {
             });
             double fx = bfx, fy = bfy, fz = bfz;
             if constexpr (Field) {
-                fx += nf(cbase + i);
-                fy += nf(nodes + cbase + i);
-                fz += nf(2 * nodes + cbase + i);
+                fx += nf(cbase + i, 0);
+                fy += nf(cbase + i, 1);
+                fz += nf(cbase + i, 2);
             }
             collide(fl, fx, fy, fz, c);
             for_each_q([&](auto qc) {
@@ -93,7 +93,7 @@ struct AAMoments {
     PopView f;
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const long* [2]> rows;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     bool field;
@@ -103,12 +103,17 @@ struct AAMoments {
     KOKKOS_INLINE_FUNCTION void operator()(const long r) const
     {
         const long base = rows(r, 0), cbase = rows(r, 1);
-        for (long i = 0; i < nx; ++i) {
-            const long x = base + i, c = cbase + i;
+        for (long i = 0; i < nx; ++i) node(base + i, cbase + i);
+    }
+
+    /// Padded index x, compact index c.
+    KOKKOS_INLINE_FUNCTION void node(const long x, const long c) const
+    {
+        {
             if (mask(x)) {
                 rho(c) = 0.0;
                 u(3 * c) = u(3 * c + 1) = u(3 * c + 2) = 0.0;
-                continue;
+                return;
             }
             double fl[Q];
             for_each_q([&](auto qc) {
@@ -122,9 +127,9 @@ struct AAMoments {
             });
             double fx = bfx, fy = bfy, fz = bfz;
             if (field) {
-                fx += nf(c);
-                fy += nf(nodes + c);
-                fz += nf(2 * nodes + c);
+                fx += nf(c, 0);
+                fy += nf(c, 1);
+                fz += nf(c, 2);
             }
             double r0, ux, uy, uz;
             moments(fl, fx, fy, fz, r0, ux, uy, uz);
@@ -481,7 +486,7 @@ struct StepArgs {
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
     Kokkos::View<const double*> uw;
     Kokkos::View<const long* [2]> bulk, boundary;
-    Kokkos::View<const double*> nf;
+    Kokkos::View<const double* [3]> nf;
     Kokkos::Array<long, Q> off;
     long nx, P, nodes;
     Collision c;
@@ -509,7 +514,7 @@ void launch_parity(const StepArgs& a, bool field, bool moving)
 }
 } // namespace
 
-void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double*>& nf)
+void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf)
 {
     const bool odd = steps_ % 2 != 0;
     Kokkos::Array<long, Q> off;
@@ -632,7 +637,7 @@ void AALattice::interpolate_links(bool before_odd)
         });
 }
 
-void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*>& nf, Kokkos::View<double*> rho,
+void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf, Kokkos::View<double*> rho,
                             Kokkos::View<double*> u)
 {
     const bool odd = steps_ % 2 != 0;
@@ -656,6 +661,29 @@ void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double*
                                  AAMoments<false>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
                                                   nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
     }
+    Kokkos::fence();
+}
+
+void AALattice::macroscopic_at(std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf, Kokkos::View<double*> rho,
+                               Kokkos::View<double*> u, const Kokkos::View<long*>& nodes, long count)
+{
+    const bool odd = steps_ % 2 != 0;
+    if (odd) fill_ghosts();
+    prepare_links();
+    Kokkos::Array<long, Q> off;
+    for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    const long nc = n_[0] * n_[1] * n_[2], nx = n_[0], ny = n_[1], px = px_, py = py_;
+    const Kokkos::View<const long* [2]> none;
+    auto run = [&](auto kernel) {
+        Kokkos::parallel_for("fluid_lbm::moments_at", Kokkos::RangePolicy<ExecSpace>(0, count), KOKKOS_LAMBDA(const long t) {
+            const long c = nodes(t), i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
+            kernel.node((i + 1) + px * ((j + 1) + py * (k + 1)), c);
+        });
+    };
+    if (odd)
+        run(AAMoments<true>{f_, mask_h_, none, nf, off, nx, padded_, nc, nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
+    else
+        run(AAMoments<false>{f_, mask_h_, none, nf, off, nx, padded_, nc, nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
     Kokkos::fence();
 }
 

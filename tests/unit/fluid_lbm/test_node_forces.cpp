@@ -32,7 +32,7 @@ public:
         nf_.f = Vec3View("test::force", nodes);
         const double f = ctx.units().to_lattice(g_, dim::pressure_gradient);
         for (long c = 0; c < nodes; ++c) nf_.f(c, 0) = f;
-        ctx.fields().publish(name() + ".node_force", &nf_, name());
+        ctx.fields().publish<NodeForce*>(name() + ".node_force", &nf_, name());
     }
     void run(Phase, const StepInfo&) override {}
 
