@@ -4,7 +4,7 @@
 /// Mills et al. 2004 table (tests/data/mills2004_stretching.csv), the deck of the stretched
 /// 613-vertex cell and the mean signed deviation of a computed curve from the experimental means.
 #pragma once
-#include "modules/membrane_sl/stretching.hpp"
+#include "drivers/experiments/stretching.hpp"
 
 #include <gtest/gtest.h>
 

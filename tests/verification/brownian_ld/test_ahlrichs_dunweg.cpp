@@ -87,11 +87,12 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     // (an O(eta/V) offset of either sign otherwise: 1e-3 of eta mu_f at L = 8); the lattice sum
     // gives that mode's mean.
     auto relative = [&] {
+        fluid->update_macroscopic(); // every node (the coupler's step refreshed only its stencils)
         const auto& ff = fluid->fields();
-        const long nodes = ff.n[0] * ff.n[1] * ff.n[2];
+        const long nodes = ff.layout.nodes();
         double mom = 0.0, mass = 0.0;
         for (long c = 0; c < nodes; ++c) {
-            mom += ff.rho(c) * ff.u(3 * c);
+            mom += ff.rho(c) * ff.u(c, 0);
             mass += ff.rho(c);
         }
         return std::make_pair(ld->fields().u(0, 0) - mom / mass, mass / nodes);

@@ -47,7 +47,7 @@ void moving_sphere(bool interpolated)
         for (std::size_t v = 0; v < h.x.size(); ++v) h.v[v] = U + cross(W, h.x[v] - c);
         const SurfaceMesh m = to_surface(h);
         nlinks += fluid_membrane::build_links(m, L, links, s);
-        lat.step(col, {0, 0, 0}, Kokkos::View<double*>());
+        lat.step(col, {0, 0, 0}, Kokkos::View<double* [3]>());
         for (long l = 0; l < links.n; ++l) {
             const int q = links.q(l);
             const double eu = d3q19::cx[q] * links.uw(l, 0) + d3q19::cy[q] * links.uw(l, 1) + d3q19::cz[q] * links.uw(l, 2);

@@ -66,7 +66,7 @@ Result couette(long H, double y0, bool interpolated = false)
     steps += steps % 2;
     for (long s = 0; s < steps; ++s) {
         fluid_membrane::build_links(mesh, L, links, s);
-        lat.step(col, {0, 0, 0}, Kokkos::View<double*>());
+        lat.step(col, {0, 0, 0}, Kokkos::View<double* [3]>());
         for (long v = 0; v < nmoving; ++v) mesh.x(v, 0) += U; // the sheet moves in its own plane
     }
     const auto m = macro(lat, {0, 0, 0});

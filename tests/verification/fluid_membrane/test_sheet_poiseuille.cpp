@@ -45,7 +45,7 @@ double poiseuille(long H, bool interpolated)
     const std::array<double, 3> bf{F, 0, 0};
     long steps = long(30.0 * H * H / (nu * M_PI * M_PI)); // slowest mode below 1e-13
     steps += steps % 2;
-    for (long s = 0; s < steps; ++s) lat.step(col, bf, Kokkos::View<double*>());
+    for (long s = 0; s < steps; ++s) lat.step(col, bf, Kokkos::View<double* [3]>());
     const auto m = macro(lat, bf);
     double worst = 0.0;
     for (long j = 0; j < ny; ++j) {
