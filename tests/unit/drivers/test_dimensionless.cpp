@@ -21,11 +21,11 @@ std::string deck(const std::string& extra)
 {
     return "scene: {name: dimensionless}\n"
            "domain: {shape: tube, diameter: 20 um, length: 10 um, dx: 0.5 um}\n"
-           "physics: {temperature: 310 K}\n"
+           "physics: {temperature: 310 K, viscosity: 1.2 cP}\n"
            "time: {steps: 10}\n"
            "modules:\n"
-           "  fluid: {type: fluid_lbm, viscosity: 1.2 cP, drive: {wall_shear_rate: 1000 1/s}}\n"
-           "  particles: {type: brownian_ld, count: 10, diameter: 100 nm, viscosity: 1.2 cP}\n" +
+           "  fluid: {type: fluid_lbm, drive: {wall_shear_rate: 1000 1/s}}\n"
+           "  particles: {type: brownian_ld, count: 10, diameter: 100 nm}\n" +
            extra + "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
 }
 
