@@ -121,11 +121,11 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
 
 } // namespace
 
-// DISABLED (not yet validated; about 5 min per seed on a loaded 2-core machine). Run with
-//   build/tests/test_ad_fluctuation_dissipation --gtest_also_run_disabled_tests
-// One driver run of the same scene (hemoscale run, 500 steps, seed 1) gave mobility/mu_SE = 0.987
-// +- 0.014 (corrected), where the uncorrected coupling gives ~1.13.
-TEST(AhlrichsDunwegFDT, DISABLED_OneTwoWayRunHasStokesEinsteinMobilityAndDiffusivity)
+// Measured (3 seeds, 8000 steps each, about 60 s a seed on 2 idle cores): mobility/mu_SE = 0.9964,
+// 1.0071, 1.0110; D/D_B = 1.0000, 1.0001, 0.9998. The mobility scatter (0.6 %) is about twice the
+// 0.33 % standard error estimated above (the particles' collective stirring correlates their drifts),
+// still a factor 2 inside the 2 % bound. Uncorrected (negative control, seed 1): 1.1306.
+TEST(AhlrichsDunwegFDT, OneTwoWayRunHasStokesEinsteinMobilityAndDiffusivity)
 {
     for (long seed : {1L, 2L, 3L}) {
         const Result r = run(seed, "auto");
@@ -138,7 +138,7 @@ TEST(AhlrichsDunwegFDT, DISABLED_OneTwoWayRunHasStokesEinsteinMobilityAndDiffusi
     }
 }
 
-TEST(AhlrichsDunwegFDT, DISABLED_UncorrectedCouplingFailsTheMobilityHalf)
+TEST(AhlrichsDunwegFDT, UncorrectedCouplingFailsTheMobilityHalf)
 {
     // Negative control: without the correction the drift mobility is 1/zeta + 1/(g eta dx): +13 %
     // (g = 14.29), while the diffusivity stays D_B: fluctuation-dissipation broken.
