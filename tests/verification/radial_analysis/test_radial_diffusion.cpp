@@ -173,24 +173,35 @@ TEST(RadialDiffusion, CoreReleaseFollowsTheBesselSeries)
 TEST(RadialDiffusion, ConcentrationBecomesUniform)
 {
     // Coarser steps (0.055 R_e) to tau = 1: the first Bessel mode has decayed by e^{-14.7}; the
-    // uniform state of r < R_e is (area in the bin)/(pi R_e^2) for every bin.
-    TubeRun run(deck(10000, 0.6, "1e-2 s", 700, 50));
-    run.sim->advance(run.sim->total_steps());
-    const auto r = run.ra->accumulator().results();
+    // uniform state of r < R_e is (area in the bin)/(pi R_e^2) for every bin. Three seeds: the
+    // chi^2 summed over seeds (independent multinomial counts) is asserted below its 1 - 1e-4
+    // quantile, each seed's worst bin below 4.5 sigma (a correct model fails with probability
+    // ~1e-4 + 3 x 10 x 7e-6 = 3e-4). Negative control: early on (tau ~ 0.02) every seed is far
+    // from uniform.
     const double Re = 5e-6 - 50e-9;
-    std::vector<double> p;
-    for (int b = 0; b < 10; ++b) {
-        const double ro = std::min(r.r_out[b], Re);
-        p.push_back((ro * ro - r.r_in[b] * r.r_in[b]) / (Re * Re));
+    double sum = 0.0;
+    int dof = 0;
+    for (const char* seed : {"3", "4", "5"}) {
+        TubeRun run(deck(10000, 0.6, "1e-2 s", 700, 50, seed));
+        run.sim->advance(run.sim->total_steps());
+        const auto r = run.ra->accumulator().results();
+        std::vector<double> p;
+        for (int b = 0; b < 10; ++b) {
+            const double ro = std::min(r.r_out[b], Re);
+            p.push_back((ro * ro - r.r_in[b] * r.r_in[b]) / (Re * Re));
+        }
+        const long last = long(r.time.size()) - 1;
+        const Fit f = fit(r, last, p);
+        std::printf("[ measured ] seed %s, tau = %.3f: chi^2 against uniform = %.2f (%d dof), worst bin %.2f sigma\n",
+                    seed, run.ld->diffusivity_si() * r.time[last] / (Re * Re), f.chi2, f.dof, f.worst_z);
+        sum += f.chi2;
+        dof += f.dof;
+        EXPECT_LT(f.worst_z, 4.5) << "seed " << seed;
+        EXPECT_GT(fit(r, 1, p).chi2, 100.0) << "seed " << seed; // negative control: not yet uniform
     }
-    const long last = long(r.time.size()) - 1;
-    const Fit f = fit(r, last, p);
-    std::printf("[ measured ] tau = %.3f: chi^2 against uniform = %.2f (%d dof)\n",
-                run.ld->diffusivity_si() * r.time[last] / (Re * Re), f.chi2, f.dof);
-    EXPECT_LT(f.chi2, chi2_999[f.dof]);
-    EXPECT_LT(f.worst_z, 4.0);
-    // Early on it is far from uniform (negative control of the same test).
-    EXPECT_GT(fit(r, 1, p).chi2, 100.0);
+    const double q = chi2_quantile(dof, 1.0 - 1e-4);
+    std::printf("[ measured ] summed chi^2 = %.2f (%d dof; 1 - 1e-4 quantile %.2f)\n", sum, dof, q);
+    EXPECT_LT(sum, q);
 }
 
 TEST(RadialDiffusion, RadialDiffusivityIsBrownianInEveryBin)
