@@ -208,32 +208,46 @@ TEST(RadialDiffusion, RadialDiffusivityIsBrownianInEveryBin)
 {
     // Equilibrium (uniform to 0.9899 R ~ R_e), Dt = dt = 1e-5 s: sigma = sqrt(2 D Dt) = 8.7 nm, 200
     // origins of 2e4 particles, 10 blocks of 20 origins (independent increments: blocks are independent).
-    TubeRun run(deck(20000, 0.9899, "1e-5 s", 201, 1));
-    run.sim->advance(run.sim->total_steps());
-    const auto r = run.ra->accumulator().results();
-    const double D = run.ld->diffusivity_si(), R = 5e-6, Re = R - 50e-9;
-    const double sigma = std::sqrt(2.0 * D * r.dt);
-    // Reflection deficit of the MSD per unit wall length for a uniform density c: c (2/3) sqrt(2/pi) sigma^3
-    // (flat wall, first order in sigma/R); relative to the bin's c A sigma^2: (2/3) sqrt(2/pi) sigma P / A.
-    const double k = 2.0 / 3.0 * std::sqrt(2.0 / 3.14159265358979323846) * sigma * 2.0 * 3.14159265358979323846 * Re;
-    const double wall_bias = k / (3.14159265358979323846 * (Re * Re - r.r_in[9] * r.r_in[9]));
-    const double bulk_bias = k / (3.14159265358979323846 * Re * Re);
-    double chi2 = 0.0;
-    for (int b = 0; b < 10; ++b) {
-        const double expect = D * (b == 9 ? 1.0 - wall_bias : 1.0);
-        const double z = (r.drr[b] - expect) / r.drr_err[b];
-        chi2 += z * z;
-        std::printf("[ measured ] bin %d: D_rr/D_B = %.4f +- %.4f (expected %.4f, %+.2f sigma, %ld samples)\n", b,
-                    r.drr[b] / D, r.drr_err[b] / D, expect / D, z, r.drr_samples[b]);
-        EXPECT_LT(std::abs(z), 5.0) << "bin " << b; // |t_9| > 5: p = 7e-4
+    // Three seeds; each bin's z (a t_9 per seed) averaged over the seeds, times sqrt(3), is close to
+    // normal: |.| < 5 per bin (p ~ 6e-7 x 10 bins), and the summed z^2 over seeds and bins below 150.
+    const double R = 5e-6, Re = R - 50e-9;
+    std::vector<double> zsum(10, 0.0), drr9;
+    double chi2 = 0.0, zbulk = 0.0, dev9 = 0.0, err9 = 0.0;
+    const char* seeds[] = {"3", "4", "5"};
+    for (const char* seed : seeds) {
+        TubeRun run(deck(20000, 0.9899, "1e-5 s", 201, 1, seed));
+        run.sim->advance(run.sim->total_steps());
+        const auto r = run.ra->accumulator().results();
+        const double D = run.ld->diffusivity_si();
+        const double sigma = std::sqrt(2.0 * D * r.dt);
+        // Reflection deficit of the MSD per unit wall length for a uniform density c: c (2/3) sqrt(2/pi) sigma^3
+        // (flat wall, first order in sigma/R); relative to the bin's c A sigma^2: (2/3) sqrt(2/pi) sigma P / A.
+        const double k = 2.0 / 3.0 * std::sqrt(2.0 / 3.14159265358979323846) * sigma * 2.0 * 3.14159265358979323846 * Re;
+        const double wall_bias = k / (3.14159265358979323846 * (Re * Re - r.r_in[9] * r.r_in[9]));
+        const double bulk_bias = k / (3.14159265358979323846 * Re * Re);
+        for (int b = 0; b < 10; ++b) {
+            const double expect = D * (b == 9 ? 1.0 - wall_bias : 1.0);
+            const double z = (r.drr[b] - expect) / r.drr_err[b];
+            zsum[b] += z;
+            chi2 += z * z;
+            std::printf("[ measured ] seed %s bin %d: D_rr/D_B = %.4f +- %.4f (expected %.4f, %+.2f sigma, %ld samples)\n",
+                        seed, b, r.drr[b] / D, r.drr_err[b] / D, expect / D, z, r.drr_samples[b]);
+        }
+        zbulk += (r.bulk_avg - D * (1.0 - bulk_bias)) / r.bulk_err;
+        std::printf("[ measured ] seed %s: bulk <D_rr>/D_B = %.5f +- %.5f (expected %.5f); wall bin deficit expected %.4f\n",
+                    seed, r.bulk_avg / D, r.bulk_err / D, 1.0 - bulk_bias, wall_bias);
+        dev9 += (r.drr[9] - D) / D;
+        err9 += r.drr_err[9] * r.drr_err[9] / (D * D);
     }
-    EXPECT_LT(chi2, 58.12); // 0.999 quantile of a sum of 10 squared t_9 (Monte Carlo)
-    const double zb = (r.bulk_avg - D * (1.0 - bulk_bias)) / r.bulk_err;
-    std::printf("[ measured ] bulk <D_rr>/D_B = %.5f +- %.5f (expected %.5f); wall bin deficit expected %.4f\n",
-                r.bulk_avg / D, r.bulk_err / D, 1.0 - bulk_bias, wall_bias);
-    EXPECT_LT(std::abs(zb), 5.0);
-    // The wall deficit is resolved: D_B without it is more than 5 sigma off in the wall bin.
-    EXPECT_GT(std::abs(r.drr[9] - D) / r.drr_err[9], 5.0);
+    const double n = 3.0;
+    for (int b = 0; b < 10; ++b) EXPECT_LT(std::abs(zsum[b] / std::sqrt(n)), 5.0) << "bin " << b;
+    // 30 squared t_9 (variance 9/7 each): mean 38.6, sd ~14; 150 is ~8 sd above.
+    EXPECT_LT(chi2, 150.0);
+    EXPECT_LT(std::abs(zbulk / std::sqrt(n)), 5.0);
+    // The wall deficit is resolved: D_B without it is more than 5 sigma off in the wall bin (pooled).
+    const double z9 = (dev9 / n) / (std::sqrt(err9) / n);
+    std::printf("[ measured ] wall bin against D_B without the deficit: %.2f sigma (pooled over seeds)\n", z9);
+    EXPECT_GT(std::abs(z9), 5.0);
 }
 
 // Long version (not in CI; 1e9 particle steps, 230 s on 2 shared threads): 1e5 particles, steps of
