@@ -5,6 +5,8 @@
 // also reproduces the ballistic-to-diffusive MSD 6D[t - (1 - e^{-gamma t})/gamma] at steps of
 // 0.5/gamma, where an explicit scheme would not; independent particles in a harmonic trap reach
 // exp(-U/kT) by a chi^2 test, and the same test at a wrong temperature fails (negative control).
+#include "../../support/chi2.hpp"
+
 #include "core/deck.hpp"
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
@@ -158,14 +160,23 @@ TEST(LangevinDiffusion, HarmonicTrapReachesBoltzmann)
     const double k = 1e-3 * 1.1309733552923256e-9 / 1e-4;
     char kk[64];
     std::snprintf(kk, sizeof kk, "%.17g N/m", k);
-    LdRun r(box_deck(std::string("count: 5000, diameter: 100 nm, placement: {region: point, point: [9.75, 9.75, "
-                               "9.75]}, trap: {stiffness: ") + kk + "}",
-                   "1e-4 s", 3000));
-    r.sim->advance(r.sim->total_steps());
-    const double chi2 = trap_chi2(r, k, r.ld->kT_si());
-    const double chi2_wrong = trap_chi2(r, k, 1.2 * r.ld->kT_si());
-    std::printf("[ measured ] trap: chi^2 = %.2f (13 dof), at 1.2 T: %.1f\n", chi2, chi2_wrong);
-    // 13 degrees of freedom: chi^2 > 34.53 has probability 1e-3 under the hypothesis.
-    EXPECT_LT(chi2, 34.53);
-    EXPECT_GT(chi2_wrong, 34.53); // negative control: a 10 % wider Gaussian is rejected
+    // Three seeds: each chi^2 below its 1e-3 quantile (34.53 for 13 dof) and the sum (39 dof) below
+    // its 1 - 1e-4 quantile, so a correct model fails with probability ~3e-3; the negative control
+    // (a 20 % higher temperature, a 10 % wider Gaussian) must be rejected on every seed.
+    double sum = 0.0;
+    for (const char* seed : {"1", "2", "3"}) {
+        LdRun r(box_deck(std::string("count: 5000, diameter: 100 nm, seed: ") + seed +
+                             ", placement: {region: point, point: [9.75, 9.75, 9.75]}, trap: {stiffness: " + kk + "}",
+                         "1e-4 s", 3000));
+        r.sim->advance(r.sim->total_steps());
+        const double chi2 = trap_chi2(r, k, r.ld->kT_si());
+        const double chi2_wrong = trap_chi2(r, k, 1.2 * r.ld->kT_si());
+        std::printf("[ measured ] seed %s, trap: chi^2 = %.2f (13 dof), at 1.2 T: %.1f\n", seed, chi2, chi2_wrong);
+        EXPECT_LT(chi2, 34.53) << "seed " << seed;
+        EXPECT_GT(chi2_wrong, 34.53) << "seed " << seed; // negative control: a 10 % wider Gaussian is rejected
+        sum += chi2;
+    }
+    const double q = hemoscale::test::chi2_quantile(39, 1.0 - 1e-4);
+    std::printf("[ measured ] summed chi^2 = %.2f (39 dof; 1 - 1e-4 quantile %.2f)\n", sum, q);
+    EXPECT_LT(sum, q);
 }
