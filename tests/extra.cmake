@@ -166,7 +166,7 @@ if(TEST test_ahlrichs_dunweg)
   set_tests_properties(test_ahlrichs_dunweg PROPERTIES TIMEOUT 240)
 endif()
 if(TEST test_ad_fluctuation_dissipation)
-  set_tests_properties(test_ad_fluctuation_dissipation PROPERTIES TIMEOUT 900) # 4 runs of 8000 steps: 256 s at load 4
+  set_tests_properties(test_ad_fluctuation_dissipation PROPERTIES TIMEOUT 900) # 4 runs of 8000 steps: 43 s idle, 256 s at load 4
 endif()
 if(TEST test_near_wall)
   set_tests_properties(test_near_wall PROPERTIES TIMEOUT 240)

@@ -121,7 +121,7 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
 
 } // namespace
 
-// Measured (3 seeds, 8000 steps each, about 60 s a seed on 2 idle cores): mobility/mu_SE = 0.9964,
+// Measured (3 seeds, 8000 steps each; the whole binary 43 s on 2 idle cores): mobility/mu_SE = 0.9964,
 // 1.0071, 1.0110; D/D_B = 1.0000, 1.0001, 0.9998. The mobility scatter (0.6 %) is about twice the
 // 0.33 % standard error estimated above (the particles' collective stirring correlates their drifts),
 // still a factor 2 inside the 2 % bound. Uncorrected (negative control, seed 1): 1.1306.
