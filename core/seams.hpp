@@ -22,6 +22,7 @@
 /// | LatticeFields | `<fluid>.lattice` | fluid_lbm | couplers |
 /// | NodeForce | `<coupler>.node_force` | a coupler | fluid_lbm (every `*.node_force`) |
 /// | LinkSet | `<coupler>.links` | a fluid-membrane coupler | fluid_lbm (every `*.links`) |
+/// | NodeViscosity | `<coupler>.viscosity` | a fluid-membrane coupler | fluid_lbm (at most one) |
 /// | EntityForces | `<provider>.particle_force`, `.vertex_force` | contact_morse | brownian_ld, membrane_sl |
 #pragma once
 #include "kokkos_types.hpp"
@@ -66,6 +67,11 @@ struct SurfaceMesh {
     /// coupler (link momentum exchange or the IB reaction) before the owner's Integrate; extent 0
     /// when none. Contact forces come separately, as EntityForces with their stiffness.
     Vec3View f_coupling;
+    /// The owner's own force on each vertex (internal + external load + contact), refreshed after
+    /// its Forces phase (m_u dx/dt^2): what an immersed-boundary coupler spreads onto the fluid.
+    Vec3View f;
+    /// Vertex mass (m_u), for a coupler's stability check of the explicit momentum exchange.
+    ScalarView mass;
     TriView tri;
     std::vector<int> vert_off, tri_off;  ///< host, ncells + 1 entries each
     IdView vertex_id;   ///< global vertex ids (replicated cells: index == id)
@@ -138,6 +144,17 @@ struct LinkSet {
     Vec3View wgt;                   ///< barycentric weights of vert
     long n = 0;                     ///< links in use ([0, n) of the views)
     long step = -1;                 ///< step the links were built for
+    /// false: half-way bounce-back (eqn:fsi1, qd ignored); true: linear interpolated (BFL) with qd.
+    bool interpolated = false;
+};
+
+/// `<coupler>.viscosity`: the local viscosity over physics.viscosity on each owned node [node]
+/// (1 in the plasma, the viscosity ratio inside cells); the fluid takes its relaxation rates per
+/// node from it. Refreshed by the owner as cells move (before the Fluid phase); `version` changes
+/// whenever `ratio` does, so the fluid recomputes per-node rates only then. No provider: uniform.
+struct NodeViscosity {
+    ScalarView ratio;
+    long version = 0;
 };
 
 } // namespace hemoscale
