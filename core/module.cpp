@@ -11,6 +11,7 @@ const char* phase_name(Phase p)
     case Phase::Fluid: return "fluid";
     case Phase::Interpolate: return "interpolate";
     case Phase::Integrate: return "integrate";
+    case Phase::Correct: return "correct";
     case Phase::Count: break;
     }
     return "?";

@@ -31,6 +31,8 @@ enum class Phase : int {
     Fluid,        ///< collide and stream, including link bounce-back off moving surfaces
     Interpolate,  ///< fluid velocity onto vertices and particles (coupling modules)
     Integrate,    ///< move vertices and particles (sub-stepped where a module asks)
+    Correct,      ///< exchange terms that depend on the integrated state (the link bounce-back's wall
+                  ///< velocity taken at the new vertex velocities: a Gauss-Seidel exchange)
     Count
 };
 const char* phase_name(Phase p);

@@ -67,6 +67,10 @@ struct SurfaceMesh {
     /// coupler (link momentum exchange or the IB reaction) before the owner's Integrate; extent 0
     /// when none. Contact forces come separately, as EntityForces with their stiffness.
     Vec3View f_coupling;
+    /// Optional with f_coupling: its linearization in the vertex's own velocity, f(v') = f_coupling
+    /// - Z (v' - v) with Z symmetric (xx, yy, zz, xy, xz, yz; m_u/dt), so the owner can take the
+    /// link drag implicitly (extent 0: explicit).
+    Kokkos::View<double* [6]> z_coupling;
     /// The owner's own force on each vertex (internal + external load + contact), refreshed after
     /// its Forces phase (m_u dx/dt^2): what an immersed-boundary coupler spreads onto the fluid.
     Vec3View f;
@@ -146,6 +150,12 @@ struct LinkSet {
     long step = -1;                 ///< step the links were built for
     /// false: half-way bounce-back (eqn:fsi1, qd ignored); true: linear interpolated (BFL) with qd.
     bool interpolated = false;
+    /// Gauss-Seidel exchange: in phase Correct the coupler sets the wall velocity at the crossings
+    /// from the vertex velocities just integrated and `uw_new_step = step`; the fluid then re-applies
+    /// the wall term of eqn:fsi1 with it (the reflected populations and `momentum` change by the
+    /// difference) and copies uw_new into uw. Otherwise (uw_new_step != step) nothing changes.
+    Vec3View uw_new;
+    long uw_new_step = -1;
 };
 
 /// `<coupler>.viscosity`: the local viscosity over physics.viscosity on each owned node [node]

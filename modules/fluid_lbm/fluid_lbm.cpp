@@ -175,7 +175,8 @@ std::vector<FieldDecl> FluidLBM::provides() const
 std::vector<FieldDecl> FluidLBM::needs() const
 {
     return {{"*.node_force", "force densities from coupled modules, gathered before collision", true},
-            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true}};
+            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true},
+            {"*.links", "moving-surface links to bounce back (a fluid-membrane coupler's LinkSet)", true}};
 }
 
 void FluidLBM::setup(Context& ctx)
@@ -218,6 +219,7 @@ void FluidLBM::setup(Context& ctx)
 std::vector<Access> FluidLBM::access() const
 {
     return {Access::reads(Phase::Fluid, "*.node_force"), Access::reads(Phase::Fluid, "*.velocity_nodes"),
+            Access::reads(Phase::Fluid, "*.links:set"), Access::reads(Phase::Correct, "*.links:uw_new"),
             Access::writes(Phase::Fluid, name() + ".lattice")};
 }
 
@@ -230,6 +232,15 @@ void FluidLBM::connect(Context& ctx)
     macro_every_step_ = ctx.is_needed(name() + ".lattice");
     for (const auto& src : ctx.fields().matching("velocity_nodes"))
         velocity_nodes_.push_back(ctx.fields().get<NodeList*>(src));
+    const auto link_sources = ctx.fields().matching("links");
+    if (link_sources.size() > 1)
+        throw Error("module '" + name() + "': " + std::to_string(link_sources.size()) + " link sets (" + link_sources[0] +
+                    ", " + link_sources[1] + ", ...) bounce back on this fluid; one fluid-membrane coupler can carry "
+                    "every membrane's cells: keep one");
+    if (!link_sources.empty()) {
+        LinkSet* l = ctx.fields().get<LinkSet*>(link_sources[0]);
+        lattice_->set_surface_links(l, l->interpolated);
+    }
     if (force_sources_.size() > 1) force_sum_ = Kokkos::View<double* [3]>("fluid_lbm::node_force", nodes);
     gather_forces();
     update_macroscopic();
@@ -259,6 +270,10 @@ void FluidLBM::gather_forces()
 
 void FluidLBM::run(Phase phase, const StepInfo&)
 {
+    if (phase == Phase::Correct) {
+        lattice_->correct_surface_links(); // nothing unless a coupler set new wall velocities
+        return;
+    }
     if (phase != Phase::Fluid) return;
     gather_forces();
     lattice_->step(collision_, body_force_, node_force_);
@@ -273,6 +288,7 @@ void FluidLBM::run(Phase phase, const StepInfo&)
     for (const NodeList* l : velocity_nodes_)
         lattice_->macroscopic_at(body_force_, node_force_, fields_.rho, u_flat, l->nodes, l->n);
     macro_step_ = -1;
+    fields_.step = -1; // current only at the listed nodes
 }
 
 void FluidLBM::update_macroscopic()
@@ -282,6 +298,7 @@ void FluidLBM::update_macroscopic()
     const Kokkos::View<double*, Unmanaged> u_flat(fields_.u.data(), fields_.u.span());
     lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat);
     macro_step_ = lattice_->steps();
+    fields_.step = macro_step_;
 }
 
 double FluidLBM::analytic_flow_rate() const

@@ -39,7 +39,7 @@ public:
     std::string type() const override { return "fluid_lbm"; }
     std::vector<FieldDecl> provides() const override;
     std::vector<FieldDecl> needs() const override;
-    std::vector<Phase> phases() const override { return {Phase::Fluid}; }
+    std::vector<Phase> phases() const override { return {Phase::Fluid, Phase::Correct}; }
     double propose_dt() const override { return dt_; }
     double propose_rho_ref() const override { return rho_sim_; }
     std::vector<Access> access() const override;

@@ -133,6 +133,12 @@ private:
     void prepare_links();
     void apply_surface_links(bool after_odd);  ///< end of step(): the bounce-back of this step's links
     void apply_pending_surface();              ///< after fill_ghosts: destinations on x-ghost planes
+public:
+    /// The links' wall term at the wall velocity links->uw_new (see LinkSet): after step(), before
+    /// the next one. Changes the reflected populations, the momentum and the interpolation's mass
+    /// correction by exactly the difference to a bounce-back with uw_new; sets uw = uw_new.
+    void correct_surface_links();
+private:
 
     std::array<long, 3> n_;
     long x0_ = 0;
@@ -161,6 +167,9 @@ private:
     Kokkos::View<double*> surface_dm_;                 ///< mass change of the interpolation per link
     Kokkos::View<double*> surface_val_;                ///< bounced value per link
     Kokkos::View<long*> surface_dst_;                  ///< padded slot index each value goes to
+    Kokkos::View<double*> surface_cw_;                 ///< coefficient of -6 w_q c_q.u_w in the reflected value
+    Kokkos::View<long*> surface_pidx_;                 ///< index into pending_val_ (-1: none)
+    long surface_applied_n_ = 0, surface_applied_step_ = -1;
     Kokkos::View<long*> pending_dst_;                  ///< x-ghost destinations (several ranks), re-applied
     Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step
     long pending_step_ = -1;                           ///< step count the pending values are for

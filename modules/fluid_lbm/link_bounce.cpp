@@ -41,6 +41,8 @@ void AALattice::apply_surface_links(bool after_odd)
     pending_val_ = Kokkos::View<double*>();
     pending_step_ = -1;
     LinkSet* L = surface_links_;
+    surface_applied_n_ = L ? L->n : 0;
+    surface_applied_step_ = steps_;
     if (!L || L->n == 0) return;
     const long n = L->n;
     if (long(L->node.extent(0)) < n || long(L->q.extent(0)) < n || long(L->uw.extent(0)) < n ||
@@ -65,8 +67,10 @@ void AALattice::apply_surface_links(bool after_odd)
         surface_val_ = Kokkos::View<double*>("fluid_lbm::surface_val", n);
         surface_dst_ = Kokkos::View<long*>("fluid_lbm::surface_dst", n);
         surface_dm_ = Kokkos::View<double*>("fluid_lbm::surface_dm", n);
+        surface_cw_ = Kokkos::View<double*>("fluid_lbm::surface_cw", n);
+        surface_pidx_ = Kokkos::View<long*>("fluid_lbm::surface_pidx", n);
     }
-    const bool interp = surface_interpolated_;
+    const bool interp = surface_interpolated_ || L->interpolated;
     if (interp) {
         if (long(L->qd.extent(0)) < n) throw Error("fluid_lbm: the surface link set has no fractions qd");
         for (long l = 0; l < n; ++l) {
@@ -85,6 +89,7 @@ void AALattice::apply_surface_links(bool after_odd)
     auto val = surface_val_;
     auto dst = surface_dst_;
     auto dm = surface_dm_;
+    auto cw = surface_cw_;
     auto lqd = L->qd;
     auto mask = mask_h_;
     Kokkos::Array<long, Q> off;
@@ -119,12 +124,14 @@ void AALattice::apply_surface_links(bool after_odd)
             const double eu = cx[q] * uw(l, 0) + cy[q] * uw(l, 1) + cz[q] * uw(l, 2);
             const double hw = fs - 6.0 * w[q] * eu; // eqn:fsi1 with rho0 = 1 (half-way)
             double v = hw;
+            double cwl = 1.0;
             if (interp) {
                 const double qd = lqd(l);
                 const long b = x - off[q];
                 if (qd >= 0.5) {
                     const double C = after_odd ? (mask(b) ? f(q * P + x) : f(o * P + b)) : f(q * P + x);
                     v = (fs + (2.0 * qd - 1.0) * C - 6.0 * w[q] * eu) / (2.0 * qd);
+                    cwl = 1.0 / (2.0 * qd);
                 } else if (!mask(b)) {
                     // (x, opp q) a link: x - c_q is across the surface (links sorted by node, q)
                     long lo = 0, hi = n;
@@ -150,6 +157,7 @@ void AALattice::apply_surface_links(bool after_odd)
                 }
             }
             dm(l) = v - hw;
+            cw(l) = cwl;
             val(l) = v;
             dst(l) = d;
             const double s = fs + v; // eqn:fsi2: 2 e_q (f*_q - 3 w_q rho0 e_q.u_w)
@@ -173,6 +181,7 @@ void AALattice::apply_surface_links(bool after_odd)
             f_(index(c % n0, (c / n0) % n1, c / (n0 * n1))) -= s;
         }
     }
+    for (long l = 0; l < n; ++l) surface_pidx_(l) = -1;
     if (after_odd) return;
     long np = 0;
     for (long l = 0; l < n; ++l) np += surface_dst_(l) < 0;
@@ -183,9 +192,58 @@ void AALattice::apply_surface_links(bool after_odd)
     for (long l = 0; l < n; ++l)
         if (surface_dst_(l) < 0) {
             pending_dst_(np) = -1 - surface_dst_(l);
+            surface_pidx_(l) = np;
             pending_val_(np++) = surface_val_(l);
         }
     pending_step_ = steps_ + 1; // the odd step that pulls them
+}
+
+void AALattice::correct_surface_links()
+{
+    LinkSet* L = surface_links_;
+    if (!L || L->uw_new_step < 0 || L->uw_new_step != L->step) return;
+    const long n = L->n;
+    if (n == 0) return;
+    if (n != surface_applied_n_ || surface_applied_step_ + 1 != steps_)
+        throw Error("fluid_lbm: a surface-link correction for links that were not applied in the last step");
+    if (long(L->uw_new.extent(0)) < n) throw Error("fluid_lbm: the surface link set's uw_new holds fewer than n entries");
+    auto f = f_;
+    auto node = L->node;
+    auto lq = L->q;
+    auto uw = L->uw;
+    auto un = L->uw_new;
+    auto mom = L->momentum;
+    auto dst = surface_dst_;
+    auto cw = surface_cw_;
+    auto pidx = surface_pidx_;
+    auto pval = pending_val_;
+    auto dmv = surface_dm_;
+    const bool interp = surface_interpolated_ || L->interpolated;
+    // Each link writes its own slot (the destinations of distinct links are distinct).
+    Kokkos::parallel_for(
+        "fluid_lbm::surface_links_correct", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
+            const int q = lq(l);
+            const double de = cx[q] * (un(l, 0) - uw(l, 0)) + cy[q] * (un(l, 1) - uw(l, 1)) + cz[q] * (un(l, 2) - uw(l, 2));
+            const double dh = -6.0 * w[q] * de;   // change of the half-way value
+            const double dv = cw(l) * dh;         // change of the value written
+            if (dst(l) >= 0) f(dst(l)) += dv;
+            else if (pidx(l) >= 0) pval(pidx(l)) += dv;
+            dmv(l) = dv - dh;                     // change of the interpolation's mass term
+            mom(l, 0) += cx[q] * dv;
+            mom(l, 1) += cy[q] * dv;
+            mom(l, 2) += cz[q] * dv;
+            for (int k = 0; k < 3; ++k) uw(l, k) = un(l, k);
+        });
+    Kokkos::fence();
+    if (interp) {
+        const long n0 = n_[0], n1 = n_[1];
+        for (long l = 0; l < n;) {
+            const long c = L->node(l);
+            double s = 0.0;
+            for (; l < n && L->node(l) == c; ++l) s += surface_dm_(l);
+            f_(index(c % n0, (c / n0) % n1, c / (n0 * n1))) -= s;
+        }
+    }
 }
 
 void AALattice::apply_pending_surface()

@@ -41,8 +41,8 @@ constexpr Dimension drag_dim{0, 1, -1, 0}; // N s/m = kg/s
 ParameterSchema MembraneSL::schema()
 {
     ParameterSchema s("membrane_sl",
-                      "Spectrin-link red blood cell membranes (the paper's eqn:sl1-eqn:sl3), with a vertex drag "
-                      "standing in for the fluid until the fluid-membrane coupling exists.");
+                      "Spectrin-link red blood cell membranes (the paper's eqn:sl1-eqn:sl3). Alone, a vertex drag stands in "
+                      "for the fluid; with a fluid_membrane coupler the plasma moves them.");
     s.choice("mesh.source", {"generated", "file"},
              "generated: a mesh of mesh.vertices on the Evans-Fung biconcave shape (R0 = 3.91 um); file: mesh.file.")
         .default_value("generated");
@@ -51,6 +51,13 @@ ParameterSchema MembraneSL::schema()
         .default_value("613")
         .min(12, true, "a closed triangulation needs at least 12 vertices here")
         .max(200000, true, "the generator is O(Nv^2)");
+    s.choice("mesh.shape", {"rbc", "sphere"},
+             "Generated shape: rbc (the Evans-Fung biconcave disc) or sphere (a spherical capsule of mesh.radius, the "
+             "capsule-in-shear verification).")
+        .default_value("rbc");
+    s.quantity("mesh.radius", dim::length, "um", "Radius of the generated sphere (mesh.shape: sphere).")
+        .default_value("3 um")
+        .min(0.0, false, "a radius must be positive");
     s.choice("mesh.method", {"auto", "icosahedral", "spiral"},
              "auto: icosahedral when Nv = 10 k^2 + 2, else a Fibonacci spiral with its convex hull.")
         .default_value("auto");
@@ -201,8 +208,10 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
         GeneratorOptions o;
         o.vertices = int(p.integer("mesh.vertices"));
         o.method = p.string("mesh.method");
+        const bool sphere = p.string("mesh.shape") == "sphere";
+        if (!sphere && p.given("mesh.radius")) p.fail("mesh.radius", "is for mesh.shape: sphere");
         try {
-            ref = generate_rbc(o);
+            ref = sphere ? generate_sphere(o.vertices, p.real("mesh.radius") * 1e6) : generate_rbc(o);
         } catch (const Error& e) {
             p.fail(p.given("mesh.method") ? "mesh.method" : "mesh.vertices", e.what());
         }
@@ -400,6 +409,10 @@ void MembraneSL::setup(Context& ctx)
     mesh_.tri_off = cells_.tri_off;
     mesh_.vertex_id = IdView("membrane_sl::vertex_id", nv);
     for (long i = 0; i < nv; ++i) mesh_.vertex_id(i) = i;
+    mesh_.f = Vec3View("membrane_sl::mesh_f", nv);
+    mesh_.mass = ScalarView("membrane_sl::mesh_mass", nv);
+    for (int c = 0; c < cells_.ncells; ++c)
+        for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v) mesh_.mass(v) = mass_[c] / ctx.units().mass_unit();
     mesh_.nv = nv;
     mesh_.nt = long(cells_.tri.extent(0));
     mesh_.ncells = cells_.ncells;
@@ -461,10 +474,50 @@ void MembraneSL::check_state(const char* where) const
 
 void MembraneSL::integrate(double dt)
 {
+    if (coupling_ == Coupling::Links) add_coupling_force();
     auto x = x_, v = v_, f = f_;
     auto im = inv_mass_;
     const double zeta = zeta_;
     const int n = cells_.nv;
+    if (coupling_ == Coupling::Links && mesh_.z_coupling.extent(0) > 0) {
+        // eqn:sl2 with the link force linear in the new velocity, f_c(v') = f_c - Z (v' - v), and
+        // contact as below: (I + dt/M (dt K + Z)) v' = v + dt/M (f + F_c0 - K (x - x0) + Z v).
+        // The link drag is then stable for any vertex mass (docs/fluid-membrane.md).
+        const auto Z = mesh_.z_coupling;
+        const bool contact = fc_.extent(0) > 0;
+        const auto fc = fc_, x0 = x0_;
+        const auto kc = kc_;
+        const double zs = kscale_ * dt_; // m_u/dt -> kg/s (N s/m)
+        // The links were built with the velocities of the step's start (the mirror, dx/dt).
+        const auto V = mesh_.v;
+        const double vs = dx_ / dt_;
+        Kokkos::parallel_for(
+            "membrane_sl::symplectic_euler_links", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const int i) {
+                double A[6], b[3], vn[3];
+                for (int k = 0; k < 6; ++k) A[k] = Z(i, k) * zs + (contact ? dt * kc(i, k) : 0.0);
+                const double z[6] = {Z(i, 0) * zs, Z(i, 1) * zs, Z(i, 2) * zs, Z(i, 3) * zs, Z(i, 4) * zs, Z(i, 5) * zs};
+                const double u[3] = {V(i, 0) * vs, V(i, 1) * vs, V(i, 2) * vs};
+                const double zv[3] = {z[0] * u[0] + z[3] * u[1] + z[4] * u[2], z[3] * u[0] + z[1] * u[1] + z[5] * u[2],
+                                      z[4] * u[0] + z[5] * u[1] + z[2] * u[2]};
+                double kd[3] = {0, 0, 0}, fcon[3] = {0, 0, 0};
+                if (contact) {
+                    const double d[3] = {x(i, 0) - x0(i, 0), x(i, 1) - x0(i, 1), x(i, 2) - x0(i, 2)};
+                    kd[0] = kc(i, 0) * d[0] + kc(i, 3) * d[1] + kc(i, 4) * d[2];
+                    kd[1] = kc(i, 3) * d[0] + kc(i, 1) * d[1] + kc(i, 5) * d[2];
+                    kd[2] = kc(i, 4) * d[0] + kc(i, 5) * d[1] + kc(i, 2) * d[2];
+                    for (int k = 0; k < 3; ++k) fcon[k] = fc(i, k);
+                }
+                for (int k = 0; k < 3; ++k) b[k] = v(i, k) + dt * im(i) * (f(i, k) + fcon[k] - kd[k] + zv[k]);
+                solve_i_plus_k(A, dt * im(i), b, vn);
+                for (int k = 0; k < 3; ++k) {
+                    v(i, k) = vn[k];
+                    x(i, k) += dt * v(i, k);
+                }
+            });
+        Kokkos::fence();
+        forces_current_ = false;
+        return;
+    }
     if (fc_.extent(0) > 0 && integrator_ == Integrator::SymplecticEuler) {
         // With contact: its force linearized about the positions x0 it was evaluated at,
         // F_c(x) = F_c0 - K (x - x0), and taken at the new position x + dt v' (linearly implicit):
@@ -517,16 +570,48 @@ void MembraneSL::integrate(double dt)
     Kokkos::fence();
 }
 
+void MembraneSL::detect_coupling()
+{
+    // A fluid coupler sizes its slot of the mesh in its connect(): f_coupling (link momentum
+    // exchange, eqn:sl2's f^LB) or u_fluid (immersed boundary: the vertices move with the fluid).
+    coupling_checked_ = true;
+    const bool ald = mesh_.f_coupling.extent(0) > 0, ibm = mesh_.u_fluid.extent(0) > 0;
+    if (ald && ibm)
+        throw Error("module '" + name() + "': two fluid couplers fill this membrane's mesh (a link bounce-back and an "
+                    "immersed boundary); keep one");
+    coupling_ = ald ? Coupling::Links : (ibm ? Coupling::Advected : Coupling::None);
+    if (coupling_ == Coupling::None) return;
+    // The fluid replaces the drag that stands in for it: both would count the plasma twice.
+    if (params_.given("drag") && zeta_ > 0.0)
+        params_.fail("drag", "stands in for the fluid and must not be set when a fluid coupler moves the cells "
+                             "(remove the key)");
+    if (coupling_ == Coupling::Links && integrator_ != Integrator::SymplecticEuler)
+        params_.fail("integrator", "the link coupling gives each vertex the fluid's momentum once per fluid step; "
+                                   "use symplectic_euler (the paper's first-order update, eqn:sl2)");
+    zeta_ = 0.0;
+    gamma_ = 0.0;
+}
+
 void MembraneSL::run(Phase phase, const StepInfo& step)
 {
+    if (!coupling_checked_) detect_coupling();
     if (phase == Phase::Forces) {
         if (!forces_current_) compute_all_forces(x_, f_);
         check_state("forces");
         forces_current_ = true;
         gather_contact(step);
+        if (coupling_ == Coupling::Advected) publish_force();
         return;
     }
     if (phase != Phase::Integrate) return;
+    if (coupling_ == Coupling::Advected) {
+        // Immersed boundary: x += dt u(x) with the interpolated fluid velocity (one update per
+        // fluid step, split evenly over sub-steps; the velocity is fixed over the step).
+        advect(step.dt / step.substeps);
+        if (step.substep + 1 == step.substeps) ++steps_;
+        refresh_mesh();
+        return;
+    }
     const double h = step.dt / step.substeps;
     const int inner = inner_steps(h);
     for (int k = 0; k < inner; ++k) {
@@ -539,6 +624,48 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
     max_inner_ = std::max(max_inner_, inner);
     refresh_mesh();
     if (step.substep + 1 == step.substeps) ++steps_;
+}
+
+void MembraneSL::add_coupling_force()
+{
+    // eqn:sl2's f^LB: the link momentum the coupler gathered on each vertex (lattice units), in N.
+    // Added to f_ (the forces of this sub-step); f_ is recomputed before the next one.
+    const auto f = f_;
+    const auto fc = mesh_.f_coupling;
+    const double s = fscale_;
+    Kokkos::parallel_for("membrane_sl::add_coupling", Kokkos::RangePolicy<ExecSpace>(0, cells_.nv), KOKKOS_LAMBDA(const int i) {
+        for (int k = 0; k < 3; ++k) f(i, k) += fc(i, k) * s;
+    });
+    Kokkos::fence();
+    forces_current_ = false;
+}
+
+void MembraneSL::publish_force()
+{
+    // The force the membrane exerts on the fluid in an immersed-boundary coupling: internal + load
+    // + contact (N -> lattice units).
+    const auto f = f_, F = mesh_.f, fc = fc_;
+    const bool contact = fc_.extent(0) > 0;
+    const double s = 1.0 / fscale_;
+    Kokkos::parallel_for("membrane_sl::publish_force", Kokkos::RangePolicy<ExecSpace>(0, cells_.nv), KOKKOS_LAMBDA(const int i) {
+        for (int k = 0; k < 3; ++k) F(i, k) = (f(i, k) + (contact ? fc(i, k) : 0.0)) * s;
+    });
+    Kokkos::fence();
+}
+
+void MembraneSL::advect(double h)
+{
+    const auto x = x_, v = v_;
+    const auto u = mesh_.u_fluid;
+    const double vs = dx_ / dt_; // dx/dt -> m/s
+    Kokkos::parallel_for("membrane_sl::advect", Kokkos::RangePolicy<ExecSpace>(0, cells_.nv), KOKKOS_LAMBDA(const int i) {
+        for (int k = 0; k < 3; ++k) {
+            v(i, k) = u(i, k) * vs;
+            x(i, k) += h * v(i, k);
+        }
+    });
+    Kokkos::fence();
+    forces_current_ = false;
 }
 
 void MembraneSL::gather_contact(const StepInfo&)

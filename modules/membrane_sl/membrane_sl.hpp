@@ -102,6 +102,13 @@ private:
     void gather_contact(const StepInfo& step);
     /// Refresh the lattice-unit mirror mesh_.x, mesh_.v from the SI state x_, v_.
     void refresh_mesh();
+    void detect_coupling();
+    void add_coupling_force();
+    void publish_force();
+    void advect(double h);
+    enum class Coupling { None, Links, Advected };
+    Coupling coupling_ = Coupling::None;
+    bool coupling_checked_ = false;
 
     Parameters params_;
     std::vector<TriMesh> meshes_um_;   ///< reference meshes (um), one per cell

@@ -1,0 +1,470 @@
+// hemoscale — coupling/fluid_membrane/fluid_membrane.cpp
+#include "fluid_membrane.hpp"
+
+#include "link_search.hpp"
+
+#include "core/error.hpp"
+#include "core/hash.hpp"
+#include "core/log.hpp"
+#include "core/registry.hpp"
+
+#include <mpi.h>
+
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+namespace hemoscale {
+
+void register_fluid_membrane(Registry& r)
+{
+    r.add("fluid_membrane",
+          {"coupling",
+           "Fluid-membrane coupling: link bounce-back on the moving cells (eqn:fsi1, eqn:fsi2) or an immersed boundary",
+           &coupling::FluidMembrane::schema,
+           [](const std::string& name, const Parameters& p, const Domain& d, const Physics&) {
+               return std::make_unique<coupling::FluidMembrane>(name, p, d);
+           }});
+}
+
+} // namespace hemoscale
+
+namespace hemoscale::coupling {
+
+namespace {
+/// Fixed-point scale of the vertex sums: 2^-50 dx-momentum units (8.9e-16, below the round-off of
+/// a link's momentum, |m| < 1), |sum| < 2^12 per vertex. Integer sums are exact, so the vertex
+/// forces are the same bits for any order of the terms: any thread count, any number of ranks.
+constexpr double kFix = 1125899906842624.0; // 2^50
+constexpr double kMaxTerm = 1.0;            // |w m| of one link (lattice units); larger: the fluid diverged
+} // namespace
+
+ParameterSchema FluidMembrane::schema()
+{
+    ParameterSchema s("fluid_membrane",
+                      "Couples spectrin-link cells to the lattice-Boltzmann fluid, with fluid inside and outside every "
+                      "cell. method ald (the paper's): the lattice links cut by the membrane are bounced back with the "
+                      "membrane velocity at the crossing (eqn:fsi1) and their momentum (eqn:fsi2) goes to the crossed "
+                      "triangle's vertices. method ibm: immersed boundary, the membrane forces spread onto the fluid and "
+                      "the vertices moved with the interpolated fluid velocity.");
+    s.string("membrane", "Name of the membrane module (its `<name>.mesh`).").default_value("cells");
+    s.string("fluid", "Name of the fluid module (its `<name>.lattice`).").default_value("fluid");
+    s.choice("method", {"ald", "ibm"},
+             "ald: link bounce-back (Aidun-Lu-Ding, the paper); ibm: immersed boundary with a regularised delta kernel.")
+        .default_value("ald");
+    s.choice("links", {"halfway", "interpolated"},
+             "ald: half-way bounce-back at the link midpoint (the paper's eqn:fsi1; first order in the membrane "
+             "position) or linear interpolated bounce-back with the crossing fraction (second order).")
+        .default_value("halfway");
+    s.choice("momentum_exchange", {"standard", "galilean"},
+             "ald: eqn:fsi2, c_q (f*_q + f_opp), or the Galilean-invariant form of Wen et al. 2014, "
+             "(c_q - u_w) f*_q - (c_opp - u_w) f_opp (half-way links only).")
+        .default_value("standard");
+    s.choice("vertex_drag", {"implicit", "explicit"},
+             "ald: the link force on a vertex is linear in its velocity (drag matrix Z = sum of 6 w_q c_q c_q^T over its "
+             "links); implicit takes that part at the new velocity in eqn:sl2 (stable for any vertex mass), explicit "
+             "uses the exchanged momentum as it is (exact momentum balance per step, stable only for a heavy membrane, "
+             "dt zeta/M well below 1).")
+        .default_value("implicit");
+    s.real("viscosity_ratio", "Cytoplasm over plasma viscosity (per-node relaxation time inside cells, "
+                              "tau_in = ratio (tau - 1/2) + 1/2). The paper gives none; physiological is about 5 "
+                              "(6 vs 1.2 mPa s). Default 1: a single relaxation time everywhere, as the paper's BGK.")
+        .default_value("1")
+        .min(0.0, false, "a viscosity ratio is positive")
+        .max(100.0, true, "beyond 100 the inner relaxation time is outside the lattice's accurate range");
+    s.choice("kernel", {"peskin2", "peskin3", "peskin4"},
+             "ibm: the regularised delta kernel (peskin2 = trilinear, 2 points per axis; peskin4 = Peskin 2002's "
+             "4-point kernel).")
+        .default_value("peskin4");
+    return s;
+}
+
+FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const Domain& domain, double)
+    : Module(name), params_(p), domain_(domain)
+{
+    membrane_ = p.string("membrane");
+    fluid_ = p.string("fluid");
+    method_ = p.string("method") == "ibm" ? Method::Ibm : Method::Ald;
+    interpolated_ = p.string("links") == "interpolated";
+    galilean_ = p.string("momentum_exchange") == "galilean";
+    implicit_ = p.string("vertex_drag") == "implicit";
+    ratio_ = p.real("viscosity_ratio");
+    const std::string k = p.string("kernel");
+    kernel_ = k == "peskin2" ? MapKernel::trilinear : (k == "peskin3" ? MapKernel::peskin3 : MapKernel::peskin4);
+    if (method_ == Method::Ibm) {
+        if (p.given("links")) p.fail("links", "is an ald option; method ibm has no links (remove the key)");
+        if (p.given("momentum_exchange")) p.fail("momentum_exchange", "is an ald option (remove the key)");
+    } else if (p.given("kernel")) {
+        p.fail("kernel", "is an ibm option; method ald bounces links back (remove the key)");
+    }
+    if (galilean_ && interpolated_)
+        p.fail("momentum_exchange", "galilean is implemented for half-way links (links: halfway)");
+}
+
+std::vector<FieldDecl> FluidMembrane::provides() const
+{
+    std::vector<FieldDecl> p{{name() + ".velocity_nodes", "nodes whose fluid velocity the coupler reads"}};
+    if (method_ == Method::Ald) p.push_back({name() + ".links", "lattice links cut by the membranes (LinkSet)"});
+    if (method_ == Method::Ibm) p.push_back({name() + ".node_force", "membrane forces spread onto the fluid"});
+    if (ratio_ != 1.0) p.push_back({name() + ".viscosity", "viscosity ratio inside the cells (NodeViscosity)"});
+    return p;
+}
+
+std::vector<FieldDecl> FluidMembrane::needs() const
+{
+    return {{membrane_ + ".mesh", "the cells to couple"}, {fluid_ + ".lattice", "the fluid's slab and fields"}};
+}
+
+std::vector<Access> FluidMembrane::access() const
+{
+    // Spread takes the vertices of the step's start (the membrane moves them in Integrate).
+    const std::string m = membrane_ + ".mesh";
+    std::vector<Access> a{Access::reads_lagged(Phase::Spread, m + ":x"),
+                          Access::writes(Phase::Spread, name() + ".velocity_nodes")};
+    if (ratio_ != 1.0) a.push_back(Access::writes(Phase::Spread, name() + ".viscosity"));
+    if (method_ == Method::Ald) {
+        a.push_back(Access::writes(Phase::Spread, name() + ".links"));
+        a.push_back(Access::writes(Phase::Interpolate, m + ":f_coupling"));
+        if (implicit_) {
+            a.push_back(Access::reads(Phase::Correct, m + ":v"));
+            a.push_back(Access::writes(Phase::Correct, name() + ".links:uw_new"));
+        }
+    } else {
+        a.push_back(Access::reads(Phase::Spread, m + ":f"));
+        a.push_back(Access::writes(Phase::Spread, name() + ".node_force"));
+        a.push_back(Access::reads(Phase::Interpolate, fluid_ + ".lattice"));
+        a.push_back(Access::writes(Phase::Interpolate, m + ":u_fluid"));
+    }
+    return a;
+}
+
+void FluidMembrane::setup(Context& ctx)
+{
+    dec_ = SlabDecomposition(ctx.comm(), domain_.nodes()[0]);
+    ctx.fields().publish<NodeList*>(name() + ".velocity_nodes", &velocity_nodes_, name());
+    links_.interpolated = interpolated_;
+    if (method_ == Method::Ald) ctx.fields().publish<LinkSet*>(name() + ".links", &links_, name());
+    const long nodes = dec_.count() * domain_.nodes()[1] * domain_.nodes()[2];
+    if (method_ == Method::Ibm) {
+        force_.f = Vec3View("fluid_membrane::node_force", nodes);
+        ctx.fields().publish<NodeForce*>(name() + ".node_force", &force_, name());
+    }
+    if (ratio_ != 1.0) {
+        visc_.ratio = ScalarView("fluid_membrane::viscosity_ratio", nodes);
+        Kokkos::deep_copy(visc_.ratio, 1.0);
+        ctx.fields().publish<NodeViscosity*>(name() + ".viscosity", &visc_, name());
+    }
+}
+
+void FluidMembrane::connect(Context& ctx)
+{
+    mesh_ = ctx.fields().get<SurfaceMesh*>(membrane_ + ".mesh");
+    ff_ = ctx.fields().get<LatticeFields*>(fluid_ + ".lattice");
+    if (mesh_->distributed)
+        throw Error("module '" + name() + "': the membrane's cells are distributed over ranks; this coupler needs "
+                    "every cell on every rank (replicated cells)");
+    const LatticeLayout& lay = ff_->layout;
+    if (lay.n[0] != dec_.count() || lay.x_offset != dec_.offset())
+        throw Error("module '" + name() + "': the fluid's slab differs from the coupler's decomposition");
+    // Claim the mesh's slot: the membrane sees it sized and takes the coupling from it.
+    if (method_ == Method::Ald) {
+        if (mesh_->f_coupling.extent(0) > 0 || mesh_->u_fluid.extent(0) > 0)
+            throw Error("module '" + name() + "': membrane '" + membrane_ + "' is already coupled to a fluid by "
+                        "another coupler; one coupler per membrane");
+        mesh_->f_coupling = Vec3View("fluid_membrane::f_coupling", mesh_->nv);
+        acc_ = Kokkos::View<std::int64_t* [9]>("fluid_membrane::vertex_sums", mesh_->nv);
+        if (implicit_) mesh_->z_coupling = Kokkos::View<double* [6]>("fluid_membrane::z_coupling", mesh_->nv);
+    } else {
+        if (mesh_->f_coupling.extent(0) > 0 || mesh_->u_fluid.extent(0) > 0)
+            throw Error("module '" + name() + "': membrane '" + membrane_ + "' is already coupled to a fluid by "
+                        "another coupler; one coupler per membrane");
+        mesh_->u_fluid = Vec3View("fluid_membrane::u_fluid", mesh_->nv);
+        map_ = LatticeMap(lay, dec_, kernel_);
+    }
+    inside_ = Kokkos::View<int*>("fluid_membrane::inside", lay.nodes());
+    inside_old_ = Kokkos::View<int*>("fluid_membrane::inside_old", lay.nodes());
+    refresh_inside();
+    Kokkos::deep_copy(inside_old_, inside_);
+    swept_total_ = 0; // the first flags are not a sweep
+}
+
+void FluidMembrane::refresh_inside()
+{
+    Kokkos::deep_copy(inside_old_, inside_);
+    fluid_membrane::inside_flags(*mesh_, ff_->layout, inside_);
+    // Swept nodes (the membrane passed them): the rule is "keep" (Aidun group, validation-data.md
+    // section 7): the populations stay and the node changes side. Counted for the mass diagnostics.
+    const auto a = inside_, b = inside_old_;
+    long swept = 0;
+    Kokkos::parallel_reduce("fluid_membrane::swept", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
+                            KOKKOS_LAMBDA(const long i, long& s) { s += a(i) != b(i) ? 1 : 0; }, swept);
+    swept_total_ += swept;
+    if (ratio_ != 1.0 && (swept > 0 || visc_.version == 0)) {
+        const auto r = visc_.ratio;
+        const double lam = ratio_;
+        Kokkos::parallel_for("fluid_membrane::viscosity", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
+                             KOKKOS_LAMBDA(const long i) { r(i) = a(i) >= 0 ? lam : 1.0; });
+        Kokkos::fence();
+        ++visc_.version;
+    }
+}
+
+void FluidMembrane::run(Phase phase, const StepInfo& step)
+{
+    step_ = step.step;
+    if (phase == Phase::Spread) {
+        build();
+        return;
+    }
+    if (phase == Phase::Interpolate) gather();
+    if (phase == Phase::Correct) correct();
+}
+
+void FluidMembrane::wrap_positions()
+{
+    // The mapping takes node coordinates wrapped into the periodic box; the membrane keeps its
+    // cells unwrapped (whole), so wrap a copy.
+    if (long(xw_.extent(0)) != mesh_->nv) xw_ = Vec3View("fluid_membrane::x_wrapped", mesh_->nv);
+    const auto x = mesh_->x, w = xw_;
+    const LatticeLayout& lay = ff_->layout;
+    const double L[3] = {double(lay.nx_global), double(lay.n[1]), double(lay.n[2])};
+    const bool per[3] = {lay.periodic[0], lay.periodic[1], lay.periodic[2]};
+    Kokkos::parallel_for("fluid_membrane::wrap", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv), KOKKOS_LAMBDA(const long v) {
+        for (int k = 0; k < 3; ++k) {
+            double y = x(v, k);
+            if (per[k]) {
+                y -= L[k] * std::floor(y / L[k]);
+                if (y >= L[k]) y -= L[k];
+            }
+            w(v, k) = y;
+        }
+    });
+    Kokkos::fence();
+}
+
+void FluidMembrane::correct()
+{
+    if (long(links_.uw_new.extent(0)) < links_.n)
+        links_.uw_new = Vec3View("fluid_membrane::link_uw_new", links_.node.extent(0));
+    const auto un = links_.uw_new;
+    const auto vert = links_.vert;
+    const auto wgt = links_.wgt;
+    const auto V = mesh_->v;
+    Kokkos::parallel_for("fluid_membrane::uw_new", Kokkos::RangePolicy<ExecSpace>(0, links_.n), KOKKOS_LAMBDA(const long l) {
+        for (int k = 0; k < 3; ++k)
+            un(l, k) = wgt(l, 0) * V(vert(l, 0), k) + wgt(l, 1) * V(vert(l, 1), k) + wgt(l, 2) * V(vert(l, 2), k);
+    });
+    Kokkos::fence();
+    links_.uw_new_step = links_.step;
+}
+
+void FluidMembrane::build()
+{
+    refresh_inside();
+    if (method_ == Method::Ald) {
+        // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
+        fluid_membrane::build_links(*mesh_, ff_->layout, links_, step_);
+        links_.interpolated = interpolated_;
+        velocity_nodes_.n = 0; // the link exchange reads no macroscopic field
+        ++velocity_nodes_.version;
+        return;
+    }
+    // Immersed boundary: the membrane's force (internal + load + contact) onto the fluid, with the
+    // kernel's weights (core/lattice_map.hpp, the transposes of the interpolation below).
+    wrap_positions();
+    map_.stencil_nodes(xw_, mesh_->nv, velocity_nodes_);
+    map_.spread(xw_, mesh_->f, mesh_->vertex_id, mesh_->nv, false, force_.f);
+}
+
+void FluidMembrane::gather()
+{
+    if (method_ == Method::Ibm) {
+        // u(X_v): the vertices move with the fluid (the membrane's Integrate, x += dt u).
+        map_.interpolate(ff_->u, xw_, mesh_->nv, mesh_->u_fluid, true);
+        return;
+    }
+    // eqn:fsi2: vertex v receives sum over links l of wgt(l, v) momentum(l). Each term is rounded to
+    // the fixed-point grid and summed exactly (integer sums are associative), then over ranks.
+    const auto acc = acc_;
+    Kokkos::deep_copy(acc, std::int64_t(0));
+    const auto q = links_.q;
+    const auto m = links_.momentum;
+    const auto uw = links_.uw;
+    const auto vert = links_.vert;
+    const auto wgt = links_.wgt;
+    const bool gal = galilean_;
+    const bool implicit = implicit_;
+    const bool interp = interpolated_;
+    const auto qd = links_.qd;
+    int bad = 0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, links_.n),
+        KOKKOS_LAMBDA(const long l, int& err) {
+            const int d = q(l);
+            const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
+            // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
+            // net force on a closed membrane, but a link crossed twice near tangency (a chord of the
+            // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
+            // on different triangles, a spurious squeeze of the absolute pressure. Both directed
+            // links of every crossed link are in the set, so these terms cancel in any total.
+            double mom[3] = {m(l, 0) - 2.0 * d3q19::w[d] * c[0], m(l, 1) - 2.0 * d3q19::w[d] * c[1],
+                             m(l, 2) - 2.0 * d3q19::w[d] * c[2]};
+            if (gal) {
+                // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
+                const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
+                for (int k = 0; k < 3; ++k) mom[k] -= uw(l, k) * 6.0 * d3q19::w[d] * cu;
+            }
+            for (int a = 0; a < 3; ++a) {
+                const double wa = wgt(l, a);
+                const int v = vert(l, a);
+                for (int k = 0; k < 3; ++k) {
+                    const double t = wa * mom[k];
+                    if (!(std::abs(t) < kMaxTerm)) {
+                        err += 1;
+                        continue;
+                    }
+                    Kokkos::atomic_add(&acc(v, k), std::int64_t(std::llround(t * kFix)));
+                }
+                // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
+                // over the triangle's vertices: exact for a uniform motion of the vertices).
+                const double s6 = wa * 6.0 * d3q19::w[d] * (interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0);
+                const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
+                for (int k = 0; k < 6; ++k)
+                    if (zz[k] != 0.0) Kokkos::atomic_add(&acc(v, 3 + k), std::int64_t(std::llround(s6 * zz[k] * kFix)));
+            }
+        },
+        bad);
+    int bad_all = bad;
+    MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
+    if (bad_all)
+        throw Error(log::fmt("module '", name(), "' (step ", step_, "): a link's momentum is not finite or above 1 "
+                             "in lattice units: the fluid diverged near a membrane. Lower the shear rate or the "
+                             "membrane's stiffness per step (smaller time.dt or dx), or check the capillary number"));
+    if (dec_.size() > 1) {
+        Kokkos::fence();
+        MPI_Allreduce(MPI_IN_PLACE, acc.data(), int(acc.span()), MPI_INT64_T, MPI_SUM, dec_.comm());
+    }
+    const auto f = mesh_->f_coupling;
+    const auto Z = mesh_->z_coupling;
+    const auto mass = mesh_->mass;
+    double rate = 0.0; // Max's identity is -inf: clamp below by 0
+    Kokkos::parallel_reduce(
+        "fluid_membrane::vertex_force_to_double", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv),
+        KOKKOS_LAMBDA(const long v, double& r) {
+            for (int k = 0; k < 3; ++k) f(v, k) = double(acc(v, k)) / kFix;
+            double z[6];
+            for (int k = 0; k < 6; ++k) z[k] = double(acc(v, 3 + k)) / kFix;
+            if (implicit)
+                for (int k = 0; k < 6; ++k) Z(v, k) = z[k];
+            // lambda_max(Z_v) <= its largest row sum (Gershgorin; Z_v is positive semidefinite)
+            const double r0 = z[0] + std::abs(z[3]) + std::abs(z[4]), r1 = std::abs(z[3]) + z[1] + std::abs(z[5]),
+                         r2 = std::abs(z[4]) + std::abs(z[5]) + z[2];
+            const double g = std::fmax(r0, std::fmax(r1, r2)) / mass(v);
+            if (g > r) r = g;
+        },
+        Kokkos::Max<double>(rate));
+    if (mesh_->nv > 0 && rate > drag_rate_max_) drag_rate_max_ = rate;
+    // Node coverage beta_x = lambda_max(sum over the node's links of 6 w_q c_q c_q^T): the fraction
+    // of a node's velocity the bounce-back replaces by the wall's in one step (links sorted by node).
+    const auto node = links_.node;
+    const long nl = links_.n;
+    double beta = 0.0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::node_coverage", Kokkos::RangePolicy<ExecSpace>(0, nl),
+        KOKKOS_LAMBDA(const long l, double& bmax) {
+            if (l > 0 && node(l - 1) == node(l)) return; // the first link of each node sums its run
+            double a[6] = {0, 0, 0, 0, 0, 0};
+            for (long e = l; e < nl && node(e) == node(l); ++e) {
+                const int d = q(e);
+                const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
+                const double s6 = 6.0 * d3q19::w[d];
+                a[0] += s6 * c[0] * c[0]; a[1] += s6 * c[1] * c[1]; a[2] += s6 * c[2] * c[2];
+                a[3] += s6 * c[0] * c[1]; a[4] += s6 * c[0] * c[2]; a[5] += s6 * c[1] * c[2];
+            }
+            const double r0 = a[0] + std::abs(a[3]) + std::abs(a[4]), r1 = std::abs(a[3]) + a[1] + std::abs(a[5]),
+                         r2 = std::abs(a[4]) + std::abs(a[5]) + a[2];
+            const double b = std::fmax(r0, std::fmax(r1, r2));
+            if (b > bmax) bmax = b;
+        },
+        Kokkos::Max<double>(beta));
+    if (nl > 0 && beta > coverage_max_) coverage_max_ = beta;
+    if (dec_.size() > 1) coverage_max_ = dec_.max(coverage_max_);
+    check_drag(step_);
+}
+
+void FluidMembrane::check_drag(long step)
+{
+    // Stability of the exchange (docs/fluid-membrane.md, "Stability"): per step the bounce-back
+    // moves a node's velocity toward the membrane's by beta (node coverage, <= 2) and the link force
+    // moves the vertex toward the fluid by g = zeta/M (vertex drag rate, dt = 1). Explicit (Jacobi)
+    // exchange: the relative velocity is multiplied by 1 - beta - g, stable while beta + g < 2.
+    // Implicit drag with the Gauss-Seidel correction (the fluid's wall term at the new vertex
+    // velocity): by (1 - beta)/(1 + g), stable for beta < 2 + g, i.e. always. Both are bounds.
+    margin_ = implicit_ ? 2.0 + drag_rate_max_ - coverage_max_ : 2.0 - coverage_max_ - drag_rate_max_;
+    if (margin_ > 0.0) return;
+    throw Error(log::fmt("module '", name(), "' (step ", step, "): the explicit link exchange is unstable: node "
+                         "coverage beta = ", coverage_max_, " plus the vertex drag rate g = zeta_v dt/M_v = ",
+                         drag_rate_max_, " must stay below 2. Use vertex_drag: implicit (stable for any vertex mass), "
+                         "or raise the membrane's cell_density (M = cell_density V0/Nv; g falls as 1/M)"));
+}
+
+std::vector<double> FluidMembrane::inside_mass() const
+{
+    if (ff_->step < 0)
+        throw Error("module '" + name() + "': the fluid's density is not current (LatticeFields::step < 0)");
+    std::vector<double> out(mesh_->ncells, 0.0);
+    // Per cell, in node order: a fixed order on each rank, then gathered by rank.
+    auto flag = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), inside_);
+    auto rho = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), ff_->rho);
+    std::vector<double> mine;
+    for (long i = 0; i < long(flag.extent(0)); ++i)
+        if (flag(i) >= 0) out[flag(i)] += rho(i);
+    for (long c = 0; c < mesh_->ncells; ++c) mine.insert(mine.end(), {double(c) * dec_.size() + dec_.rank(), out[c]});
+    const auto all = dec_.gather_by_id(mine, 2, true);
+    std::fill(out.begin(), out.end(), 0.0);
+    for (std::size_t k = 0; k + 1 < all.size(); k += 2) out[long(all[k]) / dec_.size()] += all[k + 1];
+    return out;
+}
+
+std::vector<long> FluidMembrane::inside_nodes() const
+{
+    std::vector<long> out(mesh_->ncells, 0);
+    auto flag = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), inside_);
+    for (long i = 0; i < long(flag.extent(0)); ++i)
+        if (flag(i) >= 0) ++out[flag(i)];
+    for (auto& n : out) n = dec_.sum(n);
+    return out;
+}
+
+void FluidMembrane::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
+{
+    values.push_back({name() + ".links", double(dec_.sum(links_.n))});
+    units.push_back("1");
+    values.push_back({name() + ".drag_rate_max", drag_rate_max_});
+    units.push_back("1/dt");
+    values.push_back({name() + ".coverage_max", coverage_max_});
+    units.push_back("1");
+    values.push_back({name() + ".stability_margin", margin_});
+    units.push_back("1");
+    values.push_back({name() + ".swept_nodes", double(dec_.sum(swept_total_))});
+    units.push_back("1");
+}
+
+void FluidMembrane::report(Report& r) const
+{
+    r.text(name(), "method", method_ == Method::Ald ? "ald (link bounce-back, eqn:fsi1/fsi2)" : "ibm (immersed boundary)");
+    if (method_ == Method::Ald) {
+        r.text(name(), "links", interpolated_ ? "interpolated (linear, with the crossing fraction)" : "halfway");
+        r.text(name(), "momentum_exchange", galilean_ ? "galilean (Wen et al. 2014)" : "standard (eqn:fsi2)");
+    }
+    r.add(name(), "viscosity_ratio", ratio_, "", "cytoplasm / plasma");
+    r.text(name(), "swept_nodes", "keep (the populations stay; the node changes side)");
+}
+
+std::uint64_t FluidMembrane::state_hash()
+{
+    // The coupler carries nothing between steps: links and flags are rebuilt from the vertices.
+    return 0;
+}
+
+} // namespace hemoscale::coupling
