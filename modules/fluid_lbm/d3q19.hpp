@@ -45,6 +45,21 @@ struct Collision {
     static Collision trt(double tau, double lambda) { return {1.0 / tau, 1.0 / (lambda / (tau - 0.5) + 0.5)}; }
 };
 
+/// The rates at a node whose viscosity is `ratio` times the base one (a viscosity field,
+/// core/seams.hpp NodeViscosity): nu_n = ratio nu, i.e. tau_n = 1/2 + ratio (tau - 1/2); TRT
+/// (lambda > 0) keeps the magic parameter Lambda, so omega_minus follows from it; BGK (lambda = 0)
+/// has omega_minus = omega_plus. ratio == 1 gives Collision::bgk(tau) or ::trt(tau, lambda) bitwise.
+KOKKOS_INLINE_FUNCTION double scaled_tau(double tau, double ratio)
+{
+    return ratio == 1.0 ? tau : 0.5 + ratio * (tau - 0.5);
+}
+KOKKOS_INLINE_FUNCTION Collision scaled_collision(double tau, double lambda, double ratio)
+{
+    const double t = scaled_tau(tau, ratio);
+    const double wp = 1.0 / t;
+    return {wp, lambda > 0.0 ? 1.0 / (lambda / (t - 0.5) + 0.5) : wp};
+}
+
 /// Density and half-force velocity u = (sum f e + F/2)/rho (the Guo-consistent velocity).
 KOKKOS_FORCEINLINE_FUNCTION void moments(const double (&f)[Q], double fx, double fy, double fz, double& rho,
                                          double& ux, double& uy, double& uz)

@@ -175,7 +175,8 @@ std::vector<FieldDecl> FluidLBM::provides() const
 std::vector<FieldDecl> FluidLBM::needs() const
 {
     return {{"*.node_force", "force densities from coupled modules, gathered before collision", true},
-            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true}};
+            {"*.velocity_nodes", "nodes at which consumers read the velocity each step (refreshed only there)", true},
+            {"*.viscosity", "viscosity ratio per node (NodeViscosity, e.g. cytoplasm/plasma inside cells); at most one", true}};
 }
 
 void FluidLBM::setup(Context& ctx)
@@ -218,7 +219,7 @@ void FluidLBM::setup(Context& ctx)
 std::vector<Access> FluidLBM::access() const
 {
     return {Access::reads(Phase::Fluid, "*.node_force"), Access::reads(Phase::Fluid, "*.velocity_nodes"),
-            Access::writes(Phase::Fluid, name() + ".lattice")};
+            Access::reads(Phase::Fluid, "*.viscosity"), Access::writes(Phase::Fluid, name() + ".lattice")};
 }
 
 void FluidLBM::connect(Context& ctx)
@@ -230,9 +231,23 @@ void FluidLBM::connect(Context& ctx)
     macro_every_step_ = ctx.is_needed(name() + ".lattice");
     for (const auto& src : ctx.fields().matching("velocity_nodes"))
         velocity_nodes_.push_back(ctx.fields().get<NodeList*>(src));
+    const auto visc = ctx.fields().matching("viscosity");
+    if (visc.size() > 1)
+        throw Error("module '" + name() + "': two viscosity fields, '" + visc[0] + "' and '" + visc[1] +
+                    "': the fluid takes its per-node viscosity from at most one provider; let one coupler own the "
+                    "viscosity ratio (remove the other's, or give it ratio 1)");
+    if (visc.size() == 1) {
+        viscosity_source_ = visc[0];
+        set_viscosity(ctx.fields().get<NodeViscosity*>(visc[0]));
+    }
     if (force_sources_.size() > 1) force_sum_ = Kokkos::View<double* [3]>("fluid_lbm::node_force", nodes);
     gather_forces();
     update_macroscopic();
+}
+
+void FluidLBM::set_viscosity(const NodeViscosity* v)
+{
+    lattice_->set_viscosity(v, tau_, params_.string("collision") == "trt" ? lambda_ : 0.0);
 }
 
 void FluidLBM::gather_forces()
@@ -261,7 +276,13 @@ void FluidLBM::run(Phase phase, const StepInfo&)
 {
     if (phase != Phase::Fluid) return;
     gather_forces();
-    lattice_->step(collision_, body_force_, node_force_);
+    try {
+        lattice_->step(collision_, body_force_, node_force_);
+    } catch (const Error& e) {
+        if (!lattice_->viscosity()) throw;
+        throw Error("module '" + name() + "', viscosity field '" +
+                    (viscosity_source_.empty() ? std::string("(set directly)") : viscosity_source_) + "': " + e.what());
+    }
     if (!macro_every_step_) return;
     if (velocity_nodes_.empty()) {
         update_macroscopic();
@@ -444,6 +465,10 @@ void FluidLBM::report(Report& r) const
     if (params_.string("collision") == "trt") r.add(m, "magic", lambda_, "", "TRT Lambda");
     r.text(m, "reynolds_mode", reynolds_mode_);
     r.add(m, "tau", tau_, "", "relaxation time");
+    if (!viscosity_source_.empty()) r.text(m, "viscosity_field", viscosity_source_);
+    const auto tb = AALattice::tau_bounds(params_.string("collision") == "trt" ? lambda_ : 0.0);
+    r.add(m, "viscosity_ratio_min", (tb[0] - 0.5) / (tau_ - 0.5), "", "smallest per-node viscosity ratio accepted");
+    r.add(m, "viscosity_ratio_max", (tb[1] - 0.5) / (tau_ - 0.5), "", "largest per-node viscosity ratio accepted");
     r.add(m, "nu_lattice", (tau_ - 0.5) / 3.0, "", "lattice kinematic viscosity (tau - 1/2)/3");
     r.add(m, "dt", dt_, "s", "time step");
     r.add(m, "dx", dx_, "m", "lattice spacing");

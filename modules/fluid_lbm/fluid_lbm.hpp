@@ -6,7 +6,9 @@
 /// rho and u [node][3] in lattice units, refreshed after each step when a consumer needs them,
 /// otherwise on output steps; where consumers publish `*.velocity_nodes` lists, only at those
 /// nodes); takes every `*.node_force` field (NodeForce*, lattice force density [node][3]): one
-/// provider's view is read directly by the collision, several are summed in name order first.
+/// provider's view is read directly by the collision, several are summed in name order first;
+/// takes at most one `*.viscosity` (NodeViscosity*, the viscosity over physics.viscosity per node):
+/// with one, every node relaxes at its own rate (docs/fluid.md, per-node viscosity).
 #pragma once
 #include "lattice.hpp"
 
@@ -62,6 +64,9 @@ public:
     const LatticeFields& fields() const { return fields_; }
     double tau() const { return tau_; }
     const Collision& collision() const { return collision_; }
+    /// Per-node viscosity without a coupler (tests, benchmarks): as a `*.viscosity` provider would
+    /// give it; nullptr restores the uniform collision. Not owned; read at every step.
+    void set_viscosity(const NodeViscosity* v);
     std::array<double, 3> body_force_lattice() const { return body_force_; }
     /// Analytic steady flow rate (m^3/s) of the drive in the exact geometry (Poiseuille), 0 if none.
     double analytic_flow_rate() const;
@@ -89,6 +94,7 @@ private:
     Kokkos::View<double* [3]> node_force_;       ///< this step's node force; empty without providers
     Kokkos::View<double* [3]> force_sum_;        ///< sum of several providers (name order)
     std::vector<const NodeForce*> force_sources_;
+    std::string viscosity_source_;               ///< the `*.viscosity` provider's field, empty if none
     bool macro_every_step_ = false;
     std::vector<NodeList*> velocity_nodes_;      ///< consumers' node lists (every-step refresh only there)
     long macro_step_ = -1;

@@ -7,6 +7,8 @@
 #include <sys/mman.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <functional>
 #include <cstdlib>
 #include <cstring>
@@ -20,7 +22,10 @@ constexpr std::size_t huge_page = std::size_t(2) << 20;
 /// Reads, collides and writes the nodes of whole x-rows (eqn:lb1 with Guo forcing).
 /// Odd: the AA odd step (pull from neighbours, push to neighbours); else the local even step.
 /// Boundary: rows that touch solid nodes take the bounce-back branches; bulk rows never do.
-template <bool Odd, bool Boundary, bool Field, bool Moving>
+/// Rates: 0 the uniform Collision c; 1 (BGK) or 2 (TRT, Lambda fixed) per node from the viscosity
+/// ratio [compact node], scaled_collision (evaluated here: cheaper than a table of rates, which costs
+/// 16 B a node per step to read and 40 B a node to rebuild whenever cells move; docs/fluid.md).
+template <bool Odd, bool Boundary, bool Field, bool Moving, int Rates = 0>
 struct AAStep {
     PopView f;
     Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
@@ -31,12 +36,15 @@ struct AAStep {
     long nx, P, nodes;
     Collision c;
     double bfx, bfy, bfz;
+    Kokkos::View<const double*> ratio;
+    double tau = 1.0, lambda = 0.0;
 
     KOKKOS_INLINE_FUNCTION void operator()(const long r) const
     {
         const long base = rows(r, 0), cbase = rows(r, 1);
         double* const __restrict fp = f.data();
         const std::uint8_t* const __restrict m = mask.data();
+        const double* const __restrict rp = ratio.data();
 #pragma GCC ivdep
         for (long i = 0; i < nx; ++i) {
             const long x = base + i;
@@ -65,7 +73,13 @@ struct AAStep {
                 fy += nf(cbase + i, 1);
                 fz += nf(cbase + i, 2);
             }
-            collide(fl, fx, fy, fz, c);
+            if constexpr (Rates == 0) {
+                collide(fl, fx, fy, fz, c);
+            } else if constexpr (Rates == 1) {
+                collide(fl, fx, fy, fz, scaled_collision(tau, 0.0, rp[cbase + i]));
+            } else {
+                collide(fl, fx, fy, fz, scaled_collision(tau, lambda, rp[cbase + i]));
+            }
             for_each_q([&](auto qc) {
                 constexpr int q = decltype(qc)::value;
                 if constexpr (Odd && q != 0) {
@@ -475,8 +489,8 @@ void AALattice::fold_ghosts()
 }
 
 namespace {
-template <bool Odd, bool Boundary, bool Field, bool Moving>
-void launch(const char* label, const AAStep<Odd, Boundary, Field, Moving>& k)
+template <bool Odd, bool Boundary, bool Field, bool Moving, int Rates>
+void launch(const char* label, const AAStep<Odd, Boundary, Field, Moving, Rates>& k)
 {
     if (k.rows.extent(0) > 0) Kokkos::parallel_for(label, Kokkos::RangePolicy<ExecSpace>(0, k.rows.extent(0)), k);
 }
@@ -491,26 +505,38 @@ struct StepArgs {
     long nx, P, nodes;
     Collision c;
     std::array<double, 3> bf;
+    Kokkos::View<const double*> ratio;
+    double tau, lambda;
 };
 
-template <bool Odd, bool Field, bool Moving>
+template <bool Odd, bool Field, bool Moving, int Rates>
 void launch_rows(const StepArgs& a)
 {
-    AAStep<Odd, false, Field, false> bulk{a.f,  a.mask, {},    a.bulk, a.nf,     a.off,    a.nx,
-                                          a.P,  a.nodes, a.c, a.bf[0], a.bf[1], a.bf[2]};
+    AAStep<Odd, false, Field, false, Rates> bulk{a.f,   a.mask,  {},      a.bulk,  a.nf, a.off, a.nx,    a.P,
+                                                 a.nodes, a.c,   a.bf[0], a.bf[1], a.bf[2], a.ratio,
+                                                 a.tau, a.lambda};
     launch(Odd ? "fluid_lbm::aa_odd_bulk" : "fluid_lbm::aa_even_bulk", bulk);
-    AAStep<Odd, true, Field, Moving> bnd{a.f, a.mask,  a.uw, a.boundary, a.nf,    a.off,   a.nx,
-                                         a.P, a.nodes, a.c,  a.bf[0],    a.bf[1], a.bf[2]};
+    AAStep<Odd, true, Field, Moving, Rates> bnd{a.f,   a.mask,  a.uw,    a.boundary, a.nf, a.off, a.nx,    a.P,
+                                                a.nodes, a.c,   a.bf[0], a.bf[1],    a.bf[2], a.ratio,
+                                                a.tau, a.lambda};
     launch(Odd ? "fluid_lbm::aa_odd_boundary" : "fluid_lbm::aa_even_boundary", bnd);
 }
 
-template <bool Odd>
-void launch_parity(const StepArgs& a, bool field, bool moving)
+template <bool Odd, int Rates>
+void launch_rates(const StepArgs& a, bool field, bool moving)
 {
-    if (field && moving) launch_rows<Odd, true, true>(a);
-    else if (field) launch_rows<Odd, true, false>(a);
-    else if (moving) launch_rows<Odd, false, true>(a);
-    else launch_rows<Odd, false, false>(a);
+    if (field && moving) launch_rows<Odd, true, true, Rates>(a);
+    else if (field) launch_rows<Odd, true, false, Rates>(a);
+    else if (moving) launch_rows<Odd, false, true, Rates>(a);
+    else launch_rows<Odd, false, false, Rates>(a);
+}
+
+template <bool Odd>
+void launch_parity(const StepArgs& a, bool field, bool moving, int rates)
+{
+    if (rates == 1) launch_rates<Odd, 1>(a, field, moving);
+    else if (rates == 2) launch_rates<Odd, 2>(a, field, moving);
+    else launch_rates<Odd, 0>(a, field, moving);
 }
 } // namespace
 
@@ -519,16 +545,127 @@ void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos:
     const bool odd = steps_ % 2 != 0;
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+    int rates = 0; // uniform: exactly the code path without a viscosity field
+    if (viscosity_) {
+        check_viscosity(c);
+        rates = visc_lambda_ > 0.0 ? 2 : 1;
+    }
     const StepArgs a{f_, mask_h_, wall_u_, rows_bulk_, rows_boundary_, nf, off, n_[0], padded_,
-                     n_[0] * n_[1] * n_[2], c, bf};
+                     n_[0] * n_[1] * n_[2], c, bf,
+                     viscosity_ ? Kokkos::View<const double*>(viscosity_->ratio) : Kokkos::View<const double*>(),
+                     visc_tau_, visc_lambda_};
     if (odd) fill_ghosts();
     prepare_links();
     apply_pending_surface();
-    if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
-    else launch_parity<false>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0);
+    if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0, rates);
+    else launch_parity<false>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0, rates);
     if (odd) fold_ghosts();
     apply_surface_links(odd);
     ++steps_;
+}
+
+namespace {
+std::string num(double v)
+{
+    char b[32];
+    std::snprintf(b, sizeof b, "%.6g", v);
+    return b;
+}
+} // namespace
+
+std::array<double, 2> AALattice::tau_bounds(double lambda)
+{
+    // Lower: omega_plus = 1/tau <= 1/0.51 = 1.96; closer to 2 the viscous (symmetric) modes are
+    // damped by under 4 % a step and the collision loses stability at small Mach numbers.
+    // Upper, TRT: the same bound on omega_minus, tau_minus - 1/2 = Lambda/(tau - 1/2) >= 0.01.
+    // Upper, BGK: its half-way wall slip (16 Lambda - 3)/24 F/nu with Lambda = (tau - 1/2)^2 is
+    // 4 F/nu at tau = 3, a hundred times that at tau = 1 (validation-data.md, half-way bounce-back).
+    return {0.51, lambda > 0.0 ? 0.5 + lambda / 0.01 : 3.0};
+}
+
+void AALattice::set_viscosity(const NodeViscosity* v, double tau, double lambda)
+{
+    if (v && !(tau > 0.5)) throw Error("AALattice::set_viscosity: tau must exceed 1/2 (got " + std::to_string(tau) + ")");
+    viscosity_ = v;
+    visc_tau_ = tau;
+    visc_lambda_ = lambda > 0.0 ? lambda : 0.0;
+    visc_data_ = nullptr; // check at the next step
+}
+
+namespace {
+/// The count of fluid nodes of whole rows whose ratio != 1 gives tau_n outside [lo, hi] (NaN fails
+/// both comparisons, so it counts): branch-free, vectorised, reads the ratio only.
+template <bool Boundary>
+struct RatioCheck {
+    Kokkos::View<const long* [2]> rows;
+    Kokkos::View<const double*> ratio;
+    Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    long nx;
+    double tau, lo, hi;
+    KOKKOS_INLINE_FUNCTION void operator()(const long r, long& bad) const
+    {
+        const long base = rows(r, 0), cbase = rows(r, 1);
+        const double* const __restrict q = ratio.data() + cbase;
+        const std::uint8_t* const __restrict s = mask.data() + base;
+        long b = 0;
+        for (long i = 0; i < nx; ++i) {
+            const double t = scaled_tau(tau, q[i]);
+            b += (q[i] != 1.0 && (!Boundary || s[i] == 0) && !(t >= lo && t <= hi)) ? 1 : 0;
+        }
+        bad += b;
+    }
+};
+} // namespace
+
+void AALattice::check_viscosity(const Collision& c)
+{
+    const Collision base = scaled_collision(visc_tau_, visc_lambda_, 1.0);
+    if (base.omega_plus != c.omega_plus || base.omega_minus != c.omega_minus)
+        throw Error("AALattice::step: the collision (omega_plus " + num(c.omega_plus) + ", omega_minus " +
+                    num(c.omega_minus) + ") is not the one set_viscosity was given (tau " +
+                    num(visc_tau_) + ", Lambda " + num(visc_lambda_) + ")");
+    const NodeViscosity& v = *viscosity_;
+    if (v.ratio.data() == visc_data_ && v.version == visc_version_) return;
+    const long nodes = n_[0] * n_[1] * n_[2];
+    if (long(v.ratio.extent(0)) != nodes)
+        throw Error("per-node viscosity: the ratio view has " + std::to_string(v.ratio.extent(0)) +
+                    " entries, the fluid's slab " + std::to_string(nodes) + " nodes (one per owned node, compact index)");
+    const double tau = visc_tau_, lambda = visc_lambda_;
+    const auto b = tau_bounds(lambda);
+    long bad = 0;
+    auto run = [&](auto kernel) {
+        long n = 0;
+        if (kernel.rows.extent(0) > 0)
+            Kokkos::parallel_reduce("fluid_lbm::viscosity_check", Kokkos::RangePolicy<ExecSpace>(0, kernel.rows.extent(0)),
+                                    kernel, n);
+        bad += n;
+    };
+    run(RatioCheck<false>{rows_bulk_, v.ratio, mask_h_, n_[0], tau, b[0], b[1]});
+    run(RatioCheck<true>{rows_boundary_, v.ratio, mask_h_, n_[0], tau, b[0], b[1]});
+    if (bad > 0) {
+        // The first offending fluid node in compact order (x fastest): the same on any thread count.
+        const long nx = n_[0], ny = n_[1];
+        for (long cc = 0; cc < nodes; ++cc) {
+            const long i = cc % nx, j = (cc / nx) % ny, k = cc / (nx * ny);
+            const double r = v.ratio(cc), t = scaled_tau(tau, r);
+            if (r == 1.0 || mask_h_(index(i, j, k)) || (t >= b[0] && t <= b[1])) continue;
+            const std::string where = "ratio " + num(r) + " at node (" + std::to_string(x0_ + i) + ", " +
+                                      std::to_string(j) + ", " + std::to_string(k) + ") gives tau_n = " + num(t) +
+                                      " (tau_n = 1/2 + ratio (tau - 1/2), fluid tau = " + num(tau) + "), ";
+            if (!(t <= b[1]) && t == t)
+                throw Error("per-node viscosity: " + where + "above the bound " + num(b[1]) +
+                            (lambda > 0.0
+                                 ? ": with Lambda fixed, omega_minus = 1/(1/2 + Lambda/(tau_n - 1/2)) would exceed 1.96 "
+                                   "(the antisymmetric modes barely damped); lower the ratio or the fluid's tau"
+                                 : ": BGK's half-way wall slip (16 Lambda - 3)/24 F/nu, Lambda = (tau_n - 1/2)^2, "
+                                   "exceeds 4 F/nu; lower the ratio or the fluid's tau, or use collision: trt"));
+            throw Error("per-node viscosity: " + where + "below the bound " + num(b[0]) +
+                        ": omega_plus = 1/tau_n above 1.96 leaves the viscous modes damped by under 4 % a step and "
+                        "the collision unstable; the ratio must be positive and finite, raise it or the fluid's tau");
+        }
+    }
+    visc_data_ = v.ratio.data();
+    visc_version_ = v.version;
 }
 
 void AALattice::set_wall_velocity(const std::function<std::array<double, 3>(long, long, long)>& u)

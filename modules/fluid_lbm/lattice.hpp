@@ -82,6 +82,19 @@ public:
         surface_interpolated_ = interpolated;
     }
 
+    /// Per-node viscosity (the cytoplasm inside cells, a coupler's `<coupler>.viscosity`): on node c
+    /// nu = v->ratio(c) nu, applied by every step() until set to nullptr. `tau` and `lambda` are those
+    /// of the Collision passed to step() (lambda: TRT's Lambda, kept fixed on every node; 0: BGK). The
+    /// collision evaluates the node's rates scaled_collision(tau, lambda, ratio) (d3q19.hpp) from the
+    /// ratio it reads; the ratios are checked against tau_bounds at the first step after `v->version`
+    /// changes or the view is replaced (an Error naming the first node outside, in compact order), so
+    /// the owner must change `version` whenever it writes `ratio`. Nodes with ratio == 1 relax
+    /// bitwise as without a field; without one the collision is the uniform code path.
+    void set_viscosity(const NodeViscosity* v, double tau, double lambda);
+    const NodeViscosity* viscosity() const { return viscosity_; }
+    /// The range of tau_n = 1/2 + ratio (tau - 1/2) accepted on nodes with ratio != 1: [lo, hi].
+    static std::array<double, 2> tau_bounds(double lambda);
+
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
     void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
@@ -134,6 +147,8 @@ private:
     void apply_surface_links(bool after_odd);  ///< end of step(): the bounce-back of this step's links
     void apply_pending_surface();              ///< after fill_ghosts: destinations on x-ghost planes
 
+    void check_viscosity(const Collision& c); ///< the ratios against tau_bounds when the version changed
+
     std::array<long, 3> n_;
     long x0_ = 0;
     SlabDecomposition decomp_;
@@ -165,6 +180,10 @@ private:
     Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step
     long pending_step_ = -1;                           ///< step count the pending values are for
     long steps_ = 0;
+    const NodeViscosity* viscosity_ = nullptr;         ///< per-node viscosity (not owned); null: uniform
+    double visc_tau_ = 1.0, visc_lambda_ = 0.0;
+    long visc_version_ = 0;                            ///< version the ratios were checked at
+    const double* visc_data_ = nullptr;                ///<   and the view they were checked in
 };
 
 } // namespace hemoscale::fluid_lbm
