@@ -118,6 +118,7 @@ set_tests_properties(test_default_tube_diameters PROPERTIES TIMEOUT 300)
 # 15-25 s on 2 threads at load 4 (two-layer channels run to 36 e-folds of their slowest mode)
 set_tests_properties(test_viscosity_layers PROPERTIES TIMEOUT 120)
 set_tests_properties(test_viscosity_field PROPERTIES TIMEOUT 60)
+set_tests_properties(test_refresh_paths PROPERTIES TIMEOUT 60)
 
 # docs/brownian.md: a particle step along x longer than a slab is a clear error (not a silent
 # loss of the particle): the box deck with a 20 pN pull on 2 ranks moves 36 spacings per step.

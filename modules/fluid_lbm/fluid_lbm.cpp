@@ -289,8 +289,19 @@ void FluidLBM::run(Phase phase, const StepInfo&)
         return;
     }
     // Consumers read only their listed nodes: refresh those (the same values as a full pass) and
-    // leave the full pass to output steps (update_macroscopic sees the fields incomplete).
+    // leave the full pass to output steps (update_macroscopic sees the fields incomplete). A
+    // listed node costs about 19 scattered cache lines, a node of the full pass (vectorised,
+    // streaming) a fraction of one: past dense_fraction of the nodes the full pass is cheaper.
     const Kokkos::View<double*, Unmanaged> u_flat(fields_.u.data(), fields_.u.span());
+    long listed = 0;
+    for (const NodeList* l : velocity_nodes_) listed += l->n;
+    if (double(listed) > dense_fraction_ * double(fields_.rho.extent(0))) {
+        // Solid rows hold the zeros of the allocation (no pass writes them): no clearing needed.
+        lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat, false);
+        macro_step_ = lattice_->steps();
+        ++dense_refreshes_;
+        return;
+    }
     for (const NodeList* l : velocity_nodes_)
         lattice_->macroscopic_at(body_force_, node_force_, fields_.rho, u_flat, l->nodes, l->n);
     macro_step_ = -1;
@@ -301,7 +312,8 @@ void FluidLBM::update_macroscopic()
     if (macro_step_ == lattice_->steps()) return;
     // The lattice writes u as a flat [node * 3 + d] array: the memory of the [node][3] view.
     const Kokkos::View<double*, Unmanaged> u_flat(fields_.u.data(), fields_.u.span());
-    lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat);
+    // Solid rows hold the zeros of the allocation (no pass writes them): no clearing needed.
+    lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat, false);
     macro_step_ = lattice_->steps();
 }
 

@@ -64,6 +64,10 @@ public:
     const LatticeFields& fields() const { return fields_; }
     double tau() const { return tau_; }
     const Collision& collision() const { return collision_; }
+    /// The every-step refresh at consumers' listed nodes turns into the full pass above this share
+    /// of the nodes (tests: 0 always, a large value never); full passes taken so far.
+    void set_refresh_dense_fraction(double f) { dense_fraction_ = f; }
+    long dense_refreshes() const { return dense_refreshes_; }
     /// Per-node viscosity without a coupler (tests, benchmarks): as a `*.viscosity` provider would
     /// give it; nullptr restores the uniform collision. Not owned; read at every step.
     void set_viscosity(const NodeViscosity* v);
@@ -98,6 +102,12 @@ private:
     bool macro_every_step_ = false;
     std::vector<NodeList*> velocity_nodes_;      ///< consumers' node lists (every-step refresh only there)
     long macro_step_ = -1;
+    /// Listed share of the nodes above which the every-step refresh is the full pass: measured on
+    /// the 128^3 box (CPU time, 1 thread, particle stencils + the face plane), the listed refresh
+    /// costs 0.43, 0.70, 1.00, 1.07 of a step at 4.5, 8.1, 14.8, 32 % of the nodes, the full pass
+    /// 0.69-0.71 at any share (docs/fluid.md).
+    double dense_fraction_ = 0.08;
+    long dense_refreshes_ = 0;
     UnitSystem units_;
 };
 

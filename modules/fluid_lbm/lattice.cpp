@@ -155,6 +155,63 @@ struct AAMoments {
     }
 };
 
+/// The same values as AAMoments over whole rows, written for the vectoriser like AAStep (raw
+/// pointers, the node force and the body force as separate terms, no runtime branch on the field):
+/// bulk rows take the branch-free path. Per node the arithmetic is AAMoments::node's (bitwise).
+template <bool Odd, bool Boundary, bool Field>
+struct AAMomentRows {
+    PopView f;
+    Kokkos::View<const std::uint8_t*, Kokkos::HostSpace> mask;
+    Kokkos::View<const long* [2]> rows;
+    Kokkos::View<const double* [3]> nf;
+    Kokkos::Array<long, Q> off;
+    long nx, P;
+    double bfx, bfy, bfz;
+    Kokkos::View<double*> rho, u;
+
+    KOKKOS_INLINE_FUNCTION void operator()(const long r) const
+    {
+        const long base = rows(r, 0), cbase = rows(r, 1);
+        const double* const __restrict fp = f.data();
+        const std::uint8_t* const __restrict m = mask.data();
+        double* const __restrict rp = rho.data();
+        double* const __restrict up = u.data();
+#pragma GCC ivdep
+        for (long i = 0; i < nx; ++i) {
+            const long x = base + i, c = cbase + i;
+            if constexpr (Boundary) {
+                if (m[x]) {
+                    rp[c] = 0.0;
+                    up[3 * c] = up[3 * c + 1] = up[3 * c + 2] = 0.0;
+                    continue;
+                }
+            }
+            double fl[Q];
+            for_each_q([&](auto qc) {
+                constexpr int q = decltype(qc)::value;
+                if constexpr (Odd && q != 0) {
+                    const long src = x - off[q];
+                    fl[q] = (Boundary && m[src]) ? fp[q * P + x] : fp[opposite(q) * P + src];
+                } else {
+                    fl[q] = fp[q * P + x];
+                }
+            });
+            double fx = bfx, fy = bfy, fz = bfz;
+            if constexpr (Field) {
+                fx += nf(c, 0);
+                fy += nf(c, 1);
+                fz += nf(c, 2);
+            }
+            double r0, ux, uy, uz;
+            moments(fl, fx, fy, fz, r0, ux, uy, uz);
+            rp[c] = r0;
+            up[3 * c] = ux;
+            up[3 * c + 1] = uy;
+            up[3 * c + 2] = uz;
+        }
+    }
+};
+
 } // namespace
 
 AALattice::AALattice(const Domain& domain, double rho0, std::array<double, 3> u0, const SlabDecomposition* decomp)
@@ -318,6 +375,7 @@ std::vector<double> AALattice::pack_state() const
 void AALattice::unpack_state(const std::vector<double>& b)
 {
     if (b.size() != std::size_t(Q) * n_[0] * n_[1] * n_[2]) throw Error("AALattice::unpack_state: wrong block size");
+    ghosts_at_ = -1;
     std::size_t t = 0;
     for (int q = 0; q < Q; ++q)
         for (long k = 0; k < n_[2]; ++k)
@@ -380,6 +438,7 @@ void AALattice::initialise(double rho, std::array<double, 3> u)
     fill_ghosts();
     Kokkos::fence();
     steps_ = 0;
+    ghosts_at_ = -1;
     links_ready_ = -1;
 }
 
@@ -388,6 +447,7 @@ void AALattice::set_populations(long i, long j, long k, const double (&fin)[Q])
     if (steps_ % 2 != 0) throw Error("AALattice::set_populations needs the natural state (an even step count)");
     const long x = index(i, j, k);
     for (int q = 0; q < Q; ++q) f_(q * padded_ + x) = fin[q];
+    ghosts_at_ = -1;
 }
 
 void AALattice::fill_ghosts()
@@ -554,7 +614,7 @@ void AALattice::step(const Collision& c, std::array<double, 3> bf, const Kokkos:
                      n_[0] * n_[1] * n_[2], c, bf,
                      viscosity_ ? Kokkos::View<const double*>(viscosity_->ratio) : Kokkos::View<const double*>(),
                      visc_tau_, visc_lambda_};
-    if (odd) fill_ghosts();
+    if (odd) fill_ghosts_once();
     prepare_links();
     apply_pending_surface();
     if (odd) launch_parity<true>(a, nf.extent(0) > 0, wall_u_.extent(0) > 0, rates);
@@ -723,6 +783,7 @@ void AALattice::prepare_links()
     if (link_x_.extent(0) == 0 || links_ready_ == steps_ || steps_ == 0) return;
     interpolate_links(steps_ % 2 != 0);
     links_ready_ = steps_;
+    ghosts_at_ = -1; // owned populations changed after the last fill
 }
 
 void AALattice::interpolate_links(bool before_odd)
@@ -775,29 +836,36 @@ void AALattice::interpolate_links(bool before_odd)
 }
 
 void AALattice::macroscopic(std::array<double, 3> bf, const Kokkos::View<double* [3]>& nf, Kokkos::View<double*> rho,
-                            Kokkos::View<double*> u)
+                            Kokkos::View<double*> u, bool clear)
 {
     const bool odd = steps_ % 2 != 0;
-    if (odd) fill_ghosts();
+    if (odd) fill_ghosts_once();
     prepare_links();
     apply_pending_surface();
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
-    const long nodes = n_[0] * n_[1] * n_[2];
-    // Solid rows are not in the row lists: clear everything first.
-    Kokkos::deep_copy(rho, 0.0);
-    Kokkos::deep_copy(u, 0.0);
-    for (auto rows : {rows_bulk_, rows_boundary_}) {
-        if (rows.extent(0) == 0) continue;
-        if (odd)
-            Kokkos::parallel_for("fluid_lbm::moments", Kokkos::RangePolicy<ExecSpace>(0, rows.extent(0)),
-                                 AAMoments<true>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
-                                                 nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
-        else
-            Kokkos::parallel_for("fluid_lbm::moments", Kokkos::RangePolicy<ExecSpace>(0, rows.extent(0)),
-                                 AAMoments<false>{f_, mask_h_, rows, nf, off, n_[0], padded_, nodes,
-                                                  nf.extent(0) > 0, bf[0], bf[1], bf[2], rho, u});
+    // Solid rows are not in the row lists: clear everything first (unless the caller's views
+    // already hold zeros there).
+    if (clear) {
+        Kokkos::deep_copy(rho, 0.0);
+        Kokkos::deep_copy(u, 0.0);
     }
+    auto launch_rows = [&](auto kernel) {
+        if (kernel.rows.extent(0) > 0)
+            Kokkos::parallel_for("fluid_lbm::moments", Kokkos::RangePolicy<ExecSpace>(0, kernel.rows.extent(0)), kernel);
+    };
+    auto both = [&](auto odd_c, auto field_c) {
+        constexpr bool O = decltype(odd_c)::value, F = decltype(field_c)::value;
+        launch_rows(AAMomentRows<O, false, F>{f_, mask_h_, rows_bulk_, nf, off, n_[0], padded_, bf[0], bf[1], bf[2], rho, u});
+        launch_rows(AAMomentRows<O, true, F>{f_, mask_h_, rows_boundary_, nf, off, n_[0], padded_, bf[0], bf[1], bf[2], rho, u});
+    };
+    using T = std::true_type;
+    using N = std::false_type;
+    const bool field = nf.extent(0) > 0;
+    if (odd && field) both(T{}, T{});
+    else if (odd) both(T{}, N{});
+    else if (field) both(N{}, T{});
+    else both(N{}, N{});
     Kokkos::fence();
 }
 
@@ -805,7 +873,7 @@ void AALattice::macroscopic_at(std::array<double, 3> bf, const Kokkos::View<doub
                                Kokkos::View<double*> u, const Kokkos::View<long*>& nodes, long count)
 {
     const bool odd = steps_ % 2 != 0;
-    if (odd) fill_ghosts();
+    if (odd) fill_ghosts_once();
     prepare_links();
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];

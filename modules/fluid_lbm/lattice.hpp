@@ -56,7 +56,7 @@ public:
     /// force density field (lattice units, compact [nz][ny][nx][3] x fastest; empty = none).
     void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force);
     long steps() const { return steps_; }
-    void set_steps(long s) { steps_ = s; links_ready_ = -1; }
+    void set_steps(long s) { steps_ = s; links_ready_ = -1; ghosts_at_ = -1; }
 
     /// Moving walls: u(global i, j, k) in lattice units for every solid node (ghosts included, j and
     /// k may be -1 or n); the half-way bounce-back off those nodes adds the wall's momentum
@@ -97,8 +97,10 @@ public:
 
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
+    /// `clear` false: the entries of solid rows (in no row list) are left as they are, for views
+    /// that already hold zeros there (saves a pass over the views).
     void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
-                     Kokkos::View<double*> rho, Kokkos::View<double*> u);
+                     Kokkos::View<double*> rho, Kokkos::View<double*> u, bool clear = true);
     /// The same values as macroscopic() at the compact nodes nodes[0, count) only (bitwise: the same
     /// arithmetic per node); the other entries of rho and u are left as they are.
     void macroscopic_at(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
@@ -125,7 +127,12 @@ public:
     bool solid(long i, long j, long k) const { return mask_h_(index(i, j, k)) != 0; }
     const Kokkos::View<std::uint8_t*, Kokkos::HostSpace>& mask() const { return mask_h_; }
     /// Population storage (AA layout) for checkpoints and tests.
-    PopView populations() const { return f_; }
+    /// (Writing through it invalidates the ghost copies: the next odd step fills them again.)
+    PopView populations() const
+    {
+        ghosts_at_ = -1;
+        return f_;
+    }
     double bytes() const;
     /// Owned populations as a compact block [Q][nz][ny][nx_owned] (checkpoints), and back.
     std::vector<double> pack_state() const;
@@ -139,6 +146,14 @@ public:
 
 private:
     void fill_ghosts();
+    /// fill_ghosts unless it already ran at this step count with no population written since (a
+    /// moments pass before an odd step fills them; the step then need not fill them again).
+    void fill_ghosts_once()
+    {
+        if (ghosts_at_ == steps_) return;
+        fill_ghosts();
+        ghosts_at_ = steps_;
+    }
     void fold_ghosts();
     void pack_plane(long i, int sign, double* buf) const;
     void unpack_plane(long i, int sign, const double* buf);
@@ -180,6 +195,7 @@ private:
     Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step
     long pending_step_ = -1;                           ///< step count the pending values are for
     long steps_ = 0;
+    mutable long ghosts_at_ = -1;                      ///< step count of the last fill, -1 after a write
     const NodeViscosity* viscosity_ = nullptr;         ///< per-node viscosity (not owned); null: uniform
     double visc_tau_ = 1.0, visc_lambda_ = 0.0;
     long visc_version_ = 0;                            ///< version the ratios were checked at
