@@ -875,12 +875,14 @@ void AALattice::macroscopic_at(std::array<double, 3> bf, const Kokkos::View<doub
     const bool odd = steps_ % 2 != 0;
     if (odd) fill_ghosts_once();
     prepare_links();
+    apply_pending_surface(); // as macroscopic(): the two must agree (the fluid switches between them)
     Kokkos::Array<long, Q> off;
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long nc = n_[0] * n_[1] * n_[2], nx = n_[0], ny = n_[1], px = px_, py = py_;
     const Kokkos::View<const long* [2]> none;
     auto run = [&](auto kernel) {
         Kokkos::parallel_for("fluid_lbm::moments_at", Kokkos::RangePolicy<ExecSpace>(0, count), KOKKOS_LAMBDA(const long t) {
+            // (Divisions here cost nothing measurable: a listed node waits on ~19 cache misses.)
             const long c = nodes(t), i = c % nx, j = (c / nx) % ny, k = c / (nx * ny);
             kernel.node((i + 1) + px * ((j + 1) + py * (k + 1)), c);
         });
