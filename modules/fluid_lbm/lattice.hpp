@@ -56,7 +56,7 @@ public:
     /// force density field (lattice units, compact [nz][ny][nx][3] x fastest; empty = none).
     void step(const Collision& c, std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force);
     long steps() const { return steps_; }
-    void set_steps(long s) { steps_ = s; links_ready_ = -1; }
+    void set_steps(long s) { steps_ = s; links_ready_ = -1; ghosts_at_ = -1; }
 
     /// Moving walls: u(global i, j, k) in lattice units for every solid node (ghosts included, j and
     /// k may be -1 or n); the half-way bounce-back off those nodes adds the wall's momentum
@@ -82,10 +82,25 @@ public:
         surface_interpolated_ = interpolated;
     }
 
+    /// Per-node viscosity (the cytoplasm inside cells, a coupler's `<coupler>.viscosity`): on node c
+    /// nu = v->ratio(c) nu, applied by every step() until set to nullptr. `tau` and `lambda` are those
+    /// of the Collision passed to step() (lambda: TRT's Lambda, kept fixed on every node; 0: BGK). The
+    /// collision evaluates the node's rates scaled_collision(tau, lambda, ratio) (d3q19.hpp) from the
+    /// ratio it reads; the ratios are checked against tau_bounds at the first step after `v->version`
+    /// changes or the view is replaced (an Error naming the first node outside, in compact order), so
+    /// the owner must change `version` whenever it writes `ratio`. Nodes with ratio == 1 relax
+    /// bitwise as without a field; without one the collision is the uniform code path.
+    void set_viscosity(const NodeViscosity* v, double tau, double lambda);
+    const NodeViscosity* viscosity() const { return viscosity_; }
+    /// The range of tau_n = 1/2 + ratio (tau - 1/2) accepted on nodes with ratio != 1: [lo, hi].
+    static std::array<double, 2> tau_bounds(double lambda);
+
     /// Density and half-force velocity at every node (solid nodes: rho = 0, u = 0), compact arrays
     /// rho[nz][ny][nx] and u[nz][ny][nx][3], valid for the current parity.
+    /// `clear` false: the entries of solid rows (in no row list) are left as they are, for views
+    /// that already hold zeros there (saves a pass over the views).
     void macroscopic(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
-                     Kokkos::View<double*> rho, Kokkos::View<double*> u);
+                     Kokkos::View<double*> rho, Kokkos::View<double*> u, bool clear = true);
     /// The same values as macroscopic() at the compact nodes nodes[0, count) only (bitwise: the same
     /// arithmetic per node); the other entries of rho and u are left as they are.
     void macroscopic_at(std::array<double, 3> body_force, const Kokkos::View<double* [3]>& node_force,
@@ -112,7 +127,12 @@ public:
     bool solid(long i, long j, long k) const { return mask_h_(index(i, j, k)) != 0; }
     const Kokkos::View<std::uint8_t*, Kokkos::HostSpace>& mask() const { return mask_h_; }
     /// Population storage (AA layout) for checkpoints and tests.
-    PopView populations() const { return f_; }
+    /// (Writing through it invalidates the ghost copies: the next odd step fills them again.)
+    PopView populations() const
+    {
+        ghosts_at_ = -1;
+        return f_;
+    }
     double bytes() const;
     /// Owned populations as a compact block [Q][nz][ny][nx_owned] (checkpoints), and back.
     std::vector<double> pack_state() const;
@@ -126,6 +146,14 @@ public:
 
 private:
     void fill_ghosts();
+    /// fill_ghosts unless it already ran at this step count with no population written since (a
+    /// moments pass before an odd step fills them; the step then need not fill them again).
+    void fill_ghosts_once()
+    {
+        if (ghosts_at_ == steps_) return;
+        fill_ghosts();
+        ghosts_at_ = steps_;
+    }
     void fold_ghosts();
     void pack_plane(long i, int sign, double* buf) const;
     void unpack_plane(long i, int sign, const double* buf);
@@ -139,6 +167,8 @@ public:
     /// correction by exactly the difference to a bounce-back with uw_new; sets uw = uw_new.
     void correct_surface_links();
 private:
+
+    void check_viscosity(const Collision& c); ///< the ratios against tau_bounds when the version changed
 
     std::array<long, 3> n_;
     long x0_ = 0;
@@ -174,6 +204,11 @@ private:
     Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step
     long pending_step_ = -1;                           ///< step count the pending values are for
     long steps_ = 0;
+    mutable long ghosts_at_ = -1;                      ///< step count of the last fill, -1 after a write
+    const NodeViscosity* viscosity_ = nullptr;         ///< per-node viscosity (not owned); null: uniform
+    double visc_tau_ = 1.0, visc_lambda_ = 0.0;
+    long visc_version_ = 0;                            ///< version the ratios were checked at
+    const double* visc_data_ = nullptr;                ///<   and the view they were checked in
 };
 
 } // namespace hemoscale::fluid_lbm
