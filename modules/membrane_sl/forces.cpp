@@ -5,7 +5,9 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 namespace hemoscale::membrane_sl {
 
@@ -28,14 +30,40 @@ KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1),
 } // namespace
 
 Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
-    : link_f("membrane_sl::link_f", c.nl), tri_f("membrane_sl::tri_f", c.nt), dih_f("membrane_sl::dih_f", c.nd),
-      tri_area("membrane_sl::tri_area", c.nt), tri_vol("membrane_sl::tri_vol", c.nt),
+    : tri_area("membrane_sl::tri_area", c.nt), tri_vol("membrane_sl::tri_vol", c.nt),
       e_link("membrane_sl::e_link", c.nl), e_tri("membrane_sl::e_tri", c.nt), e_dih("membrane_sl::e_dih", c.nd),
       theta("membrane_sl::theta", c.nd), cell_area("membrane_sl::cell_area", c.ncells),
       cell_vol("membrane_sl::cell_vol", c.ncells), lm("membrane_sl::lm", c.nl), kp("membrane_sl::kp", c.nl),
       theta0("membrane_sl::theta0", c.nd), cos_theta0("membrane_sl::cos_theta0", c.nd),
       sin_theta0("membrane_sl::sin_theta0", c.nd)
 {
+    // Gather lists: the incidence lists' entries (2*link+end, 3*tri+corner, 4*dihedral+role)
+    // turned into offsets of the contribution in the cell's scratch section (the element's index
+    // within its cell times the doubles per element, plus 3 per end/corner/role), same order.
+    auto to_offsets = [&c](Kokkos::View<int*> off, Kokkos::View<int*> list, const std::vector<int>& elem_off, int per,
+                           int stride, const char* label) {
+        auto ho = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), off);
+        auto hl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list);
+        Kokkos::View<int*> out(std::string(label), hl.extent(0));
+        auto h = Kokkos::create_mirror_view(out);
+        for (int ci = 0; ci < c.ncells; ++ci)
+            for (int k = ho(c.vert_off[ci]); k < ho(c.vert_off[ci + 1]); ++k)
+                h(k) = stride * (hl(k) / per - elem_off[ci]) + 3 * (hl(k) % per);
+        Kokkos::deep_copy(out, h);
+        return out;
+    };
+    gather_link = to_offsets(c.vl_off, c.vl, c.link_off, 2, 6, "membrane_sl::gather_link");
+    gather_tri = to_offsets(c.vt_off, c.vt, c.tri_off, 3, 9, "membrane_sl::gather_tri");
+    gather_dih = to_offsets(c.vd_off, c.vd, c.dih_off, 4, 12, "membrane_sl::gather_dih");
+    auto upload = [](const std::vector<int>& v, const char* label) {
+        Kokkos::View<int*> d(std::string(label), v.size());
+        auto h = Kokkos::create_mirror_view(d);
+        for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+        Kokkos::deep_copy(d, h);
+        return d;
+    };
+    cell_link_off = upload(c.link_off, "membrane_sl::cell_link_off");
+    cell_dih_off = upload(c.dih_off, "membrane_sl::cell_dih_off");
     if (mod.theta0_reference) {
         if (x_ref.extent(0) != std::size_t(c.nv)) throw Error("membrane_sl: stress-free bending needs the reference positions");
         Moduli m0 = mod;
@@ -92,167 +120,395 @@ void cell_area_volume(const Cells& c, Workspace& w, Positions x, const Exec& exe
         });
 }
 
+namespace {
+
+/// Lanes per block: each element pass works on W elements at a time in local arrays, in straight
+/// loops that the compiler turns into SIMD (8 doubles: one AVX-512 register). Every element goes
+/// through the same lane code (a short last block repeats its last element and stores only the
+/// valid lanes), so an element's result does not depend on the block or the thread it falls in.
+constexpr int W = 8;
+
+KOKKOS_INLINE_FUNCTION int imin(int a, int b) { return a < b ? a : b; }
+
+#ifndef HEMOSCALE_FORCES_INLINE // profiling: -DHEMOSCALE_FORCES_INLINE="__attribute__((noinline))"
+#define HEMOSCALE_FORCES_INLINE KOKKOS_INLINE_FUNCTION
+#endif
+
+/// Element ids of the block [b0, b0 + W) of a range ending at `end`: a short last block repeats
+/// its last element (computed, not stored). Returns the number of valid lanes.
+KOKKOS_INLINE_FUNCTION int block_ids(int b0, int end, int (&id)[W])
+{
+    const int n = imin(W, end - b0);
+    if (n == W)
+        for (int j = 0; j < W; ++j) id[j] = b0 + j;
+    else
+        for (int j = 0; j < W; ++j) id[j] = imin(b0 + j, end - 1);
+    return n;
+}
+
+/// Per-cell scratch of the force kernel, in doubles: link (6: both ends), triangle (9: corners),
+/// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes.
+struct ScratchLayout {
+    int lf = 0, tf = 0, df = 0, ta = 0, tv = 0, total = 0;
+    ScratchLayout() = default;
+    explicit ScratchLayout(const Cells& c)
+    {
+        int ml = 0, mt = 0, md = 0;
+        for (int ci = 0; ci < c.ncells; ++ci) {
+            ml = std::max(ml, c.link_off[ci + 1] - c.link_off[ci]);
+            mt = std::max(mt, c.tri_off[ci + 1] - c.tri_off[ci]);
+            md = std::max(md, c.dih_off[ci + 1] - c.dih_off[ci]);
+        }
+        auto pad = [](int n) { return (n + 7) / 8 * 8; }; // 64-byte aligned sections
+        tf = pad(6 * ml);
+        df = tf + pad(9 * mt);
+        ta = df + pad(12 * md);
+        tv = ta + pad(mt);
+        total = tv + pad(mt);
+    }
+};
+
+/// compute_forces as one kernel, one team of threads per cell:
+///   (1) links, dihedrals and triangle areas/volumes of the cell into the team's scratch,
+///   (2) the cell's area and volume summed in triangle order (one thread),
+///   (3) triangle forces (global + local area, volume),
+///   (4) each vertex of the cell gathers its contributions in incidence-list order.
+/// The scratch of one cell (0.37 MB at 613 vertices) stays in cache from (1) to (4), and only
+/// positions, mesh arrays and forces travel to and from memory. The arithmetic of every element
+/// and the order of every vertex sum are the ones of the per-element kernels this replaced.
+template <class Exec, bool M2>
+struct ForceKernel {
+    using Member = typename Kokkos::TeamPolicy<Exec>::member_type;
+    Positions x, f, f_ext;
+    Kokkos::View<int* [2]> link;
+    Kokkos::View<int* [3]> tri;
+    Kokkos::View<int* [4]> dih;
+    Kokkos::View<int*> cvo, cto, clo, cdo; // per-cell offsets: vertices, triangles, links, dihedrals
+    Kokkos::View<double*> lm, kp, cos0, sin0, A0, A0c, V0c, ca, cv;
+    Kokkos::View<int*> vl_off, gl, vt_off, gt, vd_off, gd; // gather lists: offsets into the scratch sections
+    ScratchLayout sl;
+    double ks = 0, m = 2, kb = 0, ka = 0, kd = 0, kv = 0;
+    bool do_links = false, do_dih = false, do_tri = false, has_ext = false;
+
+    // [n][k] arrays (unpadded, checked in run_force_kernel) read through their data pointers with
+    // compile-time strides, so that a block's ids and constants load as vectors.
+    KOKKOS_INLINE_FUNCTION double X(int i, int k) const { return x.data()[3 * i + k]; }
+
+    /// WLC-POW links [b0, b0 + W) of [l0, end) (eqn:sl1 in-plane term) into LF (cell-local).
+    HEMOSCALE_FORCES_INLINE void links(int b0, int end, int l0, double* LF, double& mx, double& mn) const
+    {
+        int id[W], va[W], vb[W];
+        double dx[W], dy[W], dz[W], len[W], lp[W], lmv[W], kpv[W], e[W], o[3][W];
+        const int n = block_ids(b0, end, id);
+        for (int j = 0; j < W; ++j) {
+            va[j] = link.data()[2 * id[j]];
+            vb[j] = link.data()[2 * id[j] + 1];
+            lmv[j] = lm(id[j]);
+            kpv[j] = kp(id[j]);
+        }
+        for (int j = 0; j < W; ++j) {
+            dx[j] = X(vb[j], 0) - X(va[j], 0);
+            dy[j] = X(vb[j], 1) - X(va[j], 1);
+            dz[j] = X(vb[j], 2) - X(va[j], 2);
+        }
+        for (int j = 0; j < W; ++j) len[j] = std::sqrt(dx[j] * dx[j] + dy[j] * dy[j] + dz[j] * dz[j]);
+        if (M2)
+            for (int j = 0; j < W; ++j) lp[j] = len[j] * len[j];
+        else
+            for (int j = 0; j < W; ++j) lp[j] = std::pow(len[j], m);
+        for (int j = 0; j < W; ++j) {
+            // wlc_pow (forces.hpp), the tension only.
+            double xx = len[j] / lmv[j];
+            e[j] = xx;
+            xx = xx > 1.0 - 1e-9 ? 1.0 - 1e-9 : xx;
+            const double q = 1.0 - xx;
+            const double t = ks * (0.25 / (q * q) - 0.25 + xx) - kpv[j] / lp[j];
+            const double s = t / len[j];
+            o[0][j] = s * dx[j]; // force on the first vertex
+            o[1][j] = s * dy[j];
+            o[2][j] = s * dz[j];
+        }
+        for (int j = 0; j < n; ++j) {
+            if (e[j] > mx) mx = e[j];
+            if (e[j] < mn) mn = e[j];
+            double* q = LF + 6 * (b0 + j - l0);
+            for (int k = 0; k < 3; ++k) {
+                q[k] = o[k][j];
+                q[3 + k] = -o[k][j]; // on the second
+            }
+        }
+    }
+
+    /// Dihedrals [b0, b0 + W) of [d0, end) (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into DF.
+    HEMOSCALE_FORCES_INLINE void dihedrals(int b0, int end, int d0, double* DF) const
+    {
+        int id[W], v[4][W];
+        double p[4][3][W], c0[W], s0[W], o[12][W];
+        const int n = block_ids(b0, end, id);
+        for (int j = 0; j < W; ++j) {
+            for (int r = 0; r < 4; ++r) v[r][j] = dih.data()[4 * id[j] + r];
+            c0[j] = cos0(id[j]);
+            s0[j] = sin0(id[j]);
+        }
+        for (int j = 0; j < W; ++j)
+            for (int r = 0; r < 4; ++r)
+                for (int k = 0; k < 3; ++k) p[r][k][j] = X(v[r][j], k);
+        for (int j = 0; j < W; ++j) {
+            const V3 a{p[0][0][j], p[0][1][j], p[0][2][j]}, b{p[1][0][j], p[1][1][j], p[1][2][j]},
+                cc{p[2][0][j], p[2][1][j], p[2][2][j]}, dd{p[3][0][j], p[3][1][j], p[3][2][j]};
+            const V3 ed = b - a;
+            const double el2 = dot(ed, ed), el = std::sqrt(el2);
+            const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
+            const double n1s = dot(N1, N1), n2s = dot(N2, N2);
+            const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
+            // cos and sin of theta (> 0 convex) from the normals: no atan2/sin in the hot loop,
+            // dE/dtheta = kb sin(theta - theta0) = kb (sin cos0 - cos sin0).
+            const double cth = dot(n1, n2), sth = dot(cross(n1, n2), ed) / el;
+            const double dEdth = kb * (sth * c0[j] - cth * s0[j]);
+            // Gradients of theta (the hinge formulas): c and d move along their normals,
+            // a and b share the opposite, split by where c and d project onto the edge.
+            const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
+            const double ac = dot(cc - a, ed) / el2, ad = dot(dd - a, ed) / el2;
+            const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
+            const V3 gb = (-ac) * gc + (-ad) * gd;
+            const V3 g[4] = {ga, gb, gc, gd};
+            for (int r = 0; r < 4; ++r) {
+                o[3 * r + 0][j] = -dEdth * g[r].x;
+                o[3 * r + 1][j] = -dEdth * g[r].y;
+                o[3 * r + 2][j] = -dEdth * g[r].z;
+            }
+        }
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < 12; ++k) DF[12 * (b0 + j - d0) + k] = o[k][j];
+    }
+
+    /// Triangles [b0, b0 + W) of [t0, end): area and volume contribution (origin: the cell's
+    /// first vertex r) into TA, TV.
+    HEMOSCALE_FORCES_INLINE void triangle_geometry(int b0, int end, int t0, const V3& r, double* TA, double* TV) const
+    {
+        int id[W], v[3][W];
+        double p[3][3][W], oa[W], ov[W];
+        const int n = block_ids(b0, end, id);
+        for (int j = 0; j < W; ++j)
+            for (int c = 0; c < 3; ++c) v[c][j] = tri.data()[3 * id[j] + c];
+        for (int j = 0; j < W; ++j)
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 3; ++k) p[c][k][j] = X(v[c][j], k);
+        for (int j = 0; j < W; ++j) {
+            const V3 p0 = V3{p[0][0][j], p[0][1][j], p[0][2][j]} - r, p1 = V3{p[1][0][j], p[1][1][j], p[1][2][j]} - r,
+                     p2 = V3{p[2][0][j], p[2][1][j], p[2][2][j]} - r;
+            const V3 nn = cross(p1 - p0, p2 - p0);
+            oa[j] = 0.5 * std::sqrt(dot(nn, nn));
+            ov[j] = dot(p0, cross(p1, p2)) / 6.0;
+        }
+        for (int j = 0; j < n; ++j) {
+            TA[b0 + j - t0] = oa[j];
+            TV[b0 + j - t0] = ov[j];
+        }
+    }
+
+    /// Triangle forces [b0, b0 + W) of [t0, end) in cell ci into TF: per corner k,
+    /// -(dE/dA_j dA_j/dx_k + dE/dV dV_j/dx_k) (eqn:sl1 area and volume terms).
+    HEMOSCALE_FORCES_INLINE void triangle_forces(int b0, int end, int t0, int ci, const V3& r, const double* TA,
+                                                 double* TF) const
+    {
+        int id[W], v[3][W];
+        double p[3][3][W], o[9][W], tav[W], a0v[W];
+        const int n = block_ids(b0, end, id);
+        for (int j = 0; j < W; ++j) {
+            for (int c = 0; c < 3; ++c) v[c][j] = tri.data()[3 * id[j] + c];
+            tav[j] = TA[id[j] - t0];
+            a0v[j] = A0(id[j]);
+        }
+        for (int j = 0; j < W; ++j)
+            for (int c = 0; c < 3; ++c)
+                for (int k = 0; k < 3; ++k) p[c][k][j] = X(v[c][j], k);
+        const double cAg = ka * (ca(ci) - A0c(ci)) / A0c(ci);
+        const double cV = kv * (cv(ci) - V0c(ci)) / V0c(ci);
+        for (int j = 0; j < W; ++j) {
+            const V3 q[3] = {{p[0][0][j], p[0][1][j], p[0][2][j]},
+                             {p[1][0][j], p[1][1][j], p[1][2][j]},
+                             {p[2][0][j], p[2][1][j], p[2][2][j]}};
+            const V3 nn = cross(q[1] - q[0], q[2] - q[0]);
+            const V3 nh = (1.0 / std::sqrt(dot(nn, nn))) * nn;
+            // dE/dA_j and dE/dV (area: global + local; volume: global).
+            const double cA = cAg + kd * (tav[j] - a0v[j]) / a0v[j];
+            for (int k = 0; k < 3; ++k) {
+                const V3& pj = q[(k + 1) % 3];
+                const V3& pl = q[(k + 2) % 3];
+                const V3 dA = 0.5 * cross(nh, pl - pj);            // dA_j/dx_k
+                const V3 dV = (1.0 / 6.0) * cross(pj - r, pl - r); // dV_j/dx_k
+                o[3 * k + 0][j] = -cA * dA.x - cV * dV.x;
+                o[3 * k + 1][j] = -cA * dA.y - cV * dV.y;
+                o[3 * k + 2][j] = -cA * dA.z - cV * dV.z;
+            }
+        }
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < 9; ++k) TF[9 * (b0 + j - t0) + k] = o[k][j];
+    }
+
+    /// (4) Vertex i sums f_ext, its links, triangles and dihedrals, each in incidence-list order.
+    HEMOSCALE_FORCES_INLINE void gather(int i, const double* LF, const double* TF, const double* DF) const
+    {
+        double s0 = has_ext ? f_ext(i, 0) : 0.0, s1 = has_ext ? f_ext(i, 1) : 0.0, s2 = has_ext ? f_ext(i, 2) : 0.0;
+        if (do_links)
+            for (int k = vl_off(i); k < vl_off(i + 1); ++k) {
+                const double* q = LF + gl(k);
+                s0 += q[0];
+                s1 += q[1];
+                s2 += q[2];
+            }
+        if (do_tri)
+            for (int k = vt_off(i); k < vt_off(i + 1); ++k) {
+                const double* q = TF + gt(k);
+                s0 += q[0];
+                s1 += q[1];
+                s2 += q[2];
+            }
+        if (do_dih)
+            for (int k = vd_off(i); k < vd_off(i + 1); ++k) {
+                const double* q = DF + gd(k);
+                s0 += q[0];
+                s1 += q[1];
+                s2 += q[2];
+            }
+        f(i, 0) = s0;
+        f(i, 1) = s1;
+        f(i, 2) = s2;
+    }
+
+    KOKKOS_INLINE_FUNCTION void operator()(const Member& team, Kokkos::MinMaxScalar<double>& mm) const
+    {
+        const int ci = team.league_rank();
+        double* S = static_cast<double*>(team.team_scratch(1).get_shmem(sizeof(double) * sl.total));
+        double *LF = S, *TF = S + sl.tf, *DF = S + sl.df, *TA = S + sl.ta, *TV = S + sl.tv;
+        const V3 r = load(x, cvo(ci)); // volume origin: the cell's first vertex
+        // (1) Elements in blocks of W; each thread takes a contiguous run of blocks.
+        if (do_links) {
+            const int l0 = clo(ci), l1 = clo(ci + 1);
+            double mx = mm.max_val, mn = mm.min_val;
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (l1 - l0 + W - 1) / W),
+                                 [&](const int b) { links(l0 + W * b, l1, l0, LF, mx, mn); });
+            // Min and max are exact in any order: the extensions do not depend on the threads.
+            mm.max_val = mx;
+            mm.min_val = mn;
+        }
+        if (do_dih) {
+            const int d0 = cdo(ci), d1 = cdo(ci + 1);
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (d1 - d0 + W - 1) / W),
+                                 [&](const int b) { dihedrals(d0 + W * b, d1, d0, DF); });
+        }
+        if (do_tri) {
+            const int t0 = cto(ci), t1 = cto(ci + 1);
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (t1 - t0 + W - 1) / W),
+                                 [&](const int b) { triangle_geometry(t0 + W * b, t1, t0, r, TA, TV); });
+            team.team_barrier();
+            // (2) The cell's area and volume, in triangle order, by one thread.
+            Kokkos::single(Kokkos::PerTeam(team), [&]() {
+                double a = 0.0, v = 0.0;
+                for (int t = 0; t < t1 - t0; ++t) {
+                    a += TA[t];
+                    v += TV[t];
+                }
+                ca(ci) = a;
+                cv(ci) = v;
+            });
+            team.team_barrier();
+            // (3) Triangle forces.
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (t1 - t0 + W - 1) / W),
+                                 [&](const int b) { triangle_forces(t0 + W * b, t1, t0, ci, r, TA, TF); });
+        }
+        team.team_barrier();
+        // (4) Gather.
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, cvo(ci), cvo(ci + 1)),
+                             [&](const int i) { gather(i, LF, TF, DF); });
+        team.team_barrier(); // the scratch is the next cell's
+    }
+};
+
+/// Threads per cell: one when there are enough cells to keep every thread busy with whole cells
+/// (no barriers, a cell's scratch in its thread's cache), otherwise all of them on each cell.
+template <class Exec>
+int threads_per_cell(const Cells& c, const Workspace& w, const Exec& exec)
+{
+    const int conc = exec.concurrency();
+    const int ts = w.team_size > 0 ? w.team_size : (c.ncells >= 4 * conc ? 1 : conc);
+    return ts < 1 ? 1 : (ts > conc ? conc : ts);
+}
+
+template <class Exec, bool M2>
+ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x, Positions f,
+                            Positions f_ext, const Exec& exec)
+{
+    // The kernel indexes these views with compile-time strides (a padded layout would break it).
+    auto dense = [](auto v, std::size_t n) { return v.extent(0) == 0 || v.span() == n * v.extent(0); };
+    if (!dense(x, 3) || !dense(f, 3) || !dense(f_ext, 3) || !dense(c.link, 2) || !dense(c.tri, 3) || !dense(c.dih, 4))
+        throw Error("membrane_sl::compute_forces: positions, forces and mesh arrays must be unpadded [n][k] views");
+    if (x.extent(0) != std::size_t(c.nv) || f.extent(0) != std::size_t(c.nv) ||
+        (f_ext.extent(0) != 0 && f_ext.extent(0) != std::size_t(c.nv)) ||
+        w.cell_link_off.extent(0) != std::size_t(c.ncells + 1))
+        throw Error("membrane_sl::compute_forces: positions (" + std::to_string(x.extent(0)) + "), forces (" +
+                    std::to_string(f.extent(0)) + ") or workspace not sized for these " + std::to_string(c.nv) +
+                    " vertices and " + std::to_string(c.ncells) + " cells");
+    ForceKernel<Exec, M2> k;
+    k.x = x;
+    k.f = f;
+    k.f_ext = f_ext;
+    k.link = c.link;
+    k.tri = c.tri;
+    k.dih = c.dih;
+    k.cvo = c.cell_vert_off;
+    k.cto = c.cell_tri_off;
+    k.clo = w.cell_link_off;
+    k.cdo = w.cell_dih_off;
+    k.lm = w.lm;
+    k.kp = w.kp;
+    k.cos0 = w.cos_theta0;
+    k.sin0 = w.sin_theta0;
+    k.A0 = c.A0;
+    k.A0c = c.A0_cell;
+    k.V0c = c.V0_cell;
+    k.ca = w.cell_area;
+    k.cv = w.cell_vol;
+    k.vl_off = c.vl_off;
+    k.vt_off = c.vt_off;
+    k.vd_off = c.vd_off;
+    k.gl = w.gather_link;
+    k.gt = w.gather_tri;
+    k.gd = w.gather_dih;
+    k.sl = ScratchLayout(c);
+    k.ks = mod.ks;
+    k.m = mod.m;
+    k.kb = mod.kb;
+    k.ka = (terms & AreaGlobal) ? mod.ka : 0.0;
+    k.kd = (terms & AreaLocal) ? mod.kd : 0.0;
+    k.kv = (terms & Volume) ? mod.kv : 0.0;
+    k.do_links = terms & InPlane;
+    k.do_dih = terms & Bending;
+    k.do_tri = terms & (AreaGlobal | AreaLocal | Volume);
+    k.has_ext = f_ext.extent(0) > 0;
+    Kokkos::TeamPolicy<Exec> policy(exec, c.ncells, threads_per_cell(c, w, exec));
+    policy.set_scratch_size(1, Kokkos::PerTeam(sizeof(double) * k.sl.total));
+    Kokkos::MinMaxScalar<double> ext;
+    Kokkos::parallel_reduce("membrane_sl::forces", policy, k, Kokkos::MinMax<double>(ext));
+    ForceStats stats;
+    if (k.do_links) {
+        stats.max_extension = ext.max_val;
+        stats.min_extension = ext.min_val;
+    }
+    exec.fence();
+    return stats;
+}
+
+} // namespace
+
 template <class Exec>
 ForceStats compute_forces(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x, Positions f,
                           Positions f_ext, const Exec& exec)
 {
-    ForceStats stats;
-    const bool do_links = terms & InPlane, do_dih = terms & Bending;
-    const bool do_tri = terms & (AreaGlobal | AreaLocal | Volume);
-
-    // Pass 1, one kernel over links, dihedrals and triangles (few launches: the kernels are short
-    // for a few cells): link forces, dihedral forces, triangle areas and volume contributions.
-    {
-        auto link = c.link;
-        auto lm = w.lm, kp = w.kp;
-        auto lf = w.link_f;
-        const double ks = mod.ks, m = mod.m;
-        const bool m2 = mod.m == 2.0;
-        auto dih = c.dih;
-        auto df = w.dih_f;
-        auto cos0 = w.cos_theta0, sin0 = w.sin_theta0;
-        const double kb = mod.kb;
-        auto tri = c.tri;
-        auto tri_cell = c.tri_cell;
-        auto cvo = c.cell_vert_off;
-        auto ta = w.tri_area, tv = w.tri_vol;
-        const int nl = do_links ? c.nl : 0, nd = do_dih ? c.nd : 0, nt = do_tri ? c.nt : 0;
-        // Min and max are exact in any order: the extensions are bitwise independent of the threads.
-        Kokkos::MinMaxScalar<double> ext;
-        Kokkos::parallel_reduce(
-            "membrane_sl::elements", Kokkos::RangePolicy<Exec>(exec, 0, nl + nd + nt),
-            KOKKOS_LAMBDA(const int e, Kokkos::MinMaxScalar<double>& mm) {
-                if (e < nl) { // WLC-POW link
-                    const int l = e;
-                    const V3 d = load(x, link(l, 1)) - load(x, link(l, 0));
-                    const double len = std::sqrt(dot(d, d));
-                    if (len / lm(l) > mm.max_val) mm.max_val = len / lm(l);
-                    if (len / lm(l) < mm.min_val) mm.min_val = len / lm(l);
-                    double t, en;
-                    wlc_pow(len, lm(l), kp(l), ks, m, m2, t, en);
-                    const V3 fa = (t / len) * d; // force on the first vertex
-                    lf(l, 0) = fa.x;
-                    lf(l, 1) = fa.y;
-                    lf(l, 2) = fa.z;
-                } else if (e < nl + nd) { // dihedral
-                    const int d = e - nl;
-                    const V3 a = load(x, dih(d, 0)), b = load(x, dih(d, 1)), cc = load(x, dih(d, 2)),
-                             dd = load(x, dih(d, 3));
-                    const V3 ed = b - a;
-                    const double el2 = dot(ed, ed), el = std::sqrt(el2);
-                    const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
-                    const double n1s = dot(N1, N1), n2s = dot(N2, N2);
-                    const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
-                    // cos and sin of theta (> 0 convex) from the normals: no atan2/sin in the hot loop,
-                    // dE/dtheta = kb sin(theta - theta0) = kb (sin cos0 - cos sin0).
-                    const double cth = dot(n1, n2), sth = dot(cross(n1, n2), ed) / el;
-                    const double dEdth = kb * (sth * cos0(d) - cth * sin0(d));
-                    // Gradients of theta (the hinge formulas): c and d move along their normals,
-                    // a and b share the opposite, split by where c and d project onto the edge.
-                    const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
-                    const double ac = dot(cc - a, ed) / el2, ad = dot(dd - a, ed) / el2;
-                    const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
-                    const V3 gb = (-ac) * gc + (-ad) * gd;
-                    const V3 g[4] = {ga, gb, gc, gd};
-                    for (int k = 0; k < 4; ++k) {
-                        df(d, 3 * k + 0) = -dEdth * g[k].x;
-                        df(d, 3 * k + 1) = -dEdth * g[k].y;
-                        df(d, 3 * k + 2) = -dEdth * g[k].z;
-                    }
-                } else { // triangle geometry
-                    const int t = e - nl - nd;
-                    const V3 r = load(x, cvo(tri_cell(t))); // volume origin: the cell's first vertex
-                    const V3 p0 = load(x, tri(t, 0)) - r, p1 = load(x, tri(t, 1)) - r, p2 = load(x, tri(t, 2)) - r;
-                    const V3 n = cross(p1 - p0, p2 - p0);
-                    ta(t) = 0.5 * std::sqrt(dot(n, n));
-                    tv(t) = dot(p0, cross(p1, p2)) / 6.0;
-                }
-            },
-            Kokkos::MinMax<double>(ext));
-        if (do_links) {
-            stats.max_extension = ext.max_val;
-            stats.min_extension = ext.min_val;
-        }
-    }
-
-    if (do_tri) {
-        // Pass 2: cell totals in a fixed order; pass 3: triangle forces.
-        auto cto = c.cell_tri_off;
-        auto ta = w.tri_area, tv = w.tri_vol, ca = w.cell_area, cv = w.cell_vol;
-        Kokkos::parallel_for(
-            "membrane_sl::cell_totals", Kokkos::RangePolicy<Exec>(exec, 0, c.ncells), KOKKOS_LAMBDA(const int ci) {
-                double a = 0.0, v = 0.0;
-                for (int t = cto(ci); t < cto(ci + 1); ++t) { a += ta(t); v += tv(t); }
-                ca(ci) = a;
-                cv(ci) = v;
-            });
-        auto tri = c.tri;
-        auto tri_cell = c.tri_cell;
-        auto cvo = c.cell_vert_off;
-        auto A0 = c.A0, A0c = c.A0_cell, V0c = c.V0_cell;
-        auto tf = w.tri_f;
-        const double ka = (terms & AreaGlobal) ? mod.ka : 0.0;
-        const double kd = (terms & AreaLocal) ? mod.kd : 0.0;
-        const double kv = (terms & Volume) ? mod.kv : 0.0;
-        Kokkos::parallel_for(
-            "membrane_sl::triangles", Kokkos::RangePolicy<Exec>(exec, 0, c.nt), KOKKOS_LAMBDA(const int t) {
-                const int ci = tri_cell(t);
-                const V3 r = load(x, cvo(ci));
-                const V3 p[3] = {load(x, tri(t, 0)), load(x, tri(t, 1)), load(x, tri(t, 2))};
-                const V3 n = cross(p[1] - p[0], p[2] - p[0]);
-                const V3 nh = (1.0 / std::sqrt(dot(n, n))) * n;
-                // dE/dA_j and dE/dV (area: global + local; volume: global).
-                const double cA = ka * (ca(ci) - A0c(ci)) / A0c(ci) + kd * (ta(t) - A0(t)) / A0(t);
-                const double cV = kv * (cv(ci) - V0c(ci)) / V0c(ci);
-                for (int k = 0; k < 3; ++k) {
-                    const V3& pj = p[(k + 1) % 3];
-                    const V3& pl = p[(k + 2) % 3];
-                    const V3 dA = 0.5 * cross(nh, pl - pj);            // dA_j/dx_k
-                    const V3 dV = (1.0 / 6.0) * cross(pj - r, pl - r); // dV_j/dx_k
-                    tf(t, 3 * k + 0) = -cA * dA.x - cV * dV.x;
-                    tf(t, 3 * k + 1) = -cA * dA.y - cV * dV.y;
-                    tf(t, 3 * k + 2) = -cA * dA.z - cV * dV.z;
-                }
-            });
-    }
-
-    // Gather: each vertex sums its links, triangles and dihedrals in incidence-list order.
-    auto vl_off = c.vl_off, vl = c.vl, vt_off = c.vt_off, vt = c.vt, vd_off = c.vd_off, vd = c.vd;
-    auto lf = w.link_f;
-    auto tf = w.tri_f;
-    auto df = w.dih_f;
-    const bool has_ext = f_ext.extent(0) > 0;
-    Kokkos::parallel_for(
-        "membrane_sl::gather", Kokkos::RangePolicy<Exec>(exec, 0, c.nv), KOKKOS_LAMBDA(const int i) {
-            double s0 = has_ext ? f_ext(i, 0) : 0.0, s1 = has_ext ? f_ext(i, 1) : 0.0, s2 = has_ext ? f_ext(i, 2) : 0.0;
-            if (do_links)
-                for (int k = vl_off(i); k < vl_off(i + 1); ++k) {
-                    const int l = vl(k) >> 1;
-                    const double sg = (vl(k) & 1) ? -1.0 : 1.0;
-                    s0 += sg * lf(l, 0);
-                    s1 += sg * lf(l, 1);
-                    s2 += sg * lf(l, 2);
-                }
-            if (do_tri)
-                for (int k = vt_off(i); k < vt_off(i + 1); ++k) {
-                    const int t = vt(k) / 3, q = 3 * (vt(k) % 3);
-                    s0 += tf(t, q);
-                    s1 += tf(t, q + 1);
-                    s2 += tf(t, q + 2);
-                }
-            if (do_dih)
-                for (int k = vd_off(i); k < vd_off(i + 1); ++k) {
-                    const int d = vd(k) >> 2, q = 3 * (vd(k) & 3);
-                    s0 += df(d, q);
-                    s1 += df(d, q + 1);
-                    s2 += df(d, q + 2);
-                }
-            f(i, 0) = s0;
-            f(i, 1) = s1;
-            f(i, 2) = s2;
-        });
-    exec.fence();
-    return stats;
+    if (c.ncells == 0) return ForceStats();
+    return mod.m == 2.0 ? run_force_kernel<Exec, true>(c, mod, w, terms, x, f, f_ext, exec)
+                        : run_force_kernel<Exec, false>(c, mod, w, terms, x, f, f_ext, exec);
 }
 
 template <class Exec>

@@ -10,6 +10,8 @@
 /// Every element's contribution is computed once into a per-element array; each vertex then
 /// gathers its contributions in the fixed order of its incidence lists (cells.hpp). No atomics,
 /// no scatter: the result is bitwise the same for any thread count or execution space.
+/// compute_forces runs as one kernel with a team of threads per cell (element passes, the cell's
+/// area and volume, triangle forces, gather; docs/membrane.md, "Performance").
 #pragma once
 #include "cells.hpp"
 
@@ -59,10 +61,14 @@ struct Workspace {
     Workspace() = default;
     /// `x_ref`: the reference positions, needed when mod.theta0_reference is set.
     Workspace(const Cells& c, const Moduli& mod, Positions x_ref = Positions());
-    Kokkos::View<double* [3]> link_f;   ///< force on the link's first vertex (second: minus)
-    Kokkos::View<double* [9]> tri_f;    ///< per corner
-    Kokkos::View<double* [12]> dih_f;   ///< per role a, b, c, d
-    Kokkos::View<double*> tri_area, tri_vol, e_link, e_tri, e_dih, theta;
+    /// Gather lists, entry for entry the incidence lists of Cells (vl, vt, vd), as offsets of the
+    /// contribution's 3 doubles in the per-cell scratch of compute_forces (forces.cpp).
+    Kokkos::View<int*> gather_link, gather_tri, gather_dih;
+    Kokkos::View<int*> cell_link_off, cell_dih_off; ///< device copies of Cells::link_off, dih_off
+    /// Threads per cell in compute_forces (0: one if there are >= 4 cells per thread, else all).
+    /// The forces do not depend on it (bitwise); the unit test sets it to check that.
+    int team_size = 0;
+    Kokkos::View<double*> tri_area, tri_vol, e_link, e_tri, e_dih, theta; ///< compute_energy, cell_area_volume
     Kokkos::View<double*> cell_area, cell_vol;
     Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient
     Kokkos::View<double*> theta0;       ///< per dihedral spontaneous angle (uniform or the reference's)
