@@ -29,6 +29,69 @@ KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1),
 
 } // namespace
 
+void Workspace::build_topologies(const Cells& c)
+{
+    // Each cell's connectivity in cell-local numbers; cells whose connectivity is the same (the
+    // same mesh, placed and perturbed) share one copy, read from cache by all of them.
+    auto link = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.link);
+    auto tri = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.tri);
+    auto dih = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.dih);
+    auto vl_off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vl_off);
+    auto vl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vl);
+    auto vt_off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vt_off);
+    auto vt = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vt);
+    auto vd_off = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vd_off);
+    auto vd = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.vd);
+    std::vector<std::vector<int>> sections;
+    std::vector<int> topo(c.ncells);
+    for (int ci = 0; ci < c.ncells; ++ci) {
+        const int v0 = c.vert_off[ci], nv = c.vert_off[ci + 1] - v0;
+        const int l0 = c.link_off[ci], nl = c.link_off[ci + 1] - l0;
+        const int t0 = c.tri_off[ci], nt = c.tri_off[ci + 1] - t0;
+        const int d0 = c.dih_off[ci], nd = c.dih_off[ci + 1] - d0;
+        // Section layout (TopologySection in forces.cpp): sizes, then link ends, triangle corners
+        // and dihedral roles as structure-of-arrays, then the three gather lists (CSR, local
+        // offsets, entries as offsets of 3 doubles in the kernel's per-cell scratch).
+        std::vector<int> sec = {nv, nl, nt, nd};
+        for (int k = 0; k < 2; ++k)
+            for (int l = 0; l < nl; ++l) sec.push_back(link(l0 + l, k) - v0);
+        for (int k = 0; k < 3; ++k)
+            for (int t = 0; t < nt; ++t) sec.push_back(tri(t0 + t, k) - v0);
+        for (int k = 0; k < 4; ++k)
+            for (int d = 0; d < nd; ++d) sec.push_back(dih(d0 + d, k) - v0);
+        auto lists = [&](const auto& off, const auto& list, int e0, int per, int stride) {
+            for (int v = 0; v <= nv; ++v) sec.push_back(off(v0 + v) - off(v0));
+            for (int k = off(v0); k < off(v0 + nv); ++k) sec.push_back(stride * (list(k) / per - e0) + 3 * (list(k) % per));
+        };
+        lists(vl_off, vl, l0, 2, 6);
+        lists(vt_off, vt, t0, 3, 9);
+        lists(vd_off, vd, d0, 4, 12);
+        int id = 0;
+        while (id < int(sections.size()) && sections[id] != sec) ++id;
+        if (id == int(sections.size())) sections.push_back(std::move(sec));
+        topo[ci] = id;
+    }
+    std::vector<int> start(sections.size() + 1, 0), flat;
+    for (std::size_t t = 0; t < sections.size(); ++t) {
+        start[t + 1] = start[t] + int(sections[t].size());
+        flat.insert(flat.end(), sections[t].begin(), sections[t].end());
+    }
+    std::vector<int> cell_start(c.ncells);
+    for (int ci = 0; ci < c.ncells; ++ci) cell_start[ci] = start[topo[ci]];
+    auto upload = [](const std::vector<int>& v, const char* label) {
+        Kokkos::View<int*> d(std::string(label), v.size());
+        auto h = Kokkos::create_mirror_view(d);
+        for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
+        Kokkos::deep_copy(d, h);
+        return d;
+    };
+    topology = upload(flat, "membrane_sl::topology");
+    cell_topology = upload(cell_start, "membrane_sl::cell_topology");
+    cell_link_off = upload(c.link_off, "membrane_sl::cell_link_off");
+    cell_dih_off = upload(c.dih_off, "membrane_sl::cell_dih_off");
+    topologies = int(sections.size());
+}
+
 Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
     : tri_area("membrane_sl::tri_area", c.nt), tri_vol("membrane_sl::tri_vol", c.nt),
       e_link("membrane_sl::e_link", c.nl), e_tri("membrane_sl::e_tri", c.nt), e_dih("membrane_sl::e_dih", c.nd),
@@ -37,33 +100,7 @@ Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
       theta0("membrane_sl::theta0", c.nd), cos_theta0("membrane_sl::cos_theta0", c.nd),
       sin_theta0("membrane_sl::sin_theta0", c.nd)
 {
-    // Gather lists: the incidence lists' entries (2*link+end, 3*tri+corner, 4*dihedral+role)
-    // turned into offsets of the contribution in the cell's scratch section (the element's index
-    // within its cell times the doubles per element, plus 3 per end/corner/role), same order.
-    auto to_offsets = [&c](Kokkos::View<int*> off, Kokkos::View<int*> list, const std::vector<int>& elem_off, int per,
-                           int stride, const char* label) {
-        auto ho = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), off);
-        auto hl = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), list);
-        Kokkos::View<int*> out(std::string(label), hl.extent(0));
-        auto h = Kokkos::create_mirror_view(out);
-        for (int ci = 0; ci < c.ncells; ++ci)
-            for (int k = ho(c.vert_off[ci]); k < ho(c.vert_off[ci + 1]); ++k)
-                h(k) = stride * (hl(k) / per - elem_off[ci]) + 3 * (hl(k) % per);
-        Kokkos::deep_copy(out, h);
-        return out;
-    };
-    gather_link = to_offsets(c.vl_off, c.vl, c.link_off, 2, 6, "membrane_sl::gather_link");
-    gather_tri = to_offsets(c.vt_off, c.vt, c.tri_off, 3, 9, "membrane_sl::gather_tri");
-    gather_dih = to_offsets(c.vd_off, c.vd, c.dih_off, 4, 12, "membrane_sl::gather_dih");
-    auto upload = [](const std::vector<int>& v, const char* label) {
-        Kokkos::View<int*> d(std::string(label), v.size());
-        auto h = Kokkos::create_mirror_view(d);
-        for (std::size_t i = 0; i < v.size(); ++i) h(i) = v[i];
-        Kokkos::deep_copy(d, h);
-        return d;
-    };
-    cell_link_off = upload(c.link_off, "membrane_sl::cell_link_off");
-    cell_dih_off = upload(c.dih_off, "membrane_sl::cell_dih_off");
+    build_topologies(c);
     if (mod.theta0_reference) {
         if (x_ref.extent(0) != std::size_t(c.nv)) throw Error("membrane_sl: stress-free bending needs the reference positions");
         Moduli m0 = mod;
@@ -83,6 +120,9 @@ Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
     }
     Kokkos::deep_copy(cos_theta0, hc);
     Kokkos::deep_copy(sin_theta0, hs);
+    uniform_theta0 = !mod.theta0_reference;
+    cos_theta0_uniform = std::cos(mod.theta0);
+    sin_theta0_uniform = std::sin(mod.theta0);
     // Stress-free links: l_m,i = l0,i/x0 and k_p,i = ks l0,i^m B(x0) (zero tension at l0,i).
     auto hl0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), c.l0);
     auto hlm = Kokkos::create_mirror_view(lm);
@@ -146,6 +186,37 @@ KOKKOS_INLINE_FUNCTION int block_ids(int b0, int end, int (&id)[W])
     return n;
 }
 
+/// A cell's section of Workspace::topology (built in Workspace::build_topologies).
+struct TopologySection {
+    int nv = 0, nl = 0, nt = 0, nd = 0;
+    const int *la = nullptr, *lb = nullptr;        // link ends (cell-local vertex ids)
+    const int *t[3] = {nullptr, nullptr, nullptr}; // triangle corners
+    const int *d[4] = {nullptr, nullptr, nullptr, nullptr}; // dihedral roles a, b, c, d
+    const int *vlo = nullptr, *gl = nullptr, *vto = nullptr, *gt = nullptr, *vdo = nullptr, *gd = nullptr;
+    KOKKOS_INLINE_FUNCTION explicit TopologySection(const int* s)
+    {
+        nv = s[0];
+        nl = s[1];
+        nt = s[2];
+        nd = s[3];
+        la = s + 4;
+        lb = la + nl;
+        t[0] = lb + nl;
+        t[1] = t[0] + nt;
+        t[2] = t[1] + nt;
+        d[0] = t[2] + nt;
+        d[1] = d[0] + nd;
+        d[2] = d[1] + nd;
+        d[3] = d[2] + nd;
+        vlo = d[3] + nd;
+        gl = vlo + nv + 1;
+        vto = gl + vlo[nv];
+        gt = vto + nv + 1;
+        vdo = gt + vto[nv];
+        gd = vdo + nv + 1;
+    }
+};
+
 /// Per-cell scratch of the force kernel, in doubles: link (6: both ends), triangle (9: corners),
 /// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes.
 struct ScratchLayout {
@@ -173,43 +244,39 @@ struct ScratchLayout {
 ///   (2) the cell's area and volume summed in triangle order (one thread),
 ///   (3) triangle forces (global + local area, volume),
 ///   (4) each vertex of the cell gathers its contributions in incidence-list order.
-/// The scratch of one cell (0.37 MB at 613 vertices) stays in cache from (1) to (4), and only
-/// positions, mesh arrays and forces travel to and from memory. The arithmetic of every element
-/// and the order of every vertex sum are the ones of the per-element kernels this replaced.
+/// The scratch of one cell (0.37 MB at 613 vertices) stays in cache from (1) to (4), the
+/// connectivity is shared by the cells of one mesh, and only positions, per-element constants and
+/// forces travel from and to memory. The arithmetic of every element and the order of every
+/// vertex sum are those of the per-element kernels this replaced (the forces are bitwise the same).
 template <class Exec, bool M2>
 struct ForceKernel {
     using Member = typename Kokkos::TeamPolicy<Exec>::member_type;
     Positions x, f, f_ext;
-    Kokkos::View<int* [2]> link;
-    Kokkos::View<int* [3]> tri;
-    Kokkos::View<int* [4]> dih;
+    Kokkos::View<int*> topo, ctopo;        // Workspace::topology, cell_topology
     Kokkos::View<int*> cvo, cto, clo, cdo; // per-cell offsets: vertices, triangles, links, dihedrals
     Kokkos::View<double*> lm, kp, cos0, sin0, A0, A0c, V0c, ca, cv;
-    Kokkos::View<int*> vl_off, gl, vt_off, gt, vd_off, gd; // gather lists: offsets into the scratch sections
     ScratchLayout sl;
-    double ks = 0, m = 2, kb = 0, ka = 0, kd = 0, kv = 0;
-    bool do_links = false, do_dih = false, do_tri = false, has_ext = false;
+    double ks = 0, m = 2, kb = 0, ka = 0, kd = 0, kv = 0, cos0u = 1, sin0u = 0;
+    bool do_links = false, do_dih = false, do_tri = false, has_ext = false, uniform0 = true;
 
-    // [n][k] arrays (unpadded, checked in run_force_kernel) read through their data pointers with
-    // compile-time strides, so that a block's ids and constants load as vectors.
-    KOKKOS_INLINE_FUNCTION double X(int i, int k) const { return x.data()[3 * i + k]; }
-
-    /// WLC-POW links [b0, b0 + W) of [l0, end) (eqn:sl1 in-plane term) into LF (cell-local).
-    HEMOSCALE_FORCES_INLINE void links(int b0, int end, int l0, double* LF, double& mx, double& mn) const
+    /// WLC-POW links [q0, q0 + W) of the cell (eqn:sl1 in-plane term) into LF. xc: the cell's
+    /// positions, l0: its first link's global id.
+    HEMOSCALE_FORCES_INLINE void links(int q0, const TopologySection& S, const double* xc, int l0, double* LF,
+                                       double& mx, double& mn) const
     {
         int id[W], va[W], vb[W];
         double dx[W], dy[W], dz[W], len[W], lp[W], lmv[W], kpv[W], e[W], o[3][W];
-        const int n = block_ids(b0, end, id);
+        const int n = block_ids(q0, S.nl, id);
         for (int j = 0; j < W; ++j) {
-            va[j] = link.data()[2 * id[j]];
-            vb[j] = link.data()[2 * id[j] + 1];
-            lmv[j] = lm(id[j]);
-            kpv[j] = kp(id[j]);
+            va[j] = 3 * S.la[id[j]];
+            vb[j] = 3 * S.lb[id[j]];
+            lmv[j] = lm(l0 + id[j]);
+            kpv[j] = kp(l0 + id[j]);
         }
         for (int j = 0; j < W; ++j) {
-            dx[j] = X(vb[j], 0) - X(va[j], 0);
-            dy[j] = X(vb[j], 1) - X(va[j], 1);
-            dz[j] = X(vb[j], 2) - X(va[j], 2);
+            dx[j] = xc[vb[j]] - xc[va[j]];
+            dy[j] = xc[vb[j] + 1] - xc[va[j] + 1];
+            dz[j] = xc[vb[j] + 2] - xc[va[j] + 2];
         }
         for (int j = 0; j < W; ++j) len[j] = std::sqrt(dx[j] * dx[j] + dy[j] * dy[j] + dz[j] * dz[j]);
         if (M2)
@@ -231,7 +298,7 @@ struct ForceKernel {
         for (int j = 0; j < n; ++j) {
             if (e[j] > mx) mx = e[j];
             if (e[j] < mn) mn = e[j];
-            double* q = LF + 6 * (b0 + j - l0);
+            double* q = LF + 6 * (q0 + j);
             for (int k = 0; k < 3; ++k) {
                 q[k] = o[k][j];
                 q[3 + k] = -o[k][j]; // on the second
@@ -239,20 +306,27 @@ struct ForceKernel {
         }
     }
 
-    /// Dihedrals [b0, b0 + W) of [d0, end) (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into DF.
-    HEMOSCALE_FORCES_INLINE void dihedrals(int b0, int end, int d0, double* DF) const
+    /// Dihedrals [q0, q0 + W) of the cell (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into DF.
+    HEMOSCALE_FORCES_INLINE void dihedrals(int q0, const TopologySection& S, const double* xc, int d0, double* DF) const
     {
         int id[W], v[4][W];
         double p[4][3][W], c0[W], s0[W], o[12][W];
-        const int n = block_ids(b0, end, id);
-        for (int j = 0; j < W; ++j) {
-            for (int r = 0; r < 4; ++r) v[r][j] = dih.data()[4 * id[j] + r];
-            c0[j] = cos0(id[j]);
-            s0[j] = sin0(id[j]);
-        }
+        const int n = block_ids(q0, S.nd, id);
+        for (int j = 0; j < W; ++j)
+            for (int r = 0; r < 4; ++r) v[r][j] = 3 * S.d[r][id[j]];
+        if (uniform0)
+            for (int j = 0; j < W; ++j) {
+                c0[j] = cos0u;
+                s0[j] = sin0u;
+            }
+        else
+            for (int j = 0; j < W; ++j) {
+                c0[j] = cos0(d0 + id[j]);
+                s0[j] = sin0(d0 + id[j]);
+            }
         for (int j = 0; j < W; ++j)
             for (int r = 0; r < 4; ++r)
-                for (int k = 0; k < 3; ++k) p[r][k][j] = X(v[r][j], k);
+                for (int k = 0; k < 3; ++k) p[r][k][j] = xc[v[r][j] + k];
         for (int j = 0; j < W; ++j) {
             const V3 a{p[0][0][j], p[0][1][j], p[0][2][j]}, b{p[1][0][j], p[1][1][j], p[1][2][j]},
                 cc{p[2][0][j], p[2][1][j], p[2][2][j]}, dd{p[3][0][j], p[3][1][j], p[3][2][j]};
@@ -279,21 +353,22 @@ struct ForceKernel {
             }
         }
         for (int j = 0; j < n; ++j)
-            for (int k = 0; k < 12; ++k) DF[12 * (b0 + j - d0) + k] = o[k][j];
+            for (int k = 0; k < 12; ++k) DF[12 * (q0 + j) + k] = o[k][j];
     }
 
-    /// Triangles [b0, b0 + W) of [t0, end): area and volume contribution (origin: the cell's
+    /// Triangles [q0, q0 + W) of the cell: area and volume contribution (origin: the cell's
     /// first vertex r) into TA, TV.
-    HEMOSCALE_FORCES_INLINE void triangle_geometry(int b0, int end, int t0, const V3& r, double* TA, double* TV) const
+    HEMOSCALE_FORCES_INLINE void triangle_geometry(int q0, const TopologySection& S, const double* xc, const V3& r,
+                                                   double* TA, double* TV) const
     {
         int id[W], v[3][W];
         double p[3][3][W], oa[W], ov[W];
-        const int n = block_ids(b0, end, id);
+        const int n = block_ids(q0, S.nt, id);
         for (int j = 0; j < W; ++j)
-            for (int c = 0; c < 3; ++c) v[c][j] = tri.data()[3 * id[j] + c];
+            for (int c = 0; c < 3; ++c) v[c][j] = 3 * S.t[c][id[j]];
         for (int j = 0; j < W; ++j)
             for (int c = 0; c < 3; ++c)
-                for (int k = 0; k < 3; ++k) p[c][k][j] = X(v[c][j], k);
+                for (int k = 0; k < 3; ++k) p[c][k][j] = xc[v[c][j] + k];
         for (int j = 0; j < W; ++j) {
             const V3 p0 = V3{p[0][0][j], p[0][1][j], p[0][2][j]} - r, p1 = V3{p[1][0][j], p[1][1][j], p[1][2][j]} - r,
                      p2 = V3{p[2][0][j], p[2][1][j], p[2][2][j]} - r;
@@ -302,27 +377,27 @@ struct ForceKernel {
             ov[j] = dot(p0, cross(p1, p2)) / 6.0;
         }
         for (int j = 0; j < n; ++j) {
-            TA[b0 + j - t0] = oa[j];
-            TV[b0 + j - t0] = ov[j];
+            TA[q0 + j] = oa[j];
+            TV[q0 + j] = ov[j];
         }
     }
 
-    /// Triangle forces [b0, b0 + W) of [t0, end) in cell ci into TF: per corner k,
+    /// Triangle forces [q0, q0 + W) of cell ci into TF: per corner k,
     /// -(dE/dA_j dA_j/dx_k + dE/dV dV_j/dx_k) (eqn:sl1 area and volume terms).
-    HEMOSCALE_FORCES_INLINE void triangle_forces(int b0, int end, int t0, int ci, const V3& r, const double* TA,
-                                                 double* TF) const
+    HEMOSCALE_FORCES_INLINE void triangle_forces(int q0, const TopologySection& S, const double* xc, int t0, int ci,
+                                                 const V3& r, const double* TA, double* TF) const
     {
         int id[W], v[3][W];
         double p[3][3][W], o[9][W], tav[W], a0v[W];
-        const int n = block_ids(b0, end, id);
+        const int n = block_ids(q0, S.nt, id);
         for (int j = 0; j < W; ++j) {
-            for (int c = 0; c < 3; ++c) v[c][j] = tri.data()[3 * id[j] + c];
-            tav[j] = TA[id[j] - t0];
-            a0v[j] = A0(id[j]);
+            for (int c = 0; c < 3; ++c) v[c][j] = 3 * S.t[c][id[j]];
+            tav[j] = TA[id[j]];
+            a0v[j] = A0(t0 + id[j]);
         }
         for (int j = 0; j < W; ++j)
             for (int c = 0; c < 3; ++c)
-                for (int k = 0; k < 3; ++k) p[c][k][j] = X(v[c][j], k);
+                for (int k = 0; k < 3; ++k) p[c][k][j] = xc[v[c][j] + k];
         const double cAg = ka * (ca(ci) - A0c(ci)) / A0c(ci);
         const double cV = kv * (cv(ci) - V0c(ci)) / V0c(ci);
         for (int j = 0; j < W; ++j) {
@@ -344,30 +419,32 @@ struct ForceKernel {
             }
         }
         for (int j = 0; j < n; ++j)
-            for (int k = 0; k < 9; ++k) TF[9 * (b0 + j - t0) + k] = o[k][j];
+            for (int k = 0; k < 9; ++k) TF[9 * (q0 + j) + k] = o[k][j];
     }
 
-    /// (4) Vertex i sums f_ext, its links, triangles and dihedrals, each in incidence-list order.
-    HEMOSCALE_FORCES_INLINE void gather(int i, const double* LF, const double* TF, const double* DF) const
+    /// (4) Local vertex v (global i) sums f_ext, its links, triangles and dihedrals, each in
+    /// incidence-list order.
+    HEMOSCALE_FORCES_INLINE void gather(int v, int i, const TopologySection& S, const double* LF, const double* TF,
+                                        const double* DF) const
     {
         double s0 = has_ext ? f_ext(i, 0) : 0.0, s1 = has_ext ? f_ext(i, 1) : 0.0, s2 = has_ext ? f_ext(i, 2) : 0.0;
         if (do_links)
-            for (int k = vl_off(i); k < vl_off(i + 1); ++k) {
-                const double* q = LF + gl(k);
+            for (int k = S.vlo[v]; k < S.vlo[v + 1]; ++k) {
+                const double* q = LF + S.gl[k];
                 s0 += q[0];
                 s1 += q[1];
                 s2 += q[2];
             }
         if (do_tri)
-            for (int k = vt_off(i); k < vt_off(i + 1); ++k) {
-                const double* q = TF + gt(k);
+            for (int k = S.vto[v]; k < S.vto[v + 1]; ++k) {
+                const double* q = TF + S.gt[k];
                 s0 += q[0];
                 s1 += q[1];
                 s2 += q[2];
             }
         if (do_dih)
-            for (int k = vd_off(i); k < vd_off(i + 1); ++k) {
-                const double* q = DF + gd(k);
+            for (int k = S.vdo[v]; k < S.vdo[v + 1]; ++k) {
+                const double* q = DF + S.gd[k];
                 s0 += q[0];
                 s1 += q[1];
                 s2 += q[2];
@@ -380,33 +457,36 @@ struct ForceKernel {
     KOKKOS_INLINE_FUNCTION void operator()(const Member& team, Kokkos::MinMaxScalar<double>& mm) const
     {
         const int ci = team.league_rank();
-        double* S = static_cast<double*>(team.team_scratch(1).get_shmem(sizeof(double) * sl.total));
-        double *LF = S, *TF = S + sl.tf, *DF = S + sl.df, *TA = S + sl.ta, *TV = S + sl.tv;
-        const V3 r = load(x, cvo(ci)); // volume origin: the cell's first vertex
+        double* scr = static_cast<double*>(team.team_scratch(1).get_shmem(sizeof(double) * sl.total));
+        double *LF = scr, *TF = scr + sl.tf, *DF = scr + sl.df, *TA = scr + sl.ta, *TV = scr + sl.tv;
+        const TopologySection S(topo.data() + ctopo(ci));
+        const int v0 = cvo(ci);
+        const double* xc = x.data() + 3 * v0; // unpadded [n][3] (checked in run_force_kernel)
+        const V3 r{xc[0], xc[1], xc[2]};      // volume origin: the cell's first vertex
         // (1) Elements in blocks of W; each thread takes a contiguous run of blocks.
         if (do_links) {
-            const int l0 = clo(ci), l1 = clo(ci + 1);
+            const int l0 = clo(ci);
             double mx = mm.max_val, mn = mm.min_val;
-            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (l1 - l0 + W - 1) / W),
-                                 [&](const int b) { links(l0 + W * b, l1, l0, LF, mx, mn); });
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nl + W - 1) / W),
+                                 [&](const int b) { links(W * b, S, xc, l0, LF, mx, mn); });
             // Min and max are exact in any order: the extensions do not depend on the threads.
             mm.max_val = mx;
             mm.min_val = mn;
         }
         if (do_dih) {
-            const int d0 = cdo(ci), d1 = cdo(ci + 1);
-            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (d1 - d0 + W - 1) / W),
-                                 [&](const int b) { dihedrals(d0 + W * b, d1, d0, DF); });
+            const int d0 = cdo(ci);
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nd + W - 1) / W),
+                                 [&](const int b) { dihedrals(W * b, S, xc, d0, DF); });
         }
         if (do_tri) {
-            const int t0 = cto(ci), t1 = cto(ci + 1);
-            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (t1 - t0 + W - 1) / W),
-                                 [&](const int b) { triangle_geometry(t0 + W * b, t1, t0, r, TA, TV); });
+            const int t0 = cto(ci);
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nt + W - 1) / W),
+                                 [&](const int b) { triangle_geometry(W * b, S, xc, r, TA, TV); });
             team.team_barrier();
             // (2) The cell's area and volume, in triangle order, by one thread.
             Kokkos::single(Kokkos::PerTeam(team), [&]() {
                 double a = 0.0, v = 0.0;
-                for (int t = 0; t < t1 - t0; ++t) {
+                for (int t = 0; t < S.nt; ++t) {
                     a += TA[t];
                     v += TV[t];
                 }
@@ -415,13 +495,12 @@ struct ForceKernel {
             });
             team.team_barrier();
             // (3) Triangle forces.
-            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (t1 - t0 + W - 1) / W),
-                                 [&](const int b) { triangle_forces(t0 + W * b, t1, t0, ci, r, TA, TF); });
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nt + W - 1) / W),
+                                 [&](const int b) { triangle_forces(W * b, S, xc, t0, ci, r, TA, TF); });
         }
         team.team_barrier();
         // (4) Gather.
-        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, cvo(ci), cvo(ci + 1)),
-                             [&](const int i) { gather(i, LF, TF, DF); });
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv), [&](const int v) { gather(v, v0 + v, S, LF, TF, DF); });
         team.team_barrier(); // the scratch is the next cell's
     }
 };
@@ -440,13 +519,12 @@ template <class Exec, bool M2>
 ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x, Positions f,
                             Positions f_ext, const Exec& exec)
 {
-    // The kernel indexes these views with compile-time strides (a padded layout would break it).
-    auto dense = [](auto v, std::size_t n) { return v.extent(0) == 0 || v.span() == n * v.extent(0); };
-    if (!dense(x, 3) || !dense(f, 3) || !dense(f_ext, 3) || !dense(c.link, 2) || !dense(c.tri, 3) || !dense(c.dih, 4))
-        throw Error("membrane_sl::compute_forces: positions, forces and mesh arrays must be unpadded [n][k] views");
+    // The kernel reads x through its data pointer (a padded layout would break it).
+    if (x.extent(0) && x.span() != 3 * x.extent(0))
+        throw Error("membrane_sl::compute_forces: the positions must be an unpadded [n][3] view");
     if (x.extent(0) != std::size_t(c.nv) || f.extent(0) != std::size_t(c.nv) ||
         (f_ext.extent(0) != 0 && f_ext.extent(0) != std::size_t(c.nv)) ||
-        w.cell_link_off.extent(0) != std::size_t(c.ncells + 1))
+        w.cell_topology.extent(0) != std::size_t(c.ncells))
         throw Error("membrane_sl::compute_forces: positions (" + std::to_string(x.extent(0)) + "), forces (" +
                     std::to_string(f.extent(0)) + ") or workspace not sized for these " + std::to_string(c.nv) +
                     " vertices and " + std::to_string(c.ncells) + " cells");
@@ -454,9 +532,8 @@ ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, uns
     k.x = x;
     k.f = f;
     k.f_ext = f_ext;
-    k.link = c.link;
-    k.tri = c.tri;
-    k.dih = c.dih;
+    k.topo = w.topology;
+    k.ctopo = w.cell_topology;
     k.cvo = c.cell_vert_off;
     k.cto = c.cell_tri_off;
     k.clo = w.cell_link_off;
@@ -465,17 +542,14 @@ ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, uns
     k.kp = w.kp;
     k.cos0 = w.cos_theta0;
     k.sin0 = w.sin_theta0;
+    k.uniform0 = w.uniform_theta0;
+    k.cos0u = w.cos_theta0_uniform;
+    k.sin0u = w.sin_theta0_uniform;
     k.A0 = c.A0;
     k.A0c = c.A0_cell;
     k.V0c = c.V0_cell;
     k.ca = w.cell_area;
     k.cv = w.cell_vol;
-    k.vl_off = c.vl_off;
-    k.vt_off = c.vt_off;
-    k.vd_off = c.vd_off;
-    k.gl = w.gather_link;
-    k.gt = w.gather_tri;
-    k.gd = w.gather_dih;
     k.sl = ScratchLayout(c);
     k.ks = mod.ks;
     k.m = mod.m;

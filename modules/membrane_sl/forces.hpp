@@ -61,10 +61,14 @@ struct Workspace {
     Workspace() = default;
     /// `x_ref`: the reference positions, needed when mod.theta0_reference is set.
     Workspace(const Cells& c, const Moduli& mod, Positions x_ref = Positions());
-    /// Gather lists, entry for entry the incidence lists of Cells (vl, vt, vd), as offsets of the
-    /// contribution's 3 doubles in the per-cell scratch of compute_forces (forces.cpp).
-    Kokkos::View<int*> gather_link, gather_tri, gather_dih;
+    /// Cell-local connectivity for the force kernel: one section per distinct cell topology
+    /// (link ends, triangle corners, dihedral roles, gather lists in incidence-list order; layout
+    /// in forces.cpp), and per cell the start of its section. Cells of one mesh share a section.
+    Kokkos::View<int*> topology, cell_topology;
+    int topologies = 0;                              ///< distinct sections
     Kokkos::View<int*> cell_link_off, cell_dih_off; ///< device copies of Cells::link_off, dih_off
+    bool uniform_theta0 = true;                      ///< one theta0 for every dihedral (not the reference's)
+    double cos_theta0_uniform = 1.0, sin_theta0_uniform = 0.0;
     /// Threads per cell in compute_forces (0: one if there are >= 4 cells per thread, else all).
     /// The forces do not depend on it (bitwise); the unit test sets it to check that.
     int team_size = 0;
@@ -73,6 +77,9 @@ struct Workspace {
     Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient
     Kokkos::View<double*> theta0;       ///< per dihedral spontaneous angle (uniform or the reference's)
     Kokkos::View<double*> cos_theta0, sin_theta0;
+
+private:
+    void build_topologies(const Cells& c);
 };
 
 struct ForceStats {
