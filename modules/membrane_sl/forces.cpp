@@ -29,6 +29,11 @@ KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1),
 
 } // namespace
 
+namespace {
+/// n rounded up to a multiple of 8 (64-byte sections in the force kernel's scratch).
+KOKKOS_INLINE_FUNCTION int pad8(int n) { return (n + 7) / 8 * 8; }
+} // namespace
+
 void Workspace::build_topologies(const Cells& c)
 {
     // Each cell's connectivity in cell-local numbers; cells whose connectivity is the same (the
@@ -59,13 +64,16 @@ void Workspace::build_topologies(const Cells& c)
             for (int t = 0; t < nt; ++t) sec.push_back(tri(t0 + t, k) - v0);
         for (int k = 0; k < 4; ++k)
             for (int d = 0; d < nd; ++d) sec.push_back(dih(d0 + d, k) - v0);
-        auto lists = [&](const auto& off, const auto& list, int e0, int per, int stride) {
+        // Entry of end/corner/role q of element e: (3 q) n + e, with n the element count padded to
+        // 8, the kernel's structure-of-arrays stride (component k at + k n).
+        auto lists = [&](const auto& off, const auto& list, int e0, int ne, int per) {
             for (int v = 0; v <= nv; ++v) sec.push_back(off(v0 + v) - off(v0));
-            for (int k = off(v0); k < off(v0 + nv); ++k) sec.push_back(stride * (list(k) / per - e0) + 3 * (list(k) % per));
+            for (int k = off(v0); k < off(v0 + nv); ++k)
+                sec.push_back(3 * (list(k) % per) * pad8(ne) + (list(k) / per - e0));
         };
-        lists(vl_off, vl, l0, 2, 6);
-        lists(vt_off, vt, t0, 3, 9);
-        lists(vd_off, vd, d0, 4, 12);
+        lists(vl_off, vl, l0, nl, 2);
+        lists(vt_off, vt, t0, nt, 3);
+        lists(vd_off, vd, d0, nd, 4);
         int id = 0;
         while (id < int(sections.size()) && sections[id] != sec) ++id;
         if (id == int(sections.size())) sections.push_back(std::move(sec));
@@ -217,34 +225,38 @@ struct TopologySection {
     }
 };
 
-/// Per-cell scratch of the force kernel, in doubles: link (6: both ends), triangle (9: corners),
-/// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes.
+/// Per-cell scratch of the force kernel, in doubles, each array structure-of-arrays with the
+/// cell's element count padded to 8 as stride: the cell's positions (3), link (6: both ends),
+/// triangle (9: corners) and dihedral (12: roles a, b, c, d) contributions, triangle areas and
+/// volumes. Sized for the largest cell.
 struct ScratchLayout {
-    int lf = 0, tf = 0, df = 0, ta = 0, tv = 0, total = 0;
+    int tf = 0, df = 0, ta = 0, tv = 0, xs = 0, total = 0;
     ScratchLayout() = default;
     explicit ScratchLayout(const Cells& c)
     {
-        int ml = 0, mt = 0, md = 0;
+        int mv = 0, ml = 0, mt = 0, md = 0;
         for (int ci = 0; ci < c.ncells; ++ci) {
+            mv = std::max(mv, c.vert_off[ci + 1] - c.vert_off[ci]);
             ml = std::max(ml, c.link_off[ci + 1] - c.link_off[ci]);
             mt = std::max(mt, c.tri_off[ci + 1] - c.tri_off[ci]);
             md = std::max(md, c.dih_off[ci + 1] - c.dih_off[ci]);
         }
-        auto pad = [](int n) { return (n + 7) / 8 * 8; }; // 64-byte aligned sections
-        tf = pad(6 * ml);
-        df = tf + pad(9 * mt);
-        ta = df + pad(12 * md);
-        tv = ta + pad(mt);
-        total = tv + pad(mt);
+        tf = 6 * pad8(ml);
+        df = tf + 9 * pad8(mt);
+        ta = df + 12 * pad8(md);
+        tv = ta + pad8(mt);
+        xs = tv + pad8(mt);
+        total = xs + 3 * pad8(mv);
     }
 };
 
 /// compute_forces as one kernel, one team of threads per cell:
-///   (1) links, dihedrals and triangle areas/volumes of the cell into the team's scratch,
+///   (0) the cell's positions into the team's scratch (structure of arrays),
+///   (1) links, dihedrals and triangle areas/volumes of the cell into the scratch,
 ///   (2) the cell's area and volume summed in triangle order (one thread),
 ///   (3) triangle forces (global + local area, volume),
 ///   (4) each vertex of the cell gathers its contributions in incidence-list order.
-/// The scratch of one cell (0.37 MB at 613 vertices) stays in cache from (1) to (4), the
+/// The scratch of one cell (0.4 MB at 613 vertices) stays in cache from (0) to (4), the
 /// connectivity is shared by the cells of one mesh, and only positions, per-element constants and
 /// forces travel from and to memory. The arithmetic of every element and the order of every
 /// vertex sum are those of the per-element kernels this replaced (the forces are bitwise the same).
@@ -259,24 +271,32 @@ struct ForceKernel {
     double ks = 0, m = 2, kb = 0, ka = 0, kd = 0, kv = 0, cos0u = 1, sin0u = 0;
     bool do_links = false, do_dih = false, do_tri = false, has_ext = false, uniform0 = true;
 
-    /// WLC-POW links [q0, q0 + W) of the cell (eqn:sl1 in-plane term) into LF. xc: the cell's
-    /// positions, l0: its first link's global id.
-    HEMOSCALE_FORCES_INLINE void links(int q0, const TopologySection& S, const double* xc, int l0, double* LF,
+    /// Positions of the cell's vertices in scratch: x at X[v], y at X[n + v], z at X[2n + v].
+    struct CellX {
+        const double* X;
+        int n;
+        KOKKOS_INLINE_FUNCTION double operator()(int v, int k) const { return X[k * n + v]; }
+    };
+
+    /// WLC-POW links [q0, q0 + W) of the cell (eqn:sl1 in-plane term) into LF (component k of
+    /// the first vertex's force at k n + q, of the second's at (3 + k) n + q). l0: the cell's
+    /// first link's global id.
+    HEMOSCALE_FORCES_INLINE void links(int q0, const TopologySection& S, const CellX& xc, int l0, double* LF,
                                        double& mx, double& mn) const
     {
         int id[W], va[W], vb[W];
         double dx[W], dy[W], dz[W], len[W], lp[W], lmv[W], kpv[W], e[W], o[3][W];
         const int n = block_ids(q0, S.nl, id);
         for (int j = 0; j < W; ++j) {
-            va[j] = 3 * S.la[id[j]];
-            vb[j] = 3 * S.lb[id[j]];
+            va[j] = S.la[id[j]];
+            vb[j] = S.lb[id[j]];
             lmv[j] = lm(l0 + id[j]);
             kpv[j] = kp(l0 + id[j]);
         }
         for (int j = 0; j < W; ++j) {
-            dx[j] = xc[vb[j]] - xc[va[j]];
-            dy[j] = xc[vb[j] + 1] - xc[va[j] + 1];
-            dz[j] = xc[vb[j] + 2] - xc[va[j] + 2];
+            dx[j] = xc(vb[j], 0) - xc(va[j], 0);
+            dy[j] = xc(vb[j], 1) - xc(va[j], 1);
+            dz[j] = xc(vb[j], 2) - xc(va[j], 2);
         }
         for (int j = 0; j < W; ++j) len[j] = std::sqrt(dx[j] * dx[j] + dy[j] * dy[j] + dz[j] * dz[j]);
         if (M2)
@@ -295,25 +315,35 @@ struct ForceKernel {
             o[1][j] = s * dy[j];
             o[2][j] = s * dz[j];
         }
+        const int st = pad8(S.nl);
         for (int j = 0; j < n; ++j) {
             if (e[j] > mx) mx = e[j];
             if (e[j] < mn) mn = e[j];
-            double* q = LF + 6 * (q0 + j);
-            for (int k = 0; k < 3; ++k) {
-                q[k] = o[k][j];
-                q[3 + k] = -o[k][j]; // on the second
-            }
+        }
+        if (n == W) {
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < W; ++j) {
+                    LF[k * st + q0 + j] = o[k][j];
+                    LF[(3 + k) * st + q0 + j] = -o[k][j]; // on the second
+                }
+        } else {
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < n; ++j) {
+                    LF[k * st + q0 + j] = o[k][j];
+                    LF[(3 + k) * st + q0 + j] = -o[k][j];
+                }
         }
     }
 
-    /// Dihedrals [q0, q0 + W) of the cell (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into DF.
-    HEMOSCALE_FORCES_INLINE void dihedrals(int q0, const TopologySection& S, const double* xc, int d0, double* DF) const
+    /// Dihedrals [q0, q0 + W) of the cell (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into
+    /// DF (component k of role r at (3 r + k) n + q).
+    HEMOSCALE_FORCES_INLINE void dihedrals(int q0, const TopologySection& S, const CellX& xc, int d0, double* DF) const
     {
         int id[W], v[4][W];
         double p[4][3][W], c0[W], s0[W], o[12][W];
         const int n = block_ids(q0, S.nd, id);
-        for (int j = 0; j < W; ++j)
-            for (int r = 0; r < 4; ++r) v[r][j] = 3 * S.d[r][id[j]];
+        for (int r = 0; r < 4; ++r)
+            for (int j = 0; j < W; ++j) v[r][j] = S.d[r][id[j]];
         if (uniform0)
             for (int j = 0; j < W; ++j) {
                 c0[j] = cos0u;
@@ -324,9 +354,9 @@ struct ForceKernel {
                 c0[j] = cos0(d0 + id[j]);
                 s0[j] = sin0(d0 + id[j]);
             }
-        for (int j = 0; j < W; ++j)
-            for (int r = 0; r < 4; ++r)
-                for (int k = 0; k < 3; ++k) p[r][k][j] = xc[v[r][j] + k];
+        for (int r = 0; r < 4; ++r)
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < W; ++j) p[r][k][j] = xc(v[r][j], k);
         for (int j = 0; j < W; ++j) {
             const V3 a{p[0][0][j], p[0][1][j], p[0][2][j]}, b{p[1][0][j], p[1][1][j], p[1][2][j]},
                 cc{p[2][0][j], p[2][1][j], p[2][2][j]}, dd{p[3][0][j], p[3][1][j], p[3][2][j]};
@@ -352,23 +382,29 @@ struct ForceKernel {
                 o[3 * r + 2][j] = -dEdth * g[r].z;
             }
         }
-        for (int j = 0; j < n; ++j)
-            for (int k = 0; k < 12; ++k) DF[12 * (q0 + j) + k] = o[k][j];
+        const int st = pad8(S.nd);
+        if (n == W) {
+            for (int k = 0; k < 12; ++k)
+                for (int j = 0; j < W; ++j) DF[k * st + q0 + j] = o[k][j];
+        } else {
+            for (int k = 0; k < 12; ++k)
+                for (int j = 0; j < n; ++j) DF[k * st + q0 + j] = o[k][j];
+        }
     }
 
     /// Triangles [q0, q0 + W) of the cell: area and volume contribution (origin: the cell's
     /// first vertex r) into TA, TV.
-    HEMOSCALE_FORCES_INLINE void triangle_geometry(int q0, const TopologySection& S, const double* xc, const V3& r,
+    HEMOSCALE_FORCES_INLINE void triangle_geometry(int q0, const TopologySection& S, const CellX& xc, const V3& r,
                                                    double* TA, double* TV) const
     {
         int id[W], v[3][W];
         double p[3][3][W], oa[W], ov[W];
         const int n = block_ids(q0, S.nt, id);
-        for (int j = 0; j < W; ++j)
-            for (int c = 0; c < 3; ++c) v[c][j] = 3 * S.t[c][id[j]];
-        for (int j = 0; j < W; ++j)
-            for (int c = 0; c < 3; ++c)
-                for (int k = 0; k < 3; ++k) p[c][k][j] = xc[v[c][j] + k];
+        for (int c = 0; c < 3; ++c)
+            for (int j = 0; j < W; ++j) v[c][j] = S.t[c][id[j]];
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < W; ++j) p[c][k][j] = xc(v[c][j], k);
         for (int j = 0; j < W; ++j) {
             const V3 p0 = V3{p[0][0][j], p[0][1][j], p[0][2][j]} - r, p1 = V3{p[1][0][j], p[1][1][j], p[1][2][j]} - r,
                      p2 = V3{p[2][0][j], p[2][1][j], p[2][2][j]} - r;
@@ -382,22 +418,23 @@ struct ForceKernel {
         }
     }
 
-    /// Triangle forces [q0, q0 + W) of cell ci into TF: per corner k,
-    /// -(dE/dA_j dA_j/dx_k + dE/dV dV_j/dx_k) (eqn:sl1 area and volume terms).
-    HEMOSCALE_FORCES_INLINE void triangle_forces(int q0, const TopologySection& S, const double* xc, int t0, int ci,
+    /// Triangle forces [q0, q0 + W) of cell ci into TF (component k of corner c at (3 c + k) n + q):
+    /// -(dE/dA_j dA_j/dx_c + dE/dV dV_j/dx_c) (eqn:sl1 area and volume terms).
+    HEMOSCALE_FORCES_INLINE void triangle_forces(int q0, const TopologySection& S, const CellX& xc, int t0, int ci,
                                                  const V3& r, const double* TA, double* TF) const
     {
         int id[W], v[3][W];
         double p[3][3][W], o[9][W], tav[W], a0v[W];
         const int n = block_ids(q0, S.nt, id);
+        for (int c = 0; c < 3; ++c)
+            for (int j = 0; j < W; ++j) v[c][j] = S.t[c][id[j]];
         for (int j = 0; j < W; ++j) {
-            for (int c = 0; c < 3; ++c) v[c][j] = 3 * S.t[c][id[j]];
             tav[j] = TA[id[j]];
             a0v[j] = A0(t0 + id[j]);
         }
-        for (int j = 0; j < W; ++j)
-            for (int c = 0; c < 3; ++c)
-                for (int k = 0; k < 3; ++k) p[c][k][j] = xc[v[c][j] + k];
+        for (int c = 0; c < 3; ++c)
+            for (int k = 0; k < 3; ++k)
+                for (int j = 0; j < W; ++j) p[c][k][j] = xc(v[c][j], k);
         const double cAg = ka * (ca(ci) - A0c(ci)) / A0c(ci);
         const double cV = kv * (cv(ci) - V0c(ci)) / V0c(ci);
         for (int j = 0; j < W; ++j) {
@@ -418,8 +455,14 @@ struct ForceKernel {
                 o[3 * k + 2][j] = -cA * dA.z - cV * dV.z;
             }
         }
-        for (int j = 0; j < n; ++j)
-            for (int k = 0; k < 9; ++k) TF[9 * (q0 + j) + k] = o[k][j];
+        const int st = pad8(S.nt);
+        if (n == W) {
+            for (int k = 0; k < 9; ++k)
+                for (int j = 0; j < W; ++j) TF[k * st + q0 + j] = o[k][j];
+        } else {
+            for (int k = 0; k < 9; ++k)
+                for (int j = 0; j < n; ++j) TF[k * st + q0 + j] = o[k][j];
+        }
     }
 
     /// (4) Local vertex v (global i) sums f_ext, its links, triangles and dihedrals, each in
@@ -428,27 +471,33 @@ struct ForceKernel {
                                         const double* DF) const
     {
         double s0 = has_ext ? f_ext(i, 0) : 0.0, s1 = has_ext ? f_ext(i, 1) : 0.0, s2 = has_ext ? f_ext(i, 2) : 0.0;
-        if (do_links)
+        if (do_links) {
+            const int st = pad8(S.nl);
             for (int k = S.vlo[v]; k < S.vlo[v + 1]; ++k) {
                 const double* q = LF + S.gl[k];
                 s0 += q[0];
-                s1 += q[1];
-                s2 += q[2];
+                s1 += q[st];
+                s2 += q[2 * st];
             }
-        if (do_tri)
+        }
+        if (do_tri) {
+            const int st = pad8(S.nt);
             for (int k = S.vto[v]; k < S.vto[v + 1]; ++k) {
                 const double* q = TF + S.gt[k];
                 s0 += q[0];
-                s1 += q[1];
-                s2 += q[2];
+                s1 += q[st];
+                s2 += q[2 * st];
             }
-        if (do_dih)
+        }
+        if (do_dih) {
+            const int st = pad8(S.nd);
             for (int k = S.vdo[v]; k < S.vdo[v + 1]; ++k) {
                 const double* q = DF + S.gd[k];
                 s0 += q[0];
-                s1 += q[1];
-                s2 += q[2];
+                s1 += q[st];
+                s2 += q[2 * st];
             }
+        }
         f(i, 0) = s0;
         f(i, 1) = s1;
         f(i, 2) = s2;
@@ -458,11 +507,16 @@ struct ForceKernel {
     {
         const int ci = team.league_rank();
         double* scr = static_cast<double*>(team.team_scratch(1).get_shmem(sizeof(double) * sl.total));
-        double *LF = scr, *TF = scr + sl.tf, *DF = scr + sl.df, *TA = scr + sl.ta, *TV = scr + sl.tv;
+        double *LF = scr, *TF = scr + sl.tf, *DF = scr + sl.df, *TA = scr + sl.ta, *TV = scr + sl.tv, *XS = scr + sl.xs;
         const TopologySection S(topo.data() + ctopo(ci));
         const int v0 = cvo(ci);
-        const double* xc = x.data() + 3 * v0; // unpadded [n][3] (checked in run_force_kernel)
-        const V3 r{xc[0], xc[1], xc[2]};      // volume origin: the cell's first vertex
+        // (0) Positions, structure of arrays.
+        const CellX xc{XS, pad8(S.nv)};
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv), [&](const int v) {
+            for (int k = 0; k < 3; ++k) XS[k * xc.n + v] = x(v0 + v, k);
+        });
+        team.team_barrier();
+        const V3 r{xc(0, 0), xc(0, 1), xc(0, 2)}; // volume origin: the cell's first vertex
         // (1) Elements in blocks of W; each thread takes a contiguous run of blocks.
         if (do_links) {
             const int l0 = clo(ci);
@@ -519,9 +573,6 @@ template <class Exec, bool M2>
 ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, unsigned terms, Positions x, Positions f,
                             Positions f_ext, const Exec& exec)
 {
-    // The kernel reads x through its data pointer (a padded layout would break it).
-    if (x.extent(0) && x.span() != 3 * x.extent(0))
-        throw Error("membrane_sl::compute_forces: the positions must be an unpadded [n][3] view");
     if (x.extent(0) != std::size_t(c.nv) || f.extent(0) != std::size_t(c.nv) ||
         (f_ext.extent(0) != 0 && f_ext.extent(0) != std::size_t(c.nv)) ||
         w.cell_topology.extent(0) != std::size_t(c.ncells))
