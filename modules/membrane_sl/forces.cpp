@@ -54,12 +54,18 @@ void Workspace::build_topologies(const Cells& c)
         const int l0 = c.link_off[ci], nl = c.link_off[ci + 1] - l0;
         const int t0 = c.tri_off[ci], nt = c.tri_off[ci + 1] - t0;
         const int d0 = c.dih_off[ci], nd = c.dih_off[ci + 1] - d0;
-        // Section layout (TopologySection in forces.cpp): sizes, then link ends, triangle corners
-        // and dihedral roles as structure-of-arrays, then the three gather lists (CSR, local
+        // Section layout (TopologySection below): sizes, then triangle corners and dihedral roles
+        // (a and b: the link's ends) as structure-of-arrays, then the three gather lists (CSR, local
         // offsets, entries as offsets of 3 doubles in the kernel's per-cell scratch).
+        // The kernel computes link q and dihedral q (its hinge) in one pass over the edges: one
+        // dihedral per link, a and b its ends (as build_cells makes them).
+        bool hinged = nd == nl;
+        for (int q = 0; hinged && q < nl; ++q)
+            hinged = dih(d0 + q, 0) == link(l0 + q, 0) && dih(d0 + q, 1) == link(l0 + q, 1);
+        if (!hinged)
+            throw Error("membrane_sl: cell " + std::to_string(ci) + " does not have one dihedral per link with the "
+                        "link's ends as its edge, in link order (build them with build_cells)");
         std::vector<int> sec = {nv, nl, nt, nd};
-        for (int k = 0; k < 2; ++k)
-            for (int l = 0; l < nl; ++l) sec.push_back(link(l0 + l, k) - v0);
         for (int k = 0; k < 3; ++k)
             for (int t = 0; t < nt; ++t) sec.push_back(tri(t0 + t, k) - v0);
         for (int k = 0; k < 4; ++k)
@@ -194,12 +200,24 @@ KOKKOS_INLINE_FUNCTION int block_ids(int b0, int end, int (&id)[W])
     return n;
 }
 
+/// Stores rows o[k][0..n) of a block at dst[k st + q0 + j]: whole blocks as vector stores (a
+/// loop of variable length would be turned into a slow byte copy), the last one lane by lane.
+template <int K>
+KOKKOS_INLINE_FUNCTION void store_rows(double* dst, int st, int q0, const double (&o)[K][W], int n, double sign = 1.0)
+{
+    if (n == W)
+        for (int k = 0; k < K; ++k)
+            for (int j = 0; j < W; ++j) dst[k * st + q0 + j] = sign * o[k][j];
+    else
+        for (int k = 0; k < K; ++k)
+            for (int j = 0; j < n; ++j) dst[k * st + q0 + j] = sign * o[k][j];
+}
+
 /// A cell's section of Workspace::topology (built in Workspace::build_topologies).
 struct TopologySection {
     int nv = 0, nl = 0, nt = 0, nd = 0;
-    const int *la = nullptr, *lb = nullptr;        // link ends (cell-local vertex ids)
-    const int *t[3] = {nullptr, nullptr, nullptr}; // triangle corners
-    const int *d[4] = {nullptr, nullptr, nullptr, nullptr}; // dihedral roles a, b, c, d
+    const int *t[3] = {nullptr, nullptr, nullptr};          // triangle corners (cell-local vertex ids)
+    const int *d[4] = {nullptr, nullptr, nullptr, nullptr}; // dihedral roles a, b (= link q's ends), c, d
     const int *vlo = nullptr, *gl = nullptr, *vto = nullptr, *gt = nullptr, *vdo = nullptr, *gd = nullptr;
     KOKKOS_INLINE_FUNCTION explicit TopologySection(const int* s)
     {
@@ -207,9 +225,7 @@ struct TopologySection {
         nl = s[1];
         nt = s[2];
         nd = s[3];
-        la = s + 4;
-        lb = la + nl;
-        t[0] = lb + nl;
+        t[0] = s + 4;
         t[1] = t[0] + nt;
         t[2] = t[1] + nt;
         d[0] = t[2] + nt;
@@ -226,9 +242,9 @@ struct TopologySection {
 };
 
 /// Per-cell scratch of the force kernel, in doubles, each array structure-of-arrays with the
-/// cell's element count padded to 8 as stride: the cell's positions (3), link (6: both ends),
-/// triangle (9: corners) and dihedral (12: roles a, b, c, d) contributions, triangle areas and
-/// volumes. Sized for the largest cell.
+/// cell's element count padded to 8 as stride: link (6: both ends), triangle (9: corners) and
+/// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes, the cell's
+/// positions (3). Sized for the largest cell.
 struct ScratchLayout {
     int tf = 0, df = 0, ta = 0, tv = 0, xs = 0, total = 0;
     ScratchLayout() = default;
@@ -278,117 +294,97 @@ struct ForceKernel {
         KOKKOS_INLINE_FUNCTION double operator()(int v, int k) const { return X[k * n + v]; }
     };
 
-    /// WLC-POW links [q0, q0 + W) of the cell (eqn:sl1 in-plane term) into LF (component k of
-    /// the first vertex's force at k n + q, of the second's at (3 + k) n + q). l0: the cell's
-    /// first link's global id.
-    HEMOSCALE_FORCES_INLINE void links(int q0, const TopologySection& S, const CellX& xc, int l0, double* LF,
-                                       double& mx, double& mn) const
-    {
-        int id[W], va[W], vb[W];
-        double dx[W], dy[W], dz[W], len[W], lp[W], lmv[W], kpv[W], e[W], o[3][W];
-        const int n = block_ids(q0, S.nl, id);
-        for (int j = 0; j < W; ++j) {
-            va[j] = S.la[id[j]];
-            vb[j] = S.lb[id[j]];
-            lmv[j] = lm(l0 + id[j]);
-            kpv[j] = kp(l0 + id[j]);
-        }
-        for (int j = 0; j < W; ++j) {
-            dx[j] = xc(vb[j], 0) - xc(va[j], 0);
-            dy[j] = xc(vb[j], 1) - xc(va[j], 1);
-            dz[j] = xc(vb[j], 2) - xc(va[j], 2);
-        }
-        for (int j = 0; j < W; ++j) len[j] = std::sqrt(dx[j] * dx[j] + dy[j] * dy[j] + dz[j] * dz[j]);
-        if (M2)
-            for (int j = 0; j < W; ++j) lp[j] = len[j] * len[j];
-        else
-            for (int j = 0; j < W; ++j) lp[j] = std::pow(len[j], m);
-        for (int j = 0; j < W; ++j) {
-            // wlc_pow (forces.hpp), the tension only.
-            double xx = len[j] / lmv[j];
-            e[j] = xx;
-            xx = xx > 1.0 - 1e-9 ? 1.0 - 1e-9 : xx;
-            const double q = 1.0 - xx;
-            const double t = ks * (0.25 / (q * q) - 0.25 + xx) - kpv[j] / lp[j];
-            const double s = t / len[j];
-            o[0][j] = s * dx[j]; // force on the first vertex
-            o[1][j] = s * dy[j];
-            o[2][j] = s * dz[j];
-        }
-        const int st = pad8(S.nl);
-        for (int j = 0; j < n; ++j) {
-            if (e[j] > mx) mx = e[j];
-            if (e[j] < mn) mn = e[j];
-        }
-        if (n == W) {
-            for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < W; ++j) {
-                    LF[k * st + q0 + j] = o[k][j];
-                    LF[(3 + k) * st + q0 + j] = -o[k][j]; // on the second
-                }
-        } else {
-            for (int k = 0; k < 3; ++k)
-                for (int j = 0; j < n; ++j) {
-                    LF[k * st + q0 + j] = o[k][j];
-                    LF[(3 + k) * st + q0 + j] = -o[k][j];
-                }
-        }
-    }
-
-    /// Dihedrals [q0, q0 + W) of the cell (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into
-    /// DF (component k of role r at (3 r + k) n + q).
-    HEMOSCALE_FORCES_INLINE void dihedrals(int q0, const TopologySection& S, const CellX& xc, int d0, double* DF) const
+    /// Edges [q0, q0 + W) of the cell: the WLC-POW link (eqn:sl1 in-plane term) into LF and the
+    /// dihedral (eqn:sl1 bending, k_b [1 - cos(theta - theta0)]) into DF, one pass (dihedral q is
+    /// the hinge of link q, checked in build_topologies). LF: component k of the force on the
+    /// link's first vertex at k n + q, on its second at (3 + k) n + q; DF: role r at (3 r + k) n + q.
+    /// e0: the cell's first link (= dihedral) global id.
+    HEMOSCALE_FORCES_INLINE void edges(int q0, const TopologySection& S, const CellX& xc, int e0, double* LF,
+                                       double* DF, double& mx, double& mn) const
     {
         int id[W], v[4][W];
-        double p[4][3][W], c0[W], s0[W], o[12][W];
-        const int n = block_ids(q0, S.nd, id);
-        for (int r = 0; r < 4; ++r)
+        double p[4][3][W];
+        const int n = block_ids(q0, S.nl, id);
+        const int nr = do_dih ? 4 : 2;
+        for (int r = 0; r < nr; ++r)
             for (int j = 0; j < W; ++j) v[r][j] = S.d[r][id[j]];
-        if (uniform0)
-            for (int j = 0; j < W; ++j) {
-                c0[j] = cos0u;
-                s0[j] = sin0u;
-            }
-        else
-            for (int j = 0; j < W; ++j) {
-                c0[j] = cos0(d0 + id[j]);
-                s0[j] = sin0(d0 + id[j]);
-            }
-        for (int r = 0; r < 4; ++r)
+        for (int r = 0; r < nr; ++r)
             for (int k = 0; k < 3; ++k)
                 for (int j = 0; j < W; ++j) p[r][k][j] = xc(v[r][j], k);
-        for (int j = 0; j < W; ++j) {
-            const V3 a{p[0][0][j], p[0][1][j], p[0][2][j]}, b{p[1][0][j], p[1][1][j], p[1][2][j]},
-                cc{p[2][0][j], p[2][1][j], p[2][2][j]}, dd{p[3][0][j], p[3][1][j], p[3][2][j]};
-            const V3 ed = b - a;
-            const double el2 = dot(ed, ed), el = std::sqrt(el2);
-            const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
-            const double n1s = dot(N1, N1), n2s = dot(N2, N2);
-            const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
-            // cos and sin of theta (> 0 convex) from the normals: no atan2/sin in the hot loop,
-            // dE/dtheta = kb sin(theta - theta0) = kb (sin cos0 - cos sin0).
-            const double cth = dot(n1, n2), sth = dot(cross(n1, n2), ed) / el;
-            const double dEdth = kb * (sth * c0[j] - cth * s0[j]);
-            // Gradients of theta (the hinge formulas): c and d move along their normals,
-            // a and b share the opposite, split by where c and d project onto the edge.
-            const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
-            const double ac = dot(cc - a, ed) / el2, ad = dot(dd - a, ed) / el2;
-            const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
-            const V3 gb = (-ac) * gc + (-ad) * gd;
-            const V3 g[4] = {ga, gb, gc, gd};
-            for (int r = 0; r < 4; ++r) {
-                o[3 * r + 0][j] = -dEdth * g[r].x;
-                o[3 * r + 1][j] = -dEdth * g[r].y;
-                o[3 * r + 2][j] = -dEdth * g[r].z;
+        const int st = pad8(S.nl);
+        if (do_links) {
+            double dx[W], dy[W], dz[W], len[W], lp[W], lmv[W], kpv[W], e[W], o[3][W];
+            for (int j = 0; j < W; ++j) {
+                lmv[j] = lm(e0 + id[j]);
+                kpv[j] = kp(e0 + id[j]);
             }
+            for (int j = 0; j < W; ++j) {
+                dx[j] = p[1][0][j] - p[0][0][j];
+                dy[j] = p[1][1][j] - p[0][1][j];
+                dz[j] = p[1][2][j] - p[0][2][j];
+                len[j] = std::sqrt(dx[j] * dx[j] + dy[j] * dy[j] + dz[j] * dz[j]);
+            }
+            if (M2)
+                for (int j = 0; j < W; ++j) lp[j] = len[j] * len[j];
+            else
+                for (int j = 0; j < W; ++j) lp[j] = std::pow(len[j], m);
+            for (int j = 0; j < W; ++j) {
+                // wlc_pow (forces.hpp), the tension only.
+                double xx = len[j] / lmv[j];
+                e[j] = xx;
+                xx = xx > 1.0 - 1e-9 ? 1.0 - 1e-9 : xx;
+                const double q = 1.0 - xx;
+                const double t = ks * (0.25 / (q * q) - 0.25 + xx) - kpv[j] / lp[j];
+                const double s = t / len[j];
+                o[0][j] = s * dx[j]; // force on the first vertex
+                o[1][j] = s * dy[j];
+                o[2][j] = s * dz[j];
+            }
+            for (int j = 0; j < n; ++j) {
+                if (e[j] > mx) mx = e[j];
+                if (e[j] < mn) mn = e[j];
+            }
+            store_rows(LF, st, q0, o, n);
+            store_rows(LF + 3 * st, st, q0, o, n, -1.0); // on the second: -f exactly
         }
-        const int st = pad8(S.nd);
-        if (n == W) {
-            for (int k = 0; k < 12; ++k)
-                for (int j = 0; j < W; ++j) DF[k * st + q0 + j] = o[k][j];
-        } else {
-            for (int k = 0; k < 12; ++k)
-                for (int j = 0; j < n; ++j) DF[k * st + q0 + j] = o[k][j];
+        if (do_dih) {
+            double c0[W], s0[W], o[12][W];
+            if (uniform0)
+                for (int j = 0; j < W; ++j) {
+                    c0[j] = cos0u;
+                    s0[j] = sin0u;
+                }
+            else
+                for (int j = 0; j < W; ++j) {
+                    c0[j] = cos0(e0 + id[j]);
+                    s0[j] = sin0(e0 + id[j]);
+                }
+            for (int j = 0; j < W; ++j) {
+                const V3 a{p[0][0][j], p[0][1][j], p[0][2][j]}, b{p[1][0][j], p[1][1][j], p[1][2][j]},
+                    cc{p[2][0][j], p[2][1][j], p[2][2][j]}, dd{p[3][0][j], p[3][1][j], p[3][2][j]};
+                const V3 ed = b - a;
+                const double el2 = dot(ed, ed), el = std::sqrt(el2);
+                const V3 N1 = cross(ed, cc - a), N2 = cross(a - b, dd - b);
+                const double n1s = dot(N1, N1), n2s = dot(N2, N2);
+                const V3 n1 = (1.0 / std::sqrt(n1s)) * N1, n2 = (1.0 / std::sqrt(n2s)) * N2;
+                // cos and sin of theta (> 0 convex) from the normals: no atan2/sin in the hot loop,
+                // dE/dtheta = kb sin(theta - theta0) = kb (sin cos0 - cos sin0).
+                const double cth = dot(n1, n2), sth = dot(cross(n1, n2), ed) / el;
+                const double dEdth = kb * (sth * c0[j] - cth * s0[j]);
+                // Gradients of theta (the hinge formulas): c and d move along their normals,
+                // a and b share the opposite, split by where c and d project onto the edge.
+                const V3 gc = (-el / n1s) * N1, gd = (-el / n2s) * N2;
+                const double ac = dot(cc - a, ed) / el2, ad = dot(dd - a, ed) / el2;
+                const V3 ga = (-(1.0 - ac)) * gc + (-(1.0 - ad)) * gd;
+                const V3 gb = (-ac) * gc + (-ad) * gd;
+                const V3 g[4] = {ga, gb, gc, gd};
+                for (int r = 0; r < 4; ++r) {
+                    o[3 * r + 0][j] = -dEdth * g[r].x;
+                    o[3 * r + 1][j] = -dEdth * g[r].y;
+                    o[3 * r + 2][j] = -dEdth * g[r].z;
+                }
+            }
+            store_rows(DF, st, q0, o, n);
         }
     }
 
@@ -398,7 +394,7 @@ struct ForceKernel {
                                                    double* TA, double* TV) const
     {
         int id[W], v[3][W];
-        double p[3][3][W], oa[W], ov[W];
+        double p[3][3][W], oa[1][W], ov[1][W];
         const int n = block_ids(q0, S.nt, id);
         for (int c = 0; c < 3; ++c)
             for (int j = 0; j < W; ++j) v[c][j] = S.t[c][id[j]];
@@ -409,17 +405,16 @@ struct ForceKernel {
             const V3 p0 = V3{p[0][0][j], p[0][1][j], p[0][2][j]} - r, p1 = V3{p[1][0][j], p[1][1][j], p[1][2][j]} - r,
                      p2 = V3{p[2][0][j], p[2][1][j], p[2][2][j]} - r;
             const V3 nn = cross(p1 - p0, p2 - p0);
-            oa[j] = 0.5 * std::sqrt(dot(nn, nn));
-            ov[j] = dot(p0, cross(p1, p2)) / 6.0;
+            oa[0][j] = 0.5 * std::sqrt(dot(nn, nn));
+            ov[0][j] = dot(p0, cross(p1, p2)) / 6.0;
         }
-        for (int j = 0; j < n; ++j) {
-            TA[q0 + j] = oa[j];
-            TV[q0 + j] = ov[j];
-        }
+        store_rows(TA, 0, q0, oa, n);
+        store_rows(TV, 0, q0, ov, n);
     }
 
     /// Triangle forces [q0, q0 + W) of cell ci into TF (component k of corner c at (3 c + k) n + q):
-    /// -(dE/dA_j dA_j/dx_c + dE/dV dV_j/dx_c) (eqn:sl1 area and volume terms).
+    /// -(dE/dA_j dA_j/dx_c + dE/dV dV_j/dx_c) (eqn:sl1 area and volume terms). The positions are
+    /// loaded again (cheaper than keeping 18 gradients per triangle from the geometry pass).
     HEMOSCALE_FORCES_INLINE void triangle_forces(int q0, const TopologySection& S, const CellX& xc, int t0, int ci,
                                                  const V3& r, const double* TA, double* TF) const
     {
@@ -445,58 +440,41 @@ struct ForceKernel {
             const V3 nh = (1.0 / std::sqrt(dot(nn, nn))) * nn;
             // dE/dA_j and dE/dV (area: global + local; volume: global).
             const double cA = cAg + kd * (tav[j] - a0v[j]) / a0v[j];
-            for (int k = 0; k < 3; ++k) {
-                const V3& pj = q[(k + 1) % 3];
-                const V3& pl = q[(k + 2) % 3];
-                const V3 dA = 0.5 * cross(nh, pl - pj);            // dA_j/dx_k
-                const V3 dV = (1.0 / 6.0) * cross(pj - r, pl - r); // dV_j/dx_k
-                o[3 * k + 0][j] = -cA * dA.x - cV * dV.x;
-                o[3 * k + 1][j] = -cA * dA.y - cV * dV.y;
-                o[3 * k + 2][j] = -cA * dA.z - cV * dV.z;
+            for (int c = 0; c < 3; ++c) {
+                const V3& pj = q[(c + 1) % 3];
+                const V3& pl = q[(c + 2) % 3];
+                const V3 dA = 0.5 * cross(nh, pl - pj);            // dA_j/dx_c
+                const V3 dV = (1.0 / 6.0) * cross(pj - r, pl - r); // dV_j/dx_c
+                o[3 * c + 0][j] = -cA * dA.x - cV * dV.x;
+                o[3 * c + 1][j] = -cA * dA.y - cV * dV.y;
+                o[3 * c + 2][j] = -cA * dA.z - cV * dV.z;
             }
         }
-        const int st = pad8(S.nt);
-        if (n == W) {
-            for (int k = 0; k < 9; ++k)
-                for (int j = 0; j < W; ++j) TF[k * st + q0 + j] = o[k][j];
-        } else {
-            for (int k = 0; k < 9; ++k)
-                for (int j = 0; j < n; ++j) TF[k * st + q0 + j] = o[k][j];
-        }
+        store_rows(TF, pad8(S.nt), q0, o, n);
     }
 
     /// (4) Local vertex v (global i) sums f_ext, its links, triangles and dihedrals, each in
-    /// incidence-list order.
-    HEMOSCALE_FORCES_INLINE void gather(int v, int i, const TopologySection& S, const double* LF, const double* TF,
-                                        const double* DF) const
+    /// incidence-list order: s = (f_ext + links) + triangles + dihedrals, one term per pass over the
+    /// cell's vertices (partial sums through f, the same additions in the same order), so that
+    /// the dependent additions of many vertices overlap.
+    HEMOSCALE_FORCES_INLINE void gather_term(int v, int i, const int* off, const int* list, const double* F, int st,
+                                             bool first) const
     {
-        double s0 = has_ext ? f_ext(i, 0) : 0.0, s1 = has_ext ? f_ext(i, 1) : 0.0, s2 = has_ext ? f_ext(i, 2) : 0.0;
-        if (do_links) {
-            const int st = pad8(S.nl);
-            for (int k = S.vlo[v]; k < S.vlo[v + 1]; ++k) {
-                const double* q = LF + S.gl[k];
-                s0 += q[0];
-                s1 += q[st];
-                s2 += q[2 * st];
-            }
+        double s0, s1, s2;
+        if (first) {
+            s0 = has_ext ? f_ext(i, 0) : 0.0;
+            s1 = has_ext ? f_ext(i, 1) : 0.0;
+            s2 = has_ext ? f_ext(i, 2) : 0.0;
+        } else {
+            s0 = f(i, 0);
+            s1 = f(i, 1);
+            s2 = f(i, 2);
         }
-        if (do_tri) {
-            const int st = pad8(S.nt);
-            for (int k = S.vto[v]; k < S.vto[v + 1]; ++k) {
-                const double* q = TF + S.gt[k];
-                s0 += q[0];
-                s1 += q[st];
-                s2 += q[2 * st];
-            }
-        }
-        if (do_dih) {
-            const int st = pad8(S.nd);
-            for (int k = S.vdo[v]; k < S.vdo[v + 1]; ++k) {
-                const double* q = DF + S.gd[k];
-                s0 += q[0];
-                s1 += q[st];
-                s2 += q[2 * st];
-            }
+        for (int k = off[v]; k < off[v + 1]; ++k) {
+            const double* q = F + list[k];
+            s0 += q[0];
+            s1 += q[st];
+            s2 += q[2 * st];
         }
         f(i, 0) = s0;
         f(i, 1) = s1;
@@ -518,19 +496,14 @@ struct ForceKernel {
         team.team_barrier();
         const V3 r{xc(0, 0), xc(0, 1), xc(0, 2)}; // volume origin: the cell's first vertex
         // (1) Elements in blocks of W; each thread takes a contiguous run of blocks.
-        if (do_links) {
-            const int l0 = clo(ci);
+        if (do_links || do_dih) {
+            const int e0 = clo(ci);
             double mx = mm.max_val, mn = mm.min_val;
             Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nl + W - 1) / W),
-                                 [&](const int b) { links(W * b, S, xc, l0, LF, mx, mn); });
+                                 [&](const int b) { edges(W * b, S, xc, e0, LF, DF, mx, mn); });
             // Min and max are exact in any order: the extensions do not depend on the threads.
             mm.max_val = mx;
             mm.min_val = mn;
-        }
-        if (do_dih) {
-            const int d0 = cdo(ci);
-            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, (S.nd + W - 1) / W),
-                                 [&](const int b) { dihedrals(W * b, S, xc, d0, DF); });
         }
         if (do_tri) {
             const int t0 = cto(ci);
@@ -553,8 +526,25 @@ struct ForceKernel {
                                  [&](const int b) { triangle_forces(W * b, S, xc, t0, ci, r, TA, TF); });
         }
         team.team_barrier();
-        // (4) Gather.
-        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv), [&](const int v) { gather(v, v0 + v, S, LF, TF, DF); });
+        // (4) Gather (without any term: f = f_ext or 0).
+        const int no_entries[2] = {0, 0};
+        const bool t1 = do_links, t2 = do_tri, t3 = do_dih;
+        Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv), [&](const int v) {
+            if (t1)
+                gather_term(v, v0 + v, S.vlo, S.gl, LF, pad8(S.nl), true);
+            else if (t2)
+                gather_term(v, v0 + v, S.vto, S.gt, TF, pad8(S.nt), true);
+            else if (t3)
+                gather_term(v, v0 + v, S.vdo, S.gd, DF, pad8(S.nd), true);
+            else
+                gather_term(0, v0 + v, no_entries, no_entries, LF, 0, true);
+        });
+        if (t1 && t2)
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv),
+                                 [&](const int v) { gather_term(v, v0 + v, S.vto, S.gt, TF, pad8(S.nt), false); });
+        if ((t1 || t2) && t3)
+            Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv),
+                                 [&](const int v) { gather_term(v, v0 + v, S.vdo, S.gd, DF, pad8(S.nd), false); });
         team.team_barrier(); // the scratch is the next cell's
     }
 };
