@@ -4,7 +4,10 @@
  *  structure, the second moved and rotated), the force equals a central finite difference of the
  *  energy to 1e-6 relative; internal forces have zero net force and torque per cell to round-off;
  *  the reference mesh is stress-free in-plane; forces are bitwise identical between the default
- *  (OpenMP) execution space and Serial, and between repeated runs.
+ *  (OpenMP) execution space and Serial, and between repeated runs. The force kernel (one team of
+ *  threads per cell, connectivity shared by the cells of one mesh): on a scene of three cells of
+ *  two different meshes, the gradient check holds, the forces are bitwise the same with 1 and 2
+ *  threads per cell and in Serial, and an external force is added to the internal one.
  */
 #include "modules/membrane_sl/forces.hpp"
 #include "modules/membrane_sl/model.hpp"
@@ -13,6 +16,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -170,4 +174,72 @@ TEST(MembraneForces, BitwiseAcrossExecutionSpacesAndRuns)
     GTEST_SKIP() << "needs Kokkos with Serial and OpenMP";
 #endif
     EXPECT_EQ(std::memcmp(f1.data(), f2.data(), sizeof(double) * 3 * st.cells.nv), 0) << "repeat";
+}
+
+TEST(MembraneForces, MixedMeshesTeamSizesAndExternalForce)
+{
+    // Cells of 162, 613 and 162 vertices: two connectivity sections, the third cell sharing the
+    // first's; per-cell scratch sized for the largest cell.
+    GeneratorOptions o;
+    std::vector<TriMesh> ms;
+    for (int n : {162, 613, 162}) {
+        o.vertices = n;
+        TriMesh m = generate_rbc(o);
+        for (auto& p : m.x) p = {(p[0] + 10.0 * ms.size()) * 1e-6, p[1] * 1e-6, p[2] * 1e-6};
+        ms.push_back(m);
+    }
+    Scene st{build_cells(ms), {}, Positions("x", 0)};
+    st.x = Positions("x", st.cells.nv);
+    positions_from_meshes(ms, st.x);
+    Scene ref = make(162, 0.0, 1); // moduli of a 162-vertex scene
+    st.mod = ref.mod;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int i = 0; i < st.cells.nv; ++i)
+        for (int k = 0; k < 3; ++k) st.x(i, k) += 0.08 * st.cells.mean_l0 * u(rng);
+
+    Workspace w(st.cells, st.mod);
+    EXPECT_EQ(w.topologies, 2);
+    // Central differences as in EachTermIsTheGradientOfItsEnergy (same tolerance and reason).
+    const double e = fd_error(st, AllTerms, 90);
+    std::printf("[ measured ] 162 + 613 + 162 vertices, all terms: max |F_fd - F| / max |F| = %.2e\n", e);
+    EXPECT_LT(e, 1e-6);
+
+    const int n = st.cells.nv;
+    Positions f1("f1", n), f2("f2", n), fs("fs", n), fe("fe", n), ext("ext", n);
+    w.team_size = 1;
+    const ForceStats s1 = compute_forces(st.cells, st.mod, w, AllTerms, st.x, f1);
+    w.team_size = 2;
+    const ForceStats s2 = compute_forces(st.cells, st.mod, w, AllTerms, st.x, f2);
+    std::printf("[ measured ] threads per cell 1 and %d (of %d)\n", std::min(2, ExecSpace::concurrency()),
+                ExecSpace::concurrency());
+    EXPECT_EQ(std::memcmp(f1.data(), f2.data(), sizeof(double) * 3 * n), 0) << "1 vs 2 threads per cell";
+    EXPECT_EQ(s1.max_extension, s2.max_extension);
+    EXPECT_EQ(s1.min_extension, s2.min_extension);
+    EXPECT_GT(s1.max_extension, 0.0);
+#if defined(KOKKOS_ENABLE_SERIAL) && defined(KOKKOS_ENABLE_OPENMP)
+    compute_forces(st.cells, st.mod, w, AllTerms, st.x, fs, Positions(), Kokkos::Serial());
+    EXPECT_EQ(std::memcmp(f1.data(), fs.data(), sizeof(double) * 3 * n), 0) << "OpenMP vs Serial";
+#endif
+    if (ExecSpace::concurrency() < 2) std::printf("[ note     ] one thread: the 2-threads-per-cell run used 1\n");
+
+    // f = f_ext + internal: the difference is f_ext to round-off of the internal sum.
+    double fmax = 0.0;
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) {
+            ext(i, k) = 1e-12 * std::sin(0.3 * i + k);
+            fmax = std::max(fmax, std::abs(f1(i, k)));
+        }
+    w.team_size = 0;
+    compute_forces(st.cells, st.mod, w, AllTerms, st.x, fe, ext);
+    double err = 0.0;
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) err = std::max(err, std::abs(fe(i, k) - f1(i, k) - ext(i, k)));
+    // ~40 contributions per vertex of magnitude <= fmax: round-off ~1e-14 fmax.
+    EXPECT_LT(err, 1e-13 * (fmax + 1e-12));
+    // Negative control: the external force is not ignored.
+    double dmax = 0.0;
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < 3; ++k) dmax = std::max(dmax, std::abs(fe(i, k) - f1(i, k)));
+    EXPECT_GT(dmax, 0.5e-12);
 }
