@@ -32,6 +32,45 @@ KOKKOS_INLINE_FUNCTION V3 load(const View& x, int i) { return {x(i, 0), x(i, 1),
 namespace {
 /// n rounded up to a multiple of 8 (64-byte sections in the force kernel's scratch).
 KOKKOS_INLINE_FUNCTION int pad8(int n) { return (n + 7) / 8 * 8; }
+
+/// Per-cell scratch of the force kernel, in doubles, each array structure-of-arrays with the
+/// cell's element count padded to 8 as stride: link (6: both ends), triangle (9: corners) and
+/// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes, the cell's
+/// positions (3). Sized for the largest cell.
+struct ScratchLayout {
+    int tf = 0, df = 0, ta = 0, tv = 0, xs = 0, total = 0;
+    ScratchLayout() = default;
+    explicit ScratchLayout(const Cells& c)
+    {
+        int mv = 0, ml = 0, mt = 0, md = 0;
+        for (int ci = 0; ci < c.ncells; ++ci) {
+            mv = std::max(mv, c.vert_off[ci + 1] - c.vert_off[ci]);
+            ml = std::max(ml, c.link_off[ci + 1] - c.link_off[ci]);
+            mt = std::max(mt, c.tri_off[ci + 1] - c.tri_off[ci]);
+            md = std::max(md, c.dih_off[ci + 1] - c.dih_off[ci]);
+        }
+        tf = 6 * pad8(ml);
+        df = tf + 9 * pad8(mt);
+        ta = df + 12 * pad8(md);
+        tv = ta + pad8(mt);
+        xs = tv + pad8(mt);
+        total = xs + 3 * pad8(mv);
+    }
+};
+
+/// Refuses cells whose force-kernel scratch exceeds what a team may have on a device (on the host
+/// the scratch is ordinary memory of any size: 0.4 MB at 613 vertices, 79 doubles per vertex).
+template <class Exec>
+void check_scratch(const ScratchLayout& sl)
+{
+    if (Kokkos::SpaceAccessibility<Kokkos::HostSpace, typename Exec::memory_space>::accessible) return;
+    const std::size_t bytes = sizeof(double) * std::size_t(sl.total);
+    const std::size_t max = std::size_t(Kokkos::TeamPolicy<Exec>::scratch_size_max(1));
+    if (bytes > max)
+        throw Error("membrane_sl: the largest cell needs " + std::to_string(bytes >> 20) +
+                    " MB of force-kernel scratch, more than the " + std::to_string(max >> 20) +
+                    " MB a team may have; use meshes of at most about 30 000 vertices (79 doubles per vertex)");
+}
 } // namespace
 
 void Workspace::build_topologies(const Cells& c)
@@ -115,6 +154,7 @@ Workspace::Workspace(const Cells& c, const Moduli& mod, Positions x_ref)
       sin_theta0("membrane_sl::sin_theta0", c.nd)
 {
     build_topologies(c);
+    check_scratch<ExecSpace>(ScratchLayout(c));
     if (mod.theta0_reference) {
         if (x_ref.extent(0) != std::size_t(c.nv)) throw Error("membrane_sl: stress-free bending needs the reference positions");
         Moduli m0 = mod;
@@ -238,31 +278,6 @@ struct TopologySection {
         gt = vto + nv + 1;
         vdo = gt + vto[nv];
         gd = vdo + nv + 1;
-    }
-};
-
-/// Per-cell scratch of the force kernel, in doubles, each array structure-of-arrays with the
-/// cell's element count padded to 8 as stride: link (6: both ends), triangle (9: corners) and
-/// dihedral (12: roles a, b, c, d) contributions, triangle areas and volumes, the cell's
-/// positions (3). Sized for the largest cell.
-struct ScratchLayout {
-    int tf = 0, df = 0, ta = 0, tv = 0, xs = 0, total = 0;
-    ScratchLayout() = default;
-    explicit ScratchLayout(const Cells& c)
-    {
-        int mv = 0, ml = 0, mt = 0, md = 0;
-        for (int ci = 0; ci < c.ncells; ++ci) {
-            mv = std::max(mv, c.vert_off[ci + 1] - c.vert_off[ci]);
-            ml = std::max(ml, c.link_off[ci + 1] - c.link_off[ci]);
-            mt = std::max(mt, c.tri_off[ci + 1] - c.tri_off[ci]);
-            md = std::max(md, c.dih_off[ci + 1] - c.dih_off[ci]);
-        }
-        tf = 6 * pad8(ml);
-        df = tf + 9 * pad8(mt);
-        ta = df + 12 * pad8(md);
-        tv = ta + pad8(mt);
-        xs = tv + pad8(mt);
-        total = xs + 3 * pad8(mv);
     }
 };
 
@@ -603,7 +618,9 @@ ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, uns
     k.do_tri = terms & (AreaGlobal | AreaLocal | Volume);
     k.has_ext = f_ext.extent(0) > 0;
     Kokkos::TeamPolicy<Exec> policy(exec, c.ncells, threads_per_cell(c, w, exec));
-    policy.set_scratch_size(1, Kokkos::PerTeam(sizeof(double) * k.sl.total));
+    check_scratch<Exec>(k.sl);
+    const std::size_t bytes = sizeof(double) * std::size_t(k.sl.total);
+    policy.set_scratch_size(1, Kokkos::PerTeam(bytes));
     Kokkos::MinMaxScalar<double> ext;
     Kokkos::parallel_reduce("membrane_sl::forces", policy, k, Kokkos::MinMax<double>(ext));
     ForceStats stats;
