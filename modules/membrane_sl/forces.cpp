@@ -217,10 +217,12 @@ void cell_area_volume(const Cells& c, Workspace& w, Positions x, const Exec& exe
 namespace {
 
 /// Lanes per block: each element pass works on W elements at a time in local arrays, in straight
-/// loops that the compiler turns into SIMD (8 doubles: one AVX-512 register). Every element goes
-/// through the same lane code (a short last block repeats its last element and stores only the
-/// valid lanes), so an element's result does not depend on the block or the thread it falls in.
-constexpr int W = 8;
+/// loops that the compiler turns into SIMD (16 doubles: two AVX-512 registers per quantity, whose
+/// independent divisions and square roots overlap; measured 10-15 % faster than 8, 32 slower).
+/// Every element goes through the same lane code (a short last block repeats its last element and
+/// stores only the valid lanes), so an element's result does not depend on the block or the
+/// thread it falls in.
+constexpr int W = 16;
 
 KOKKOS_INLINE_FUNCTION int imin(int a, int b) { return a < b ? a : b; }
 
