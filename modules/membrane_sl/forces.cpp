@@ -543,7 +543,9 @@ struct ForceKernel {
                                  [&](const int b) { triangle_forces(W * b, S, xc, t0, ci, r, TA, TF); });
         }
         team.team_barrier();
-        // (4) Gather (without any term: f = f_ext or 0).
+        // (4) Gather (without any term: f = f_ext or 0). The passes split the vertices over the
+        // team identically (contiguous ranges), so each f(i) is carried on by the thread that
+        // wrote it: no barrier between them.
         const int no_entries[2] = {0, 0};
         const bool t1 = do_links, t2 = do_tri, t3 = do_dih;
         Kokkos::parallel_for(Kokkos::TeamThreadRange(team, S.nv), [&](const int v) {

@@ -11,7 +11,7 @@
 /// gathers its contributions in the fixed order of its incidence lists (cells.hpp). No atomics,
 /// no scatter: the result is bitwise the same for any thread count or execution space.
 /// compute_forces runs as one kernel with a team of threads per cell (element passes, the cell's
-/// area and volume, triangle forces, gather; docs/membrane.md, "Performance").
+/// area and volume, triangle forces, gather; docs/membrane.md, "Force evaluations per second").
 #pragma once
 #include "cells.hpp"
 
