@@ -1,5 +1,6 @@
 // hemoscale — drivers/bench_membrane.cpp
-// `hemoscale bench membrane`: membrane force evaluations per second (all terms, gathered; not a test):
+// `hemoscale bench membrane`: membrane force evaluations per second (all terms, gathered; not a test),
+// with the process's CPU time per evaluation beside the wall time (best of 5 timings each):
 //   hemoscale bench membrane [cells = 100] [vertices = 613] [evaluations = 200] [--threads n]
 // Without --threads: rounds of 1 then 2 threads (child processes `hemoscale bench membrane ...
 // --threads n`, one after the other), the 2-over-1 speed-up of each round and the load average, so
@@ -23,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
 #include <unistd.h>
 
 namespace hemoscale {
@@ -108,17 +110,28 @@ int run_bench_membrane(const std::vector<std::string>& pos)
     const char* t = std::getenv("HEMOSCALE_BENCH_TERMS"); // bit mask of forces.hpp's Term, for profiling
     const unsigned terms = t ? unsigned(std::atoi(t)) : AllTerms;
     for (int i = 0; i < 10; ++i) compute_forces(cells, mod, w, terms, x, f); // warm-up
-    double best = 1e300;
+    // Wall time (the figure) and the process's CPU time (all threads) of each timing: on a shared
+    // machine a CPU time near threads x wall says the threads ran, far above it that they spun at
+    // barriers, far below that they waited for a core.
+    auto cpu_now = [] {
+        timespec ts;
+        clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+        return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+    };
+    double best = 1e300, best_cpu = 1e300;
     for (int rep = 0; rep < 5; ++rep) {
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cpu_now();
         for (int i = 0; i < evals; ++i) compute_forces(cells, mod, w, terms, x, f);
         best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        best_cpu = std::min(best_cpu, cpu_now() - c0);
     }
     const double per = best / evals;
     std::printf("membrane force evaluations: %d cells x %d vertices (%d vertices, %d links, %d triangles), %d threads "
-                "(%s): %.3f ms per evaluation, %.1f evaluations/s, %.2f M vertex-evaluations/s\n",
+                "(%s): %.3f ms per evaluation, %.1f evaluations/s, %.2f M vertex-evaluations/s (CPU %.3f ms per "
+                "evaluation, all threads)\n",
                 ncells, nv, cells.nv, cells.nl, cells.nt, Environment::threads(), Environment::backend().c_str(),
-                per * 1e3, 1.0 / per, cells.nv / per * 1e-6);
+                per * 1e3, 1.0 / per, cells.nv / per * 1e-6, best_cpu / evals * 1e3);
     return 0;
 }
 
