@@ -242,4 +242,10 @@ TEST(MembraneForces, MixedMeshesTeamSizesAndExternalForce)
     for (int i = 0; i < n; ++i)
         for (int k = 0; k < 3; ++k) dmax = std::max(dmax, std::abs(fe(i, k) - f1(i, k)));
     EXPECT_GT(dmax, 0.5e-12);
+
+    // The POW exponent m != 2 (the kernel's std::pow path): still the gradient of the energy.
+    st.mod.m = 3.0;
+    const double e3 = fd_error(st, InPlane, 60);
+    std::printf("[ measured ] POW exponent m = 3, in-plane: max |F_fd - F| / max |F| = %.2e\n", e3);
+    EXPECT_LT(e3, 1e-6);
 }
