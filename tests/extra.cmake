@@ -7,7 +7,8 @@ set(test_env "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;O
 set(deck_bitwise_tube ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_tube.yaml)
 set(deck_bitwise_box ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_box.yaml)
 set(deck_membrane_bitwise ${PROJECT_SOURCE_DIR}/inputs/membrane_bitwise.yaml)
-foreach(scene bitwise_tube bitwise_box membrane_bitwise)
+set(deck_bitwise_cells ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_cells.yaml)
+foreach(scene bitwise_tube bitwise_box membrane_bitwise bitwise_cells)
   set(deck ${deck_${scene}})
   add_test(NAME ${scene}_threads_1_vs_2
            COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck} ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t
@@ -139,7 +140,7 @@ set_tests_properties(test_relaxed_shape test_stretching test_stretching_modulus 
   test_default_tube_diameters PROPERTIES PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;ASAN_OPTIONS=detect_leaks=0")
 # Fluid-membrane link tests (issue 14): about 10-40 s each on 2 idle cores.
-set_tests_properties(test_link_search test_link_momentum test_sheet_couette test_sheet_poiseuille PROPERTIES TIMEOUT 120)
+set_tests_properties(test_link_search test_link_momentum test_sheet_couette test_sheet_poiseuille test_coupled_cells PROPERTIES TIMEOUT 180)
 
 # Every bad command-line value (steps, threads, --set form, restart path, bench options) is refused
 # with its bound and how to fix it; good values run (issue 13).

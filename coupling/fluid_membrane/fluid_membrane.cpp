@@ -217,7 +217,7 @@ void FluidMembrane::run(Phase phase, const StepInfo& step)
         return;
     }
     if (phase == Phase::Interpolate) gather();
-    if (phase == Phase::Correct) correct();
+    if (phase == Phase::Correct && correction_) correct();
 }
 
 void FluidMembrane::wrap_positions()
@@ -295,6 +295,7 @@ void FluidMembrane::gather()
     const bool gal = galilean_;
     const bool implicit = implicit_;
     const bool interp = interpolated_;
+    const bool sub = subtract_p0_;
     const auto qd = links_.qd;
     int bad = 0;
     Kokkos::parallel_reduce(
@@ -307,8 +308,8 @@ void FluidMembrane::gather()
             // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
             // on different triangles, a spurious squeeze of the absolute pressure. Both directed
             // links of every crossed link are in the set, so these terms cancel in any total.
-            double mom[3] = {m(l, 0) - 2.0 * d3q19::w[d] * c[0], m(l, 1) - 2.0 * d3q19::w[d] * c[1],
-                             m(l, 2) - 2.0 * d3q19::w[d] * c[2]};
+            const double p0 = sub ? 2.0 * d3q19::w[d] : 0.0;
+            double mom[3] = {m(l, 0) - p0 * c[0], m(l, 1) - p0 * c[1], m(l, 2) - p0 * c[2]};
             if (gal) {
                 // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
                 const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);

@@ -78,6 +78,13 @@ public:
     /// Phase Correct (ald, implicit drag): the wall velocity of every link from the vertex
     /// velocities just integrated (LinkSet::uw_new), for the fluid's Gauss-Seidel correction.
     void correct();
+    /// Negative controls of the tests: skip the Gauss-Seidel correction (the membrane still takes
+    /// the drag implicitly), keep the reference pressure in the vertex forces.
+    void set_test_options(bool correction, bool subtract_reference_pressure)
+    {
+        correction_ = correction;
+        subtract_p0_ = subtract_reference_pressure;
+    }
 
 private:
     void refresh_inside();
@@ -89,6 +96,7 @@ private:
     std::string membrane_, fluid_;
     Method method_ = Method::Ald;
     bool interpolated_ = false, galilean_ = false, implicit_ = true;
+    bool correction_ = true, subtract_p0_ = true;
     double ratio_ = 1.0;
     MapKernel kernel_ = MapKernel::peskin4;
     SurfaceMesh* mesh_ = nullptr;

@@ -1,0 +1,17 @@
+# Bitwise 1 vs 2 threads and 1 vs 2 ranks of the fluid-membrane coupling (issue 14): a perturbed
+# spherical capsule in shear at a generic position, link bounce-back with the implicit drag and the
+# Gauss-Seidel correction, every link set rebuilt per step.
+scene: {name: bitwise_cells}
+domain: {shape: channel, length: 12 um, height: 12 um, width: 12 um, dx: 0.5 um}
+time: {steps: 60}
+modules:
+  fluid:
+    type: fluid_lbm
+    walls: {top_velocity: 0.06 m/s, bottom_velocity: -0.06 m/s}
+  cells:
+    type: membrane_sl
+    mesh: {shape: sphere, radius: 2.5 um, vertices: 162, perturbation: 0.2}
+    cells: {centres: [6.1, 0.1, 6.2]}
+    shear_modulus: 720 uN/m
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid}
+output: {snapshots: 0, series: 0, checkpoints: 0}
