@@ -7,11 +7,11 @@ time: {steps: 60}
 modules:
   fluid:
     type: fluid_lbm
-    walls: {top_velocity: 0.06 m/s, bottom_velocity: -0.06 m/s}
+    walls: {top_velocity: 0.06 m/s, bottom_velocity: -0.03 m/s}   # net flow: the flow rate is not a cancellation
   cells:
     type: membrane_sl
     mesh: {shape: sphere, radius: 2.5 um, vertices: 162, perturbation: 0.2}
     cells: {centres: [6.1, 0.1, 6.2]}
     shear_modulus: 720 uN/m
   coupling: {type: fluid_membrane, membrane: cells, fluid: fluid}
-output: {snapshots: 0, series: 0, checkpoints: 0}
+output: {snapshots: 0, series: 6, checkpoints: 0}
