@@ -180,3 +180,9 @@ endif()
 if(TARGET test_lattice_map)
   hemoscale_add_test(test_lattice_map SOURCES unit/core/test_lattice_map.cpp LABELS unit RANKS 2 THREADS 1 TIMEOUT 120)
 endif()
+
+# Fluid-membrane coupling: checkpoint and restart of a coupled run, bitwise (issue 14).
+add_test(NAME restart_cells_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells "${mpi_launch}")
+set_tests_properties(restart_cells_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")

@@ -523,6 +523,7 @@ void FluidLBM::write_checkpoint(CheckpointWriter& w)
     // Populations of the owned nodes in the AA layout of the current parity (the step count says
     // which), global shape [Q][nz][ny][nx], so a checkpoint restarts on any number of ranks.
     const auto n = lattice_->n(), ng = domain_.nodes();
+    lattice_->flush_pending_to_owners(); // surface links' values bound for a neighbour's slots
     const auto block = lattice_->pack_state();
     w.attribute(name(), "steps", double(lattice_->steps()));
     w.attribute(name(), "links_ready", lattice_->links_ready() ? 1.0 : 0.0);

@@ -166,6 +166,10 @@ public:
     /// the next one. Changes the reflected populations, the momentum and the interpolation's mass
     /// correction by exactly the difference to a bounce-back with uw_new; sets uw = uw_new.
     void correct_surface_links();
+    /// Pending surface values (after an even step on several ranks: destinations on x-ghost planes)
+    /// written into the owning neighbour's slots, so that the owned populations alone are the state
+    /// a single rank would hold (for checkpoints). Collective; the pending list stays in force.
+    void flush_pending_to_owners();
 private:
 
     void check_viscosity(const Collision& c); ///< the ratios against tau_bounds when the version changed

@@ -246,6 +246,31 @@ void AALattice::correct_surface_links()
     }
 }
 
+void AALattice::flush_pending_to_owners()
+{
+    if (decomp_.size() == 1) return;
+    // Records (q, j, k, value) of each pending destination, by the ghost plane it lies on: the left
+    // ghost (padded i = 0) is the left neighbour's last owned plane, the right ghost its right
+    // neighbour's first one. On one rank the same write goes straight into the owned slot.
+    std::vector<double> to_left, to_right, from_left, from_right;
+    const bool live = pending_step_ == steps_ && pending_dst_.extent(0) > 0;
+    const long P = padded_;
+    for (long t = 0; live && t < long(pending_dst_.extent(0)); ++t) {
+        const long d = pending_dst_(t), q = d / P, x = d % P;
+        const long ii = x % px_, jj = (x / px_) % py_, kk = x / (px_ * py_);
+        auto& out = ii == 0 ? to_left : to_right;
+        out.insert(out.end(), {double(q), double(jj), double(kk), pending_val_(t)});
+    }
+    decomp_.exchange(to_left, to_right, from_left, from_right);
+    // What the right neighbour sent lies on my last owned plane, the left neighbour's on my first.
+    for (std::size_t r = 0; r + 3 < from_right.size(); r += 4)
+        f_(long(from_right[r]) * P + (n_[0] + px_ * (long(from_right[r + 1]) + py_ * long(from_right[r + 2])))) =
+            from_right[r + 3];
+    for (std::size_t r = 0; r + 3 < from_left.size(); r += 4)
+        f_(long(from_left[r]) * P + (1 + px_ * (long(from_left[r + 1]) + py_ * long(from_left[r + 2])))) =
+            from_left[r + 3];
+}
+
 void AALattice::apply_pending_surface()
 {
     if (pending_step_ != steps_ || pending_dst_.extent(0) == 0) return;
