@@ -79,7 +79,7 @@ ParameterSchema FluidMembrane::schema()
     return s;
 }
 
-FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const Domain& domain, double)
+FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const Domain& domain)
     : Module(name), params_(p), domain_(domain)
 {
     membrane_ = p.string("membrane");

@@ -37,7 +37,7 @@ class FluidMembrane final : public Module {
 public:
     enum class Method { Ald, Ibm };
     static ParameterSchema schema();
-    FluidMembrane(const std::string& name, const Parameters& p, const Domain& domain, double dt_hint = 0.0);
+    FluidMembrane(const std::string& name, const Parameters& p, const Domain& domain);
 
     std::string type() const override { return "fluid_membrane"; }
     std::vector<FieldDecl> provides() const override;
