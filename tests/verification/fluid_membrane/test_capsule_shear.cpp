@@ -1,0 +1,188 @@
+// hemoscale — tests/verification/fluid_membrane/test_capsule_shear.cpp
+/*! A spherical spectrin-link capsule in simple shear between moving walls, coupled to the plasma by
+ *  the paper's link bounce-back (issue 14; docs/fluid-membrane.md, "Capsule in shear"). Radius
+ *  R = 8 lattice spacings (642 vertices, edges ~1.2 dx as the paper's RBC mesh at dx = 0.5 um),
+ *  viscosity ratio 1, Re = gamma R^2/nu = 0.14, the fluid started in the walls' Couette profile.
+ *
+ *  1. Small deformation (Ca = 0.002, D ~ 0.0045): the Taylor deformation D = (L - B)/(L + B) of the
+ *     enclosed volume's shear-plane inertia tensor against Barthes-Biesel & Rallison (1981),
+ *     D = (5/4) Ca (2 + nu_s)/(1 + nu_s), with nu_s = (K - mu0)/(K + mu0) from this membrane's
+ *     moduli; the wall and periodic-image correction removed by extrapolating two box sizes in
+ *     (R/H)^3. The same runs: the capsule rotates at gamma/2 (Jeffery 1922).
+ *  2. The Poisson ratio enters as the theory says: raising the local area modulus from ~0 to
+ *     8 mu0 lowers D by the theory's factor (negative control for 1: a model in which the area
+ *     modulus did not act, or acted globally only, would give a ratio of 1).
+ */
+#include "capsule_shape.hpp"
+#include "tests/support/scene.hpp"
+
+#include "modules/fluid_lbm/fluid_lbm.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+using namespace hemoscale;
+
+namespace {
+
+constexpr double kDx = 0.5e-6;      // m
+constexpr double kRadius = 8.0;     // lattice spacings
+constexpr double kGamma = 1e4;      // 1/s
+constexpr double kMu = 1.2e-3;      // Pa s (the scene's plasma)
+
+/// Start the channel's fluid in the steady Couette profile of its moving walls (equilibrium at
+/// rho = 1, u_x = U 2 y/H, half-way walls half a spacing beyond the first and last fluid rows), so
+/// that the capsule meets the developed shear at once instead of after ~H^2/(pi^2 nu) steps.
+void start_in_shear(test_support::SceneRun& r, double U)
+{
+    auto& lat = r.module<fluid_lbm::FluidLBM>("fluid")->lattice();
+    const auto n = lat.n();
+    long j0 = -1, j1 = -1;
+    for (long j = 0; j < n[1]; ++j)
+        if (!lat.solid(0, j, n[2] / 2)) {
+            if (j0 < 0) j0 = j;
+            j1 = j;
+        }
+    const double H = double(j1 - j0 + 1), yc = 0.5 * double(j0 + j1);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j)
+            for (long i = 0; i < n[0]; ++i) {
+                if (lat.solid(i, j, k)) continue;
+                const double ux = 2.0 * U * (double(j) - yc) / H;
+                double f[fluid_lbm::Q];
+                for (int q = 0; q < fluid_lbm::Q; ++q) {
+                    const double cu = fluid_lbm::cx[q] * ux;
+                    f[q] = d3q19::w[q] * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * ux * ux);
+                }
+                lat.set_populations(i, j, k, f);
+            }
+}
+
+struct CapsuleResult {
+    double D = 0.0;      ///< Taylor deformation, mean over the last third of the run
+    double omega = 0.0;  ///< rotation rate about z over gamma (Jeffery: -1/2, clockwise for u_x = gamma y)
+    double volume_drift = 0.0;
+};
+
+/// A capsule of capillary number Ca = mu gamma R / G_s in a cubic box of `box` spacings (channel:
+/// walls at y = +-box/2), `steps` steps, with `membrane_extra` deck lines for the membrane.
+CapsuleResult run_capsule(int box, double Ca, const std::string& membrane_extra, long steps)
+{
+    const double L = box * kDx * 1e6;               // um
+    const double Gs = kMu * kGamma * kRadius * kDx / Ca;  // N/m
+    const double U = kGamma * box * kDx / 2.0;      // m/s
+    char deck[2048];
+    std::snprintf(deck, sizeof deck, R"(
+scene: {name: capsule_shear_test}
+domain: {shape: channel, length: %g um, height: %g um, width: %g um, dx: 0.5 um}
+time: {steps: %ld}
+modules:
+  fluid:
+    type: fluid_lbm
+    walls: {top_velocity: %.10g m/s, bottom_velocity: %.10g m/s}
+  cells:
+    type: membrane_sl
+    mesh: {shape: sphere, radius: %g um, vertices: 642}
+    cells: {centres: [%g, 0, %g]}
+    shear_modulus: %.10g uN/m
+%s
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}
+output: {snapshots: 0, series: 0, checkpoints: 0}
+)",
+                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str());
+    test_support::SceneRun r(deck, "hemoscale_capsule_shear");
+    const double dt = r.sim->units().dt();
+    start_in_shear(r, U * dt / kDx);
+    auto* m = r.module<membrane_sl::MembraneSL>("cells");
+    const double V0 = test::volume_moments(m->mesh(), 0).volume;
+    CapsuleResult out;
+    const long chunk = 10, start_avg = steps - steps / 3;
+    int samples = 0;
+    for (long s = 0; s < steps; s += chunk) {
+        r.sim->advance(chunk);
+        if (s + chunk <= start_avg) continue;
+        out.D += test::taylor_deformation(m->mesh(), 0).D;
+        out.omega += test::angular_velocity(m->mesh(), 0)[2] / (kGamma * dt);
+        ++samples;
+    }
+    out.D /= samples;
+    out.omega /= samples;
+    out.volume_drift = test::volume_moments(m->mesh(), 0).volume / V0 - 1.0;
+    return out;
+}
+
+/// Barthes-Biesel & Rallison 1981, viscosity ratio 1: D = (5/4) Ca (2 + nu_s)/(1 + nu_s).
+double bbr_slope(double mu0, double K)
+{
+    const double nu = (K - mu0) / (K + mu0);
+    return 1.25 * (2.0 + nu) / (1.0 + nu);
+}
+
+// 700 steps = gamma t 0.41: the start (membrane at rest in the developed shear) rings down within
+// ~350 steps (measured: D within 0.3 % of its later value from step 450); mean over the last third.
+constexpr long kSteps = 700;
+constexpr double kCa = 0.002;
+// Local area modulus of the default runs, stated in the deck: the network's own K = 2 mu0 dominates.
+const std::string kKd = "    local_area_modulus: 2.84 uN/m\n";
+
+} // namespace
+
+TEST(CapsuleShear, SmallDeformationMatchesBarthesBieselRallisonAndRotatesAtHalfTheShearRate)
+{
+    const double mu0 = kMu * kGamma * kRadius * kDx / kCa;  // G_s = 24 mN/m
+    // K for a local (Poisson) deformation: the network's 2 mu0 plus the local area term k_d. The
+    // global area term k_a (A - A0)^2/(2 A0) acts only on the total area, which a first-order
+    // (P2) deformation at fixed volume leaves unchanged: it does not enter nu_s.
+    const double K = 2.0 * mu0 + 2.84e-6;
+    const double theory = bbr_slope(mu0, K);  // nu_s = 0.333: D/Ca = 2.188
+    const int boxes[2] = {48, 56};
+    CapsuleResult res[2];
+    for (int b = 0; b < 2; ++b) {
+        res[b] = run_capsule(boxes[b], kCa, kKd, kSteps);
+        std::printf("[ measured ] box %d^3 (2R/H = %.3f): D/Ca = %.4f (BB&R %.4f, %+.2f %%), Omega/gamma = %.4f, "
+                    "volume drift %.2e\n",
+                    boxes[b], 2 * kRadius / boxes[b], res[b].D / kCa, theory, 100 * (res[b].D / kCa / theory - 1),
+                    res[b].omega, res[b].volume_drift);
+        // Jeffery 1922: a torque-free sphere in simple shear rotates at gamma/2. Measured -0.499 and
+        // -0.501 (the walls at 2R/H <= 1/3 slow it by < 0.5 %); 2 % is the issue's bound at R >= 8.
+        EXPECT_NEAR(res[b].omega, -0.5, 0.01) << "box " << boxes[b];
+        // The cell's fluid is its volume: the vertex volume stays put (measured < 1e-4).
+        EXPECT_LT(std::abs(res[b].volume_drift), 1e-3);
+    }
+    // Walls and periodic images raise D by ~ (R/H)^3 (the leading image correction of a force-free
+    // particle between walls, Shapira & Haber 1990): extrapolate the two boxes to H -> infinity.
+    const double x0 = std::pow(2 * kRadius / boxes[0], 3), x1 = std::pow(2 * kRadius / boxes[1], 3);
+    const double D_inf = (res[1].D * x0 - res[0].D * x1) / (x0 - x1);
+    std::printf("[ measured ] extrapolated D/Ca = %.4f against BB&R %.4f (nu_s = %.3f): %+.2f %%\n", D_inf / kCa, theory,
+                (K - mu0) / (K + mu0), 100 * (D_inf / kCa / theory - 1));
+    // 4 %: the half-way links place the surface within +-1/2 dx (the hydrodynamic radius, which
+    // enters Ca linearly, to ~2 % at R = 8); the 642-vertex network's modulus to ~1-2 % of the
+    // continuum's; the box correction itself is < 1 % between the boxes (measured 0.7 %).
+    EXPECT_NEAR(D_inf / kCa / theory, 1.0, 0.04);
+    // The larger box alone, without the extrapolation: within 5 %.
+    EXPECT_NEAR(res[1].D / kCa / theory, 1.0, 0.05);
+    // The correction has the expected sign (closer walls deform more).
+    EXPECT_GT(res[0].D, res[1].D);
+}
+
+TEST(CapsuleShear, AreaModulusLowersTheDeformationAsThePoissonRatioPredicts)
+{
+    const double mu0 = kMu * kGamma * kRadius * kDx / kCa;
+    // Same box and Ca; k_d = 2.84 uN/m (nu_s = 0.333) against k_d = 8 mu0 (K = 10 mu0, nu_s = 0.818).
+    char extra[128];
+    std::snprintf(extra, sizeof extra, "    local_area_modulus: %.10g uN/m\n", 8.0 * mu0 * 1e6);
+    const CapsuleResult soft = run_capsule(48, kCa, kKd, kSteps);
+    const CapsuleResult hard = run_capsule(48, kCa, extra, kSteps);
+    const double predicted = bbr_slope(mu0, 10.0 * mu0 + 2.84e-6) / bbr_slope(mu0, 2.0 * mu0 + 2.84e-6);
+    const double measured = hard.D / soft.D;
+    std::printf("[ measured ] D(k_d = 8 mu0)/D(k_d ~ 0) = %.4f, BB&R %.4f (%+.2f %%)\n", measured, predicted,
+                100 * (measured / predicted - 1));
+    // 2.5 %: the box correction and the discretisation act alike on both runs and cancel in the
+    // ratio to first order; the theory's ratio is 0.886, so a model where the area modulus did
+    // not act (ratio 1) misses by 13 %, five times the tolerance.
+    EXPECT_NEAR(measured / predicted, 1.0, 0.025);
+}
