@@ -78,6 +78,10 @@ ParameterSchema MembraneSL::schema()
         .default_value("10 um")
         .min(0.0, false, "must be positive");
     s.real_list("cells.centres", 0, "Cell centres as a flat list x0 y0 z0 x1 y1 z1 ... in micrometres.");
+    s.choice("cells.axis", {"x", "y", "z"},
+             "Direction of every cell's symmetry axis (the generated disc's axis is z; x puts the disc across a "
+             "tube's flow, the start of a parachute). A proper rotation of the reference mesh.")
+        .default_value("z");
     s.quantity("shear_modulus", dim::tension, "uN/m",
                "Linear shear modulus mu0 of the network (paper, Fedosov 2010: 6.3 uN/m); sets p and k_p.")
         .default_value("6.3 uN/m")
@@ -217,6 +221,11 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
         }
     }
     centre_mesh(ref);
+    // cells.axis: rotate z onto the chosen axis (proper rotations keep the outward orientation).
+    if (p.string("cells.axis") == "x")
+        for (auto& q : ref.x) q = {q[2], q[1], -q[0]};
+    else if (p.string("cells.axis") == "y")
+        for (auto& q : ref.x) q = {q[0], q[2], -q[1]};
     quality_ = mesh_quality(ref);
     std::vector<Vec3> centres;
     if (p.has("cells.centres")) {
@@ -780,6 +789,12 @@ void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values
     units.push_back("m");
     values.push_back({m + ".diameter_transverse", dt});
     units.push_back("m");
+    // Mean vertex velocity along the flow axis, all cells (m/s): a cell's speed beside the fluid's
+    // mean velocity (fluid.flow_rate / cross-section) gives the tube's velocity ratio.
+    double vx = 0.0;
+    for (int v = 0; v < cells_.nv; ++v) vx += v_(v, 0);
+    values.push_back({m + ".velocity_x", cells_.nv ? vx / cells_.nv : 0.0});
+    units.push_back("m/s");
     values.push_back({m + ".inner_substeps", double(max_inner_)});
     units.push_back("1");
 }
