@@ -44,8 +44,9 @@ KOKKOS_INLINE_FUNCTION bool wall_distance(const Wall& w, const double p[3], doub
 
 /// Keep a centre within `lim` of the axis (tube: radius; channel: |y - yc|) by reflecting what
 /// went beyond back inside (a step longer than the whole width lands on the limit). Node or SI
-/// coordinates alike; (yc, zc) is the axis.
-KOKKOS_INLINE_FUNCTION void reflect_inside(int shape, double lim, double yc, double zc, double& y, double& z)
+/// coordinates alike; (yc, zc) is the axis. Returns whether the centre was moved (a clamp the
+/// caller counts and reports: brownian_ld's `wall_reflections`).
+KOKKOS_INLINE_FUNCTION bool reflect_inside(int shape, double lim, double yc, double zc, double& y, double& z)
 {
     if (shape == 2) {
         const double dy = y - yc, dz = z - zc, r = std::sqrt(dy * dy + dz * dz);
@@ -54,6 +55,7 @@ KOKKOS_INLINE_FUNCTION void reflect_inside(int shape, double lim, double yc, dou
             if (rn < 0.0) rn = lim; // a step longer than the diameter: back onto the limit
             y = yc + dy * (rn / r);
             z = zc + dz * (rn / r);
+            return true;
         }
     } else if (shape == 1) {
         const double dy = y - yc, ady = std::abs(dy);
@@ -61,8 +63,10 @@ KOKKOS_INLINE_FUNCTION void reflect_inside(int shape, double lim, double yc, dou
             double an = 2.0 * lim - ady;
             if (an < 0.0) an = lim;
             y = yc + (dy > 0 ? an : -an);
+            return true;
         }
     }
+    return false;
 }
 
 } // namespace hemoscale

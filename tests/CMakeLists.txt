@@ -98,4 +98,17 @@ set_tests_properties(include_check_tree PROPERTIES LABELS unit TIMEOUT 60)
 set_tests_properties(include_check_stray_fails PROPERTIES LABELS unit TIMEOUT 60
   PASS_REGULAR_EXPRESSION "\\(1 include\\(s\\)\\).*modules/a/a.cpp:3: includes \"modules/b/b.hpp\"")
 
+# The stability suite (issue 17, `ctest -L stability`): hard cases that run their length with
+# asserted invariants or are refused before the first step; whole decks, so the registry. Each case
+# takes seconds; the label's total stays under ~2 min on 2 cores.
+file(GLOB stability_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_*.cpp)
+foreach(src ${stability_sources})
+  get_filename_component(base ${src} NAME_WE)
+  set(labels stability)
+  if(base MATCHES "effects")
+    list(APPEND labels effects)   # "only the effects a scene calls for" (ctest -L effects)
+  endif()
+  hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120)
+endforeach()
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

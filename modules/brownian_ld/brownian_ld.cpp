@@ -364,6 +364,8 @@ void BrownianLD::seed()
     place(recs);
 }
 
+long BrownianLD::wall_reflections() const { return dec_.sum(reflections_); }
+
 std::pair<double, long> BrownianLD::wall_clearance() const
 {
     const auto c = clearance(domain_, pf_.x, n_, dx_, dp_);
@@ -466,6 +468,7 @@ double BrownianLD::step_overdamped(const StepInfo& step)
     const long n = n_;
     double max_dx = 0.0;
     const double sigma = noise ? std::sqrt(2.0 * kT_ * h / zeta_) : 0.0;
+    if (noise) noise_draws_ += n; // one Philox block of 4 normals per particle
     const auto kc = kc_;
     const bool implicit = long(kc_.extent(0)) == n && !contact_.empty();
     Kokkos::parallel_reduce("brownian_ld::overdamped", Kokkos::RangePolicy<>(0, n),
@@ -508,6 +511,7 @@ double BrownianLD::step_inertial(const StepInfo& step)
     // Noise temperature kT zeta_in/zeta: the long-time diffusivity kT_eff/zeta_in is kT/zeta (the
     // fluid does not feel the noise); the particle's kinetic temperature is raised by zeta_in/zeta.
     const double kTm = noise ? kT_ * (zeta_in_ / zeta_) / mass_ : 0.0;
+    if (noise) noise_draws_ += 2 * n; // two Philox blocks of 4 normals per particle
     const double sv = std::sqrt(kTm * c.s_vv);
     const double a_xv = sv > 0 ? kTm * c.s_xv / sv : 0.0;
     const double s_x = std::sqrt(std::max(0.0, kTm * c.s_xx - a_xv * a_xv));
@@ -552,7 +556,10 @@ void BrownianLD::apply_boundaries()
                        : shape == int(Shape::Channel) ? 0.5 * domain_.channel_height() / dx_ - radius_
                                                       : 0.0;
     const long n = n_;
-    Kokkos::parallel_for("brownian_ld::boundaries", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i) {
+    // The reflection is a clamp of the dynamics: counted (an integer sum, order-free) and reported
+    // as the series column <name>.wall_reflections; with Morse wall contact it should stay 0.
+    long reflected = 0;
+    Kokkos::parallel_reduce("brownian_ld::boundaries", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i, long& nref) {
         for (int d = 0; d < 3; ++d)
             if (P[d]) {
                 const double k = std::floor(x(i, d) / L[d]);
@@ -562,9 +569,10 @@ void BrownianLD::apply_boundaries()
                     img(i, d) += std::int64_t(k);
                 }
             }
-        reflect_inside(wshape, lim, yc, zc, x(i, 1), x(i, 2)); // core/wall.hpp
-    });
+        if (reflect_inside(wshape, lim, yc, zc, x(i, 1), x(i, 2))) ++nref; // core/wall.hpp
+    }, reflected);
     Kokkos::fence();
+    reflections_ += reflected;
 }
 
 std::vector<double> BrownianLD::unwrapped_si() const
@@ -637,6 +645,10 @@ void BrownianLD::diagnostics(std::vector<std::pair<std::string, double>>& values
     // Depends on the rank count by design (tests/extra.cmake checks that particles crossed slabs).
     values.emplace_back(name() + ".rank_changes", double(migrations_));
     units.push_back("1");
+    // Wall backstop reflections since the start (summed over ranks): a clamp, so a scene with Morse
+    // wall contact that needs it has a time step too long for its contact range (docs/contact.md).
+    values.emplace_back(name() + ".wall_reflections", double(wall_reflections()));
+    units.push_back("1");
 }
 
 std::uint64_t BrownianLD::state_hash()
@@ -694,6 +706,7 @@ void BrownianLD::write_checkpoint(CheckpointWriter& w)
     w.attribute(name(), "count", double(N));
     w.attribute(name(), "steps", double(steps_));
     w.attribute(name(), "seed", double(seed_));
+    w.attribute(name(), "wall_reflections", double(wall_reflections())); // collective
     const std::size_t rows = std::size_t(std::max(1L, mine));
     std::vector<std::int64_t> ids(rows, 0), img(3 * rows, 0);
     std::vector<double> x(3 * rows, 0.0), v(3 * rows, 0.0), dmv(3 * rows, 0.0), x0(3 * rows, 0.0);
@@ -764,6 +777,13 @@ void BrownianLD::read_checkpoint(const CheckpointReader& r)
     }
     place(recs);
     steps_ = long(r.attribute_real(name(), "steps"));
+    // The backstop count continues (rank 0 holds the total; absent in checkpoints before it existed).
+    long total = 0;
+    try {
+        total = long(r.attribute_real(name(), "wall_reflections"));
+    } catch (const Error&) {
+    }
+    reflections_ = dec_.rank() == 0 ? total : 0;
     compute_forces();
 }
 

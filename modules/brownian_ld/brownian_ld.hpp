@@ -90,6 +90,12 @@ public:
     /// Smallest wall distance minus the radius over all particles (m; +inf in a box), and the
     /// NaN count (collective).
     std::pair<double, long> wall_clearance() const;
+    /// Centres moved back by the wall backstop (reflection at d_p/2) since the start, summed over
+    /// ranks (collective): a clamp, counted and reported (series `<name>.wall_reflections`).
+    long wall_reflections() const;
+    /// Philox blocks (4 normals each) drawn for the thermal noise by this rank since set-up: 0 in a
+    /// scene without noise (`noise: false`), which draws no random numbers in its steps.
+    long noise_draws() const { return noise_draws_; }
 
 private:
     void seed();
@@ -140,6 +146,8 @@ private:
     SlabDecomposition dec_;
     long n_global_ = 0, migrations_ = 0;
     long steps_ = 0;
+    long reflections_ = 0; ///< this rank's wall backstop reflections
+    long noise_draws_ = 0; ///< this rank's Philox blocks drawn for the noise
     std::vector<std::string> written_;
     std::vector<double> written_times_;
     // Forces of `*.particle_force` providers aimed at this module (name order), found at the first

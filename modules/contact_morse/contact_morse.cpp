@@ -303,6 +303,21 @@ void ContactMorse::connect(Context& ctx)
                                      -r, " m); move the cells inside the vessel"));
         }
     }
+    // The inertial integrator adds the contact force explicitly (it has no use for K): explicit
+    // Euler in the stiffness is stable only for dt k/zeta < 2, i.e. explicit_ratio < 1 at r0 (k
+    // grows inward, so this is the least it needs). Refused before the first step, with the bound.
+    if (pf_ && zeta_si_ > 0 && dec_.sum(long(pf_->v.extent(0) > 0)) > 0)
+        for (int k = 0; k < 2; ++k) {
+            const Morse& mm = k == 0 ? pw_ : pc_;
+            const double ratio = dt_ * morse_stiffness_r0(mm) / (2.0 * zeta_si_);
+            if ((k == 0 ? on_pw_ : on_pc_) && !(ratio < 1.0))
+                params_.fail(std::string(pair_key[k]) + ".depth",
+                             log::fmt("the inertial particles of '", particles_, "' take the Morse force explicitly, "
+                                      "stable only for dt k/(2 zeta) < 1; here dt k(r0)/(2 zeta) = ", ratio, " (k(r0) = 2 beta^2 D_e = ",
+                                      morse_stiffness_r0(mm), " N/m, zeta = ", zeta_si_, " N s/m, dt = ", dt_,
+                                      " s); use integrator: overdamped (linearly implicit in the stiffness), or lower the "
+                                      "depth, beta or dt by a factor ", ratio));
+        }
     std::string pairs;
     for (const auto& s : active_pairs()) pairs += (pairs.empty() ? "" : ", ") + s;
     std::string margin;
@@ -381,6 +396,12 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
         Kokkos::resize(pforce_.K, n);
         Kokkos::resize(pe_, n);
         if (on_pc_) pcl_.resize(n);
+    }
+    // No particle pair in this scene (a box without cells): the forces stay the zeros of the
+    // allocation and nothing is evaluated, so an absent pair costs nothing per step.
+    if (!on_pw_ && !on_pc_) {
+        particle_stats_pending_ = false;
+        return false;
     }
     const auto x = pf_->x;
     const auto f = pforce_.f;
