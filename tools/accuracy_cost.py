@@ -1,0 +1,454 @@
+#!/usr/bin/python3
+"""Accuracy against cost (issue 17): regenerates docs/accuracy-cost.md and its Pareto plots.
+
+    /usr/bin/python3 tools/accuracy_cost.py [--build build] [--threads 1] [--out /tmp/hemoscale_accuracy_cost]
+    /usr/bin/python3 tools/accuracy_cost.py --report-only     # rewrite the page from the last results.json
+
+Every row is one `hemoscale` run (or one study binary run) made by this script in this session:
+the error of an observable against its reference (analytic, or the finest run) beside the wall
+time and the peak memory (max RSS) of that same process. The command of each row is recorded.
+
+Inputs must be current: the script refuses to run when the source tree has uncommitted changes
+(outside the files it writes) or when the binaries are older than the newest source file, records
+the commit in results.json, and refuses to write a page from results of more than one commit (or of
+a commit other than HEAD).
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+OWN_OUTPUTS = ("docs/accuracy-cost.md", "docs/img/accuracy_cost_")
+
+# Zeros of J0 (start-up Poiseuille flow in a tube; Abramowitz & Stegun table 9.5).
+J0_ZEROS = [2.404825557695773, 5.520078110286311, 8.653727912911013, 11.79153443901428, 14.93091770848779,
+            18.07106396791092, 21.21163662987926, 24.35247153074930, 27.49347913204025, 30.63460646843198,
+            33.77582021357357, 36.91709835366404, 40.05842576462824, 43.19979171317673, 46.34118837166181]
+
+MU = 1.2e-3          # Pa s, plasma (docs/units.md)
+RHO = 1025.0         # kg/m^3, physical density
+GAMMA_W = 1000.0     # 1/s
+
+
+def git(*args):
+    return subprocess.run(["git", "-C", ROOT] + list(args), check=True, capture_output=True, text=True).stdout.strip()
+
+
+def check_inputs(build):
+    """The commit, or exit with the reason: dirty sources or a stale binary."""
+    commit = git("rev-parse", "HEAD")
+    dirty = []
+    for line in git("status", "--porcelain").splitlines():
+        path = line[3:]
+        if path.startswith(OWN_OUTPUTS) or path.startswith("build"):
+            continue
+        dirty.append(path)
+    if dirty:
+        sys.exit("accuracy_cost: uncommitted changes (%s); commit them first so that every row names the code "
+                 "it measured" % ", ".join(dirty[:5]))
+    newest, newest_file = 0.0, ""
+    for top in ("core", "modules", "coupling", "drivers"):
+        for d, _, files in os.walk(os.path.join(ROOT, top)):
+            for f in files:
+                if f.endswith((".cpp", ".hpp", ".txt")):
+                    t = os.path.getmtime(os.path.join(d, f))
+                    if t > newest:
+                        newest, newest_file = t, os.path.join(d, f)
+    for exe in ("drivers/hemoscale", "drivers/hemoscale_membrane_resolution"):
+        p = os.path.join(build, exe)
+        if not os.path.exists(p):
+            sys.exit("accuracy_cost: %s is missing; build first (cmake --build %s -j2)" % (p, build))
+        if os.path.getmtime(p) < newest:
+            sys.exit("accuracy_cost: %s is older than %s; rebuild (cmake --build %s -j2)" % (p, newest_file, build))
+    return commit
+
+
+def run_measured(cmd, threads):
+    """Run cmd; return (stdout, wall seconds, max RSS in MiB) of that process alone (os.wait4)."""
+    env = dict(os.environ, OMP_NUM_THREADS=str(threads), OMP_PROC_BIND="false")
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, text=True)
+    out = p.stdout.read()
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    if p.returncode != 0:
+        sys.exit("accuracy_cost: command failed (%d): %s\n%s" % (p.returncode, " ".join(cmd), out[-2000:]))
+    return out, wall, ru.ru_maxrss / 1024.0
+
+
+def read_series(path):
+    with open(path) as f:
+        header = f.readline().strip().split(",")
+        rows = [[float(x) for x in line.split(",")] for line in f if line.strip()]
+    names = [h.split(" [")[0] for h in header]
+    return {n: [r[i] for r in rows] for i, n in enumerate(names)}
+
+
+def startup_fraction(t, nu, R):
+    """Q(t)/Q_steady of start-up Poiseuille flow in a tube from rest: 1 - sum 32/l^4 exp(-l^2 nu t/R^2)."""
+    return 1.0 - sum(32.0 / l ** 4 * math.exp(-l * l * nu * t / (R * R)) for l in J0_ZEROS)
+
+
+def tube_deck(path, diameter_um, dx_um, length_um, collision, wall, tau, mode, reynolds, duration_s, series):
+    with open(path, "w") as f:
+        f.write("# written by tools/accuracy_cost.py\n"
+                "scene: {name: accuracy_cost}\n"
+                "domain: {shape: tube, diameter: %g um, length: %g um, dx: %.10g um}\n"
+                "time: {duration: %.10g s}\n"
+                "modules:\n"
+                "  fluid: {type: fluid_lbm, collision: %s, wall: %s, tau: %g, reynolds_mode: %s, reynolds: %g, "
+                "drive: {wall_shear_rate: %g 1/s}}\n"
+                "output: {snapshots: 0, series: %d, checkpoints: 0}\n"
+                % (diameter_um, length_um, dx_um, duration_s, collision, wall, tau, mode, reynolds, GAMMA_W, series))
+
+
+def tube_run(args, tag, diameter_um, dx_um, collision, wall, tau, mode="relaxed", reynolds=0.5, duration=None,
+             length_um=4.0):
+    """One tube Poiseuille run: steady flow-rate and centre-line errors, and the start-up error."""
+    R = 0.5 * diameter_um * 1e-6
+    u_max = GAMMA_W * diameter_um * 1e-6 / 4.0
+    re_phys = RHO * u_max * diameter_um * 1e-6 / MU
+    rho_sim = RHO * reynolds / re_phys if (mode == "relaxed" and re_phys < reynolds) else RHO
+    t_visc = R * R * rho_sim / MU               # the simulated fluid's viscous time
+    if duration is None:
+        duration = 3.0 * t_visc                  # slowest mode: exp(-5.78 * 3) = 3e-8
+    d = os.path.join(args.out, tag)
+    os.makedirs(d, exist_ok=True)
+    deck = os.path.join(d, "deck.yaml")
+    tube_deck(deck, diameter_um, dx_um, length_um, collision, wall, tau, mode, reynolds, duration, 400)
+    cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", deck, "--out", d, "--threads", str(args.threads), "--quiet"]
+    _, wall_s, rss = run_measured(cmd, args.threads)
+    s = read_series(os.path.join(d, "series.csv"))
+    q, qa = s["fluid.flow_rate"][-1], s["fluid.flow_rate_analytic"][-1]
+    # Start-up: at a quarter of the PHYSICAL fluid's viscous time R^2 rho/mu, Q(t) against the physical
+    # start-up solution (what a relaxed density changes), interpolated between series rows.
+    t_star = 0.25 * R * R * RHO / MU
+    row = {"tag": tag, "command": " ".join(["hemoscale", "run", os.path.relpath(deck, args.out)] + cmd[4:]),
+           "diameter_um": diameter_um, "dx_um": dx_um, "nodes_across": diameter_um / dx_um, "collision": collision,
+           "wall": wall, "tau": tau, "mode": mode, "reynolds": reynolds, "steps": int(s["step"][-1]),
+           "wall_s": wall_s, "rss_mib": rss, "err_flow_rate": abs(q / qa - 1.0),
+           "err_centre_velocity": abs(s["fluid.max_velocity"][-1] / u_max - 1.0)}
+    ts = s["time"]
+    if ts[-1] >= t_star:
+        i = next(k for k, t in enumerate(ts) if t >= t_star)
+        a = (t_star - ts[i - 1]) / (ts[i] - ts[i - 1]) if i > 0 else 1.0
+        qs = s["fluid.flow_rate"][i - 1] * (1 - a) + s["fluid.flow_rate"][i] * a if i > 0 else s["fluid.flow_rate"][0]
+        row["err_startup"] = abs(qs / (qa * startup_fraction(t_star, MU / RHO, R)) - 1.0)
+    return row
+
+
+def membrane_rows(args):
+    """The stretching experiment (drivers/experiments/stretching.cpp) at each vertex count, one process each."""
+    rows, curves = [], {}
+    exe = os.path.join(args.build, "drivers/hemoscale_membrane_resolution")
+    d = os.path.join(args.out, "membrane")
+    os.makedirs(d, exist_ok=True)
+    for nv in args.membrane:
+        _, wall_s, rss = run_measured([exe, d, str(nv)], args.threads)
+        with open(os.path.join(d, "stretching_%d.csv" % nv)) as f:
+            lines = [l for l in f if l.strip() and not l.startswith("#")]
+        cols = lines[0].strip().split(",")
+        data = [dict(zip(cols, map(float, l.split(",")))) for l in lines[1:]]
+        curves[nv] = data
+        rows.append({"tag": "membrane_%d" % nv, "nv": nv, "wall_s": wall_s, "rss_mib": rss,
+                     "command": "hemoscale_membrane_resolution OUT %d" % nv, "forces": len(data)})
+    # Reference: the finest mesh (numerical error), and Mills et al. 2004 (model + numerical).
+    finest = max(curves)
+    mills = {}
+    with open(os.path.join(ROOT, "tests/data/mills2004_stretching.csv")) as f:
+        lines = [l for l in f if l.strip() and not l.startswith("#")]
+        for l in lines[1:]:
+            v = list(map(float, l.split(",")))
+            mills[round(v[0], 3)] = (v[2], v[1])   # axial, transverse
+    for r in rows:
+        c = curves[r["nv"]]
+        ref = {round(p["force_pN"], 3): p for p in curves[finest]}
+        e_f, e_m = [], []
+        for p in c:
+            F = round(p["force_pN"], 3)
+            if F == 0:
+                continue
+            if F in ref:
+                e_f += [abs(p["DA_um"] / ref[F]["DA_um"] - 1), abs(p["DT_um"] / ref[F]["DT_um"] - 1)]
+            if F in mills:
+                e_m += [abs(p["DA_um"] / mills[F][0] - 1), abs(p["DT_um"] / mills[F][1] - 1)]
+        r["err_stretch_vs_finest"] = max(e_f) if e_f else float("nan")
+        r["err_stretch_vs_mills"] = sum(e_m) / len(e_m) if e_m else float("nan")
+    return rows, finest
+
+
+def effect_costs(args):
+    """Per-phase time per step of the paper's tube scene (every effect on) from the run's own table."""
+    out_rows = []
+    for deck, steps in (("inputs/tube_hct0.yaml", 300), ("tests/decks/contact_cells.yaml", 40)):
+        d = os.path.join(args.out, "effects_" + os.path.basename(deck).split(".")[0])
+        cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", os.path.join(ROOT, deck), "--steps", str(steps),
+               "--out", d, "--threads", str(args.threads)]
+        out, wall_s, rss = run_measured(cmd, args.threads)
+        table = out.split("time per phase and module:")[-1].splitlines()[2:]
+        for line in table:
+            parts = line.split()
+            if len(parts) >= 5 and parts[0] != "total":
+                out_rows.append({"deck": deck, "steps": steps, "phase": parts[0], "module": parts[1],
+                                 "ms_per_step": float(parts[4]), "share": parts[3],
+                                 "command": "hemoscale run %s --steps %d --threads %d" % (deck, steps, args.threads)})
+    return out_rows
+
+
+def measure(args, commit):
+    t0 = time.perf_counter()
+    rows = []
+    log = lambda r: print("  %-32s %8.2f s %7.1f MiB  err Q %.2e" % (r["tag"], r["wall_s"], r["rss_mib"],
+                                                                    r.get("err_flow_rate", float("nan"))), flush=True)
+    # 1. Lattice spacing: a 10 um tube, TRT + interpolated wall (the decks' choice), 10-40 nodes across.
+    for dx in (1.0, 0.5, 1.0 / 3.0, 0.25):
+        r = tube_run(args, "spacing_dx%.3g" % dx, 10.0, dx, "trt", "bouzidi", 1.0)
+        r["group"] = "spacing"
+        rows.append(r)
+        log(r)
+    # 2. Wall treatment and collision at several diameters (dx 0.5 um: 10, 20, 40 nodes across).
+    for D in (5.0, 10.0, 20.0):
+        for wall in ("halfway", "bouzidi"):
+            for col in ("bgk", "trt"):
+                r = tube_run(args, "wall_%s_%s_D%g" % (wall, col, D), D, 0.5, col, wall, 1.0)
+                r["group"] = "wall"
+                rows.append(r)
+                log(r)
+    # 3. The time step: tau at the physical density (TRT) against the relaxed Reynolds number.
+    for tau, mode, re in ((1.0, "physical", 0.5), (1.8, "physical", 0.5), (3.0, "physical", 0.5),
+                          (1.0, "relaxed", 0.5), (1.0, "relaxed", 2.0), (1.8, "relaxed", 0.5)):
+        r = tube_run(args, "tau%g_%s_re%g" % (tau, mode, re), 20.0, 0.5, "trt", "bouzidi", tau, mode, re)
+        r["group"] = "time_step"
+        rows.append(r)
+        log(r)
+    # 4. Membrane resolution on the stretching experiment.
+    mem, finest = membrane_rows(args)
+    for r in mem:
+        r["group"] = "membrane"
+        print("  %-32s %8.2f s %7.1f MiB  err vs %d: %.2e, vs Mills %.2e" % (r["tag"], r["wall_s"], r["rss_mib"], finest,
+                                                                             r["err_stretch_vs_finest"], r["err_stretch_vs_mills"]), flush=True)
+    rows += mem
+    effects = effect_costs(args)
+    total = time.perf_counter() - t0
+    return {"commit": commit, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "threads": args.threads,
+            "load_before": os.getloadavg()[0], "seconds": total, "rows": rows, "effects": effects,
+            "membrane_finest": finest, "host_cpus": os.cpu_count()}
+
+
+# ---------------------------------------------------------------------------------------------- report
+
+def pareto(points):
+    """Indices of the points not dominated in (wall time, error), cheapest first."""
+    idx = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
+    front, best = [], float("inf")
+    for i in idx:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def plot(rows, key, title, path, label):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    pts = [(r["wall_s"], max(r[key], 1e-9), label(r)) for r in rows if key in r and r[key] == r[key]]
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    groups = sorted(set(r["group"] for r in rows if key in r))
+    marks = dict(zip(groups, "osD^v"))
+    for r in rows:
+        if key in r and r[key] == r[key]:
+            ax.scatter(r["wall_s"], max(r[key], 1e-9), marker=marks[r["group"]], label=r["group"])
+            ax.annotate(label(r), (r["wall_s"], max(r[key], 1e-9)), fontsize=6, xytext=(3, 2), textcoords="offset points")
+    front = pareto([(p[0], p[1]) for p in pts])
+    ax.plot([pts[i][0] for i in front], [pts[i][1] for i in front], "k--", lw=0.8, label="Pareto front")
+    h, l = ax.get_legend_handles_labels()
+    seen = {}
+    for hh, ll in zip(h, l):
+        seen.setdefault(ll, hh)
+    ax.legend(seen.values(), seen.keys(), fontsize=7)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    for y in (0.01, 0.05, 0.10):
+        ax.axhline(y, color="grey", lw=0.5, ls=":")
+    ax.set_xlabel("wall time of the run (s)")
+    ax.set_ylabel("relative error")
+    ax.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def label(r):
+    if r["group"] == "membrane":
+        return "Nv %d" % r["nv"]
+    if r["group"] == "spacing":
+        return "dx %.2g" % r["dx_um"]
+    if r["group"] == "wall":
+        return "%s %s %gum" % (r["wall"][:4], r["collision"], r["diameter_um"])
+    return "tau %g %s Re %g" % (r["tau"], r["mode"][:4], r["reynolds"])
+
+
+def cheapest(rows, key, bound):
+    ok = [r for r in rows if key in r and r[key] == r[key] and r[key] < bound]
+    return min(ok, key=lambda r: r["wall_s"]) if ok else None
+
+
+def pct(x):
+    return "%.3g %%" % (100 * x) if x == x else "-"
+
+
+def write_report(res, args):
+    head = git("rev-parse", "HEAD")
+    commits = {res["commit"]} | {r.get("commit", res["commit"]) for r in res["rows"]}
+    if len(commits) != 1:
+        sys.exit("accuracy_cost: results.json mixes runs of commits %s; regenerate" % ", ".join(sorted(commits)))
+    if res["commit"] != head:
+        sys.exit("accuracy_cost: results.json is of commit %s, HEAD is %s; regenerate (the page must describe "
+                 "the code it sits beside)" % (res["commit"][:10], head[:10]))
+    img = os.path.join(ROOT, "docs/img")
+    rows = res["rows"]
+    tube = [r for r in rows if r["group"] != "membrane"]
+    mem = [r for r in rows if r["group"] == "membrane"]
+    plots = [("err_flow_rate", "tube Poiseuille: steady flow rate vs pi G R^4/(8 mu)", tube),
+             ("err_centre_velocity", "tube Poiseuille: centre-line velocity vs gamma_w d/4", tube),
+             ("err_startup", "tube start-up: Q at t = R^2 rho/(4 mu) vs the physical start-up", tube),
+             ("err_stretch_vs_finest", "stretching: max |D/D_finest - 1| over the loads", mem)]
+    for key, title, rs in plots:
+        plot(rs, key, title, os.path.join(img, "accuracy_cost_%s.png" % key), label)
+    L = []
+    w = L.append
+    w("# Accuracy against cost")
+    w("")
+    w("Generated by `/usr/bin/python3 tools/accuracy_cost.py` (issue 17): every row is one run made by that command "
+      "in one session, its error against the stated reference beside its wall time and peak memory (max RSS of "
+      "the process). Do not edit by hand; rerun the command (it refuses uncommitted sources, stale binaries and "
+      "results of another commit).")
+    w("")
+    w("- commit `%s`, %s, %d thread(s), %d CPUs, load average %.2f at the start; the whole regeneration took "
+      "**%.0f s**." % (res["commit"][:12], res["date"], res["threads"], res["host_cpus"], res["load_before"], res["seconds"]))
+    w("- Wall times include process start-up and set-up (~0.1 s); the machine is shared, so read them as ratios "
+      "within this table, not as absolute speeds (`docs/performance.md` has the benchmarks).")
+    w("- Runs to the steady state take 3 viscous times R^2 rho_sim/mu of the simulated fluid (the slowest mode "
+      "decays to 3e-8); the tube is 4 um long (periodic), so the cost is per 4 um of vessel.")
+    w("")
+    w("## Tube flow (body-force-driven Poiseuille at a wall shear rate of 1000 1/s)")
+    w("")
+    w("Observables: the steady flow rate against Q = pi G R^4/(8 mu); the centre-line velocity against "
+      "gamma_w d/4; the start-up flow rate at t = R^2 rho/(4 mu) (a quarter of the *physical* plasma's viscous "
+      "time) against the start-up series Q(t)/Q = 1 - sum 32/l_n^4 exp(-l_n^2 mu t/(rho R^2)) (l_n zeros of J0) "
+      "with the physical density: what a relaxed (denser) fluid or a longer time step does to a transient. "
+      "Each run's command: `hemoscale run <tag>/deck.yaml --out <tag> --threads N --quiet` on the deck the "
+      "script writes (the row's parameters; `tools/accuracy_cost.py`, `tube_deck`).")
+    w("")
+    w("| group | tag | nodes across | collision | wall | tau | Re mode | steps | wall (s) | RSS (MiB) | flow rate | centre velocity | start-up |")
+    w("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for r in tube:
+        w("| %s | `%s` | %.0f | %s | %s | %g | %s %g | %d | %.2f | %.0f | %s | %s | %s |" % (
+            r["group"], r["tag"], r["nodes_across"], r["collision"], r["wall"], r["tau"], r["mode"], r["reynolds"],
+            r["steps"], r["wall_s"], r["rss_mib"], pct(r["err_flow_rate"]), pct(r["err_centre_velocity"]),
+            pct(r.get("err_startup", float("nan")))))
+    w("")
+    for key, title, rs in plots[:3]:
+        w("![%s](img/accuracy_cost_%s.png)" % (title, key))
+    w("")
+    w("## Membrane resolution (optical-tweezers stretching, drivers/experiments/stretching.cpp)")
+    w("")
+    w("The stretching curve of `test_stretching` (13 loads to 193 pN, 2 % of the vertices per side, step 0.9 of "
+      "the module's stable step) at each vertex count; error: the largest |D/D_ref - 1| of the axial and transverse "
+      "diameters over the loads against the finest mesh (%d vertices: numerical error only), and the mean against "
+      "Mills et al. 2004 (model and numerics; the experiment's own spread is about 8 %%, docs/membrane.md). "
+      "Command: `build/drivers/hemoscale_membrane_resolution OUT <Nv>`." % res["membrane_finest"])
+    w("")
+    w("| N_v | loads reached | wall (s) | RSS (MiB) | vs finest | vs Mills (mean) |")
+    w("|---|---|---|---|---|---|")
+    for r in mem:
+        w("| %d | %d | %.2f | %.0f | %s | %s |" % (r["nv"], r["forces"], r["wall_s"], r["rss_mib"],
+                                                  pct(r["err_stretch_vs_finest"]), pct(r["err_stretch_vs_mills"])))
+    w("")
+    w("![stretching](img/accuracy_cost_err_stretch_vs_finest.png)")
+    w("")
+    w("## Recommendation: the cheapest settings under 1 %, 5 %, 10 %")
+    w("")
+    w("From the rows above (cheapest wall time whose error is under the bound; `-`: none measured reaches it).")
+    w("")
+    w("| scene type | observable | < 1 % | < 5 % | < 10 % |")
+    w("|---|---|---|---|---|")
+    scenes = [("steady tube flow (cell-free, particles passive)", "flow rate", tube, "err_flow_rate"),
+              ("steady tube flow: near-axis velocity (where particles sit)", "centre velocity", tube, "err_centre_velocity"),
+              ("transients at the physical density (start-up, unsteady)", "start-up flow rate", tube, "err_startup"),
+              ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest")]
+    for name, obs, rs, key in scenes:
+        cells = []
+        for b in (0.01, 0.05, 0.10):
+            c = cheapest(rs, key, b)
+            cells.append("`%s` (%.2f s, %s)" % (c["tag"], c["wall_s"], pct(c[key])) if c else "-")
+        w("| %s | %s | %s |" % (name, obs, " | ".join(cells)))
+    w("")
+    w("Reading the rows:")
+    w("")
+    w("- The relaxed Reynolds number costs nothing in steady unidirectional flow (no inertial term) but its "
+      "denser fluid develops rho_sim/rho times more slowly in physical time: the start-up error of the relaxed "
+      "rows is that slowdown. Scenes whose answer is a steady state or a long-time statistic may relax; scenes "
+      "that resolve transients should not, or should check it with the start-up column.")
+    w("- TRT with the interpolated (Bouzidi) wall is the accurate wall at every diameter; the staircase wall's "
+      "error is irregular in the diameter (the circle cuts the lattice differently), BGK's grows with tau.")
+    w("")
+    w("## What each effect costs per step when it is on")
+    w("")
+    w("The per-phase table the run prints at its end (`hemoscale run`, time per phase and module), for the paper's "
+      "tube scene with every cell-free effect (fluid, one-way particles, Morse particle-wall contact, radial "
+      "analysis) and the contact deck with cells (membrane, particle-cell, cell-cell, cell-wall contact). A "
+      "scene without an effect builds no module for it and runs nothing for it "
+      "(`ctest -L effects`: `tests/stability/test_effects.cpp`).")
+    w("")
+    w("| deck | phase | module | ms per step | share | command |")
+    w("|---|---|---|---|---|---|")
+    for e in res["effects"]:
+        w("| `%s` | %s | %s | %.4f | %s | `%s` |" % (e["deck"], e["phase"], e["module"], e["ms_per_step"], e["share"],
+                                                  e["command"]))
+    w("")
+    w("## Not measured here (placeholders)")
+    w("")
+    w("- **Coupled rows: see issue 14** (the fluid-membrane coupling): lattice spacing on a cell in a tube; "
+      "membrane resolution and update interval on a cell's velocity and shape in a tube; ALD against IBM (2- and "
+      "4-point kernels); capillary number 2 and a cell squeezed against the wall (stability, the coordinator's).")
+    w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars) and the sampling "
+      "interval of D_rr: not yet in this script.")
+    w("- Particle integrator options (overdamped, inertial, sub-steps): not yet in this script; the integrators' "
+      "verification is in docs/brownian.md.")
+    w("")
+    with open(os.path.join(ROOT, "docs/accuracy-cost.md"), "w") as f:
+        f.write("\n".join(L))
+    print("wrote docs/accuracy-cost.md and docs/img/accuracy_cost_*.png")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--build", default=os.path.join(ROOT, "build"))
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--out", default="/tmp/hemoscale_accuracy_cost")
+    ap.add_argument("--membrane", type=int, nargs="*", default=[162, 613, 2562])
+    ap.add_argument("--report-only", action="store_true")
+    args = ap.parse_args()
+    args.build = os.path.abspath(args.build)
+    os.makedirs(args.out, exist_ok=True)
+    res_path = os.path.join(args.out, "results.json")
+    if not args.report_only:
+        commit = check_inputs(args.build)
+        res = measure(args, commit)
+        with open(res_path, "w") as f:
+            json.dump(res, f, indent=1)
+    with open(res_path) as f:
+        res = json.load(f)
+    write_report(res, args)
+
+
+if __name__ == "__main__":
+    main()
