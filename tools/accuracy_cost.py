@@ -194,7 +194,9 @@ def effect_costs(args):
         table = out.split("time per phase and module:")[-1].splitlines()[2:]
         for line in table:
             parts = line.split()
-            if len(parts) >= 5 and parts[0] != "total":
+            if not parts or parts[0] == "total":
+                break
+            if len(parts) >= 5:
                 out_rows.append({"deck": deck, "steps": steps, "phase": parts[0], "module": parts[1],
                                  "ms_per_step": float(parts[4]), "share": parts[3],
                                  "command": "hemoscale run %s --steps %d --threads %d" % (deck, steps, args.threads)})

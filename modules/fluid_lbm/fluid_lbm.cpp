@@ -197,8 +197,11 @@ void FluidLBM::setup(Context& ctx)
             return std::array<double, 3>{j <= 0 ? bottom : (j >= ny - 1 ? top : 0.0), 0.0, 0.0};
         });
     }
-    if (wall_ == "bouzidi")
+    if (wall_ == "bouzidi") {
         lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
+        wall_links_ = decomp_.sum(lattice_->wall_link_count()); // collective: every rank sets up
+        wall_fallbacks_ = decomp_.sum(lattice_->wall_link_fallbacks());
+    }
     const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
     LatticeLayout& lay = fields_.layout;
@@ -514,6 +517,11 @@ void FluidLBM::report(Report& r) const
     r.add(m, "body_force_lattice", gradient_ * dt_ * dt_ / (rho_sim_ * dx_), "", "G dt^2/(rho dx)");
     if (shear_rate_ > 0) r.add(m, "steps_per_shear_time", 1.0 / (shear_rate_ * dt_), "", "steps per 1/gamma_w");
     r.add(m, "fluid_nodes", double(fluid_nodes_estimate_), "", "lattice nodes in the fluid");
+    if (wall_ == "bouzidi" && lattice_) {
+        r.add(m, "wall_links", double(wall_links_), "", "interpolated (Bouzidi) wall links");
+        r.add(m, "wall_link_fallbacks", double(wall_fallbacks_), "",
+              "links with q < 1/2 beside a one-node gap, taken half-way (first order there)");
+    }
     r.add(m, "viscous_time", std::pow(0.5 * domain_.width(), 2) * rho_sim_ / mu_, "s",
           "R^2/nu: time to develop the flow");
 }

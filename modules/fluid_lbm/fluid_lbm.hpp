@@ -92,6 +92,7 @@ private:
     std::string wall_;
     double top_velocity_ = 0.0, bottom_velocity_ = 0.0; ///< channel walls along x, m/s
     long fluid_nodes_estimate_ = 0;
+    long wall_links_ = 0, wall_fallbacks_ = 0; ///< Bouzidi links and their half-way fallbacks (all ranks)
     SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
     LatticeFields fields_;

@@ -753,6 +753,7 @@ void AALattice::set_wall_links(const std::vector<WallLink>& links_in, bool mass_
     link_q_ = Kokkos::View<int*>("fluid_lbm::link_q", n);
     link_qd_ = Kokkos::View<double*>("fluid_lbm::link_qd", n);
     link_tmp_ = Kokkos::View<double*>("fluid_lbm::link_tmp", n);
+    long fallbacks = 0;
     for (long t = 0; t < n; ++t) {
         const auto& l = links[t];
         if (l.q < 1 || l.q >= Q || !(l.qd > 0.0 && l.qd <= 1.0))
@@ -762,9 +763,13 @@ void AALattice::set_wall_links(const std::vector<WallLink>& links_in, bool mass_
             throw Error("AALattice::set_wall_links: a link must go from a fluid node to a solid node");
         link_x_(t) = l.x;
         link_q_(t) = l.q;
-        // q < 1/2 needs the fluid node behind x; where it is solid, fall back to half-way (q = 1/2).
-        link_qd_(t) = (l.qd < 0.5 && mask_h_(l.x - offset_[l.q])) ? 0.5 : l.qd;
+        // q < 1/2 needs the fluid node behind x; where it is solid, fall back to half-way (q = 1/2):
+        // counted (wall_link_fallbacks(), reported by the module), not silent.
+        const bool fallback = l.qd < 0.5 && mask_h_(l.x - offset_[l.q]);
+        link_qd_(t) = fallback ? 0.5 : l.qd;
+        if (fallback) ++fallbacks;
     }
+    wall_link_fallbacks_ = fallbacks;
     std::vector<std::array<long, 2>> groups;
     for (long t = 0; t < n; ++t)
         if (t == 0 || links[t].x != links[t - 1].x) groups.push_back({t, t + 1});

@@ -66,6 +66,10 @@ public:
     /// With `mass_correction` the mass the interpolation adds or removes at a node is taken back
     /// from that node's rest population (local, so exact and independent of threads and ranks).
     void set_wall_links(const std::vector<WallLink>& links, bool mass_correction = true);
+    /// Links of set_wall_links with q < 1/2 whose node behind is solid (a one-node gap), taken
+    /// half-way (q = 1/2) instead: a first-order fallback, counted so that it is reported.
+    long wall_link_fallbacks() const { return wall_link_fallbacks_; }
+    long wall_link_count() const { return long(link_x_.extent(0)); }
     long wall_links() const { return long(link_x_.extent(0)); }
     /// Moving-surface links between fluid nodes (a fluid-membrane coupler's `<coupler>.links`,
     /// eqn:fsi1, eqn:fsi2), applied in every step() until set to nullptr: half-way bounce-back
@@ -195,6 +199,7 @@ private:
     Kokkos::View<double*> link_qd_, link_tmp_;
     Kokkos::View<long* [2]> link_nodes_;               ///< [first, last) link range per node
     bool mass_correction_ = true;
+    long wall_link_fallbacks_ = 0;
     long links_ready_ = -1;                            ///< step count at which links were interpolated
     LinkSet* surface_links_ = nullptr;                 ///< moving-surface links (not owned)
     bool surface_interpolated_ = false;

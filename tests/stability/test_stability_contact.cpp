@@ -141,6 +141,13 @@ TEST(StabilityContact, TenfoldDepthAgainstTheWallKeepsTheDistanceWithAndWithoutA
         EXPECT_EQ(ld->wall_reflections(), 0) << "the backstop clamped particles: the contact did not hold them";
         if (fl) {
             EXPECT_TRUE(finite);
+            // The interpolated wall's half-way fallbacks (q < 1/2 beside a one-node gap): counted,
+            // reported, and none in this tube (16 nodes across).
+            const Report rep = s.sim->report();
+            const auto* fb = rep.find("fluid", "wall_link_fallbacks");
+            ASSERT_NE(fb, nullptr);
+            EXPECT_EQ(fb->value, 0.0);
+            EXPECT_GT(rep.find("fluid", "wall_links")->value, 0.0);
             // Bouzidi wall with its mass correction: round-off (docs/verification.md, test_mass 1.1e-12 / 2e4 steps).
             EXPECT_LT(std::abs(m1 / m0 - 1.0), 1e-12);
         }
