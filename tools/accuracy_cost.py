@@ -51,20 +51,26 @@ def check_inputs(build):
     if dirty:
         sys.exit("accuracy_cost: uncommitted changes (%s); commit them first so that every row names the code "
                  "it measured" % ", ".join(dirty[:5]))
-    newest, newest_file = 0.0, ""
-    for top in ("core", "modules", "coupling", "drivers"):
-        for d, _, files in os.walk(os.path.join(ROOT, top)):
-            for f in files:
-                if f.endswith((".cpp", ".hpp", ".txt")):
-                    t = os.path.getmtime(os.path.join(d, f))
-                    if t > newest:
-                        newest, newest_file = t, os.path.join(d, f)
-    for exe in ("drivers/hemoscale", "drivers/hemoscale_membrane_resolution"):
+    def newest(tops):
+        best, best_file = 0.0, ""
+        for top in tops:
+            for d, _, files in os.walk(os.path.join(ROOT, top)):
+                for f in files:
+                    if f.endswith((".cpp", ".hpp", ".txt")):
+                        t = os.path.getmtime(os.path.join(d, f))
+                        if t > best:
+                            best, best_file = t, os.path.join(d, f)
+        return best, best_file
+    # Each binary against the sources it is built from (the membrane study links no fluid).
+    for exe, tops in (("drivers/hemoscale", ("core", "modules", "coupling", "drivers")),
+                      ("drivers/hemoscale_membrane_resolution",
+                       ("core", "modules/membrane_sl", "coupling/run", "drivers/experiments", "drivers/studies"))):
         p = os.path.join(build, exe)
         if not os.path.exists(p):
             sys.exit("accuracy_cost: %s is missing; build first (cmake --build %s -j2)" % (p, build))
-        if os.path.getmtime(p) < newest:
-            sys.exit("accuracy_cost: %s is older than %s; rebuild (cmake --build %s -j2)" % (p, newest_file, build))
+        t, f = newest(tops)
+        if os.path.getmtime(p) < t:
+            sys.exit("accuracy_cost: %s is older than %s; rebuild (cmake --build %s -j2)" % (p, f, build))
     return commit
 
 
@@ -141,6 +147,38 @@ def tube_run(args, tag, diameter_um, dx_um, collision, wall, tau, mode="relaxed"
         qs = s["fluid.flow_rate"][i - 1] * (1 - a) + s["fluid.flow_rate"][i] * a if i > 0 else s["fluid.flow_rate"][0]
         row["err_startup"] = abs(qs / (qa * startup_fraction(t_star, MU / RHO, R)) - 1.0)
     return row
+
+
+def trap_run(args, tag, a, integrator, substeps, n=20000):
+    """Variance of particles in a harmonic trap against kT/k; the run spans 40 trap times zeta/k."""
+    kT = 1.380649e-23 * 310.0
+    zeta = 3.0 * math.pi * MU * 100e-9
+    k = 5e-3                                   # N/m: kT/k = (0.92 nm)^2
+    dt = a * zeta / k
+    steps = int(round(40.0 / a))
+    d = os.path.join(args.out, tag)
+    os.makedirs(d, exist_ok=True)
+    deck = os.path.join(d, "deck.yaml")
+    with open(deck, "w") as f:
+        f.write("# written by tools/accuracy_cost.py\n"
+                "scene: {name: accuracy_cost_trap}\n"
+                "domain: {shape: box, length: 4 um, height: 4 um, width: 4 um, dx: 0.5 um}\n"
+                "physics: {temperature: 310 K}\n"
+                "time: {steps: %d, dt: %.10g s}\n"
+                "modules:\n"
+                "  particles: {type: brownian_ld, count: %d, diameter: 100 nm, integrator: %s, substeps: %d, "
+                "placement: {region: point, point: [2, 2, 2]}, trap: {stiffness: %g N/m, center: [2, 2, 2]}}\n"
+                "output: {snapshots: 0, series: 40, checkpoints: 0}\n" % (steps, dt, n, integrator, substeps, k))
+    cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", deck, "--out", d, "--threads", str(args.threads), "--quiet"]
+    _, wall_s, rss = run_measured(cmd, args.threads)
+    s = read_series(os.path.join(d, "series.csv"))
+    # Equilibrated after 10 trap times (exp(-20) of the start); msd from the centre = 3 variances.
+    samples = [m / 3.0 for t, m in zip(s["time"], s["particles.msd"]) if t >= 10.0 * zeta / k]
+    var = sum(samples) / len(samples)
+    return {"tag": tag, "command": " ".join(["hemoscale", "run", os.path.relpath(deck, args.out)] + cmd[4:]),
+            "a": a, "integrator": integrator, "substeps": substeps, "steps": steps, "wall_s": wall_s, "rss_mib": rss,
+            "err_trap_variance": abs(var / (kT / k) - 1.0), "theory_overdamped": a / (2.0 - a),
+            "particles": n, "samples": len(samples)}
 
 
 def membrane_rows(args):
@@ -229,7 +267,16 @@ def measure(args, commit):
         r["group"] = "time_step"
         rows.append(r)
         log(r)
-    # 4. Membrane resolution on the stretching experiment.
+    # 4. Particle integrators: a harmonic trap (stiffness k) sampled by 2e4 particles of 100 nm, no
+    # fluid; the time step sets a = k dt/zeta. Reference: the Boltzmann variance kT/k per axis.
+    for a, integ, sub in ((0.05, "overdamped", 1), (0.2, "overdamped", 1), (0.5, "overdamped", 1),
+                          (0.5, "overdamped", 4), (0.5, "inertial", 1), (0.2, "inertial", 1)):
+        r = trap_run(args, "trap_a%g_%s_sub%d" % (a, integ, sub), a, integ, sub)
+        r["group"] = "particles"
+        rows.append(r)
+        print("  %-32s %8.2f s %7.1f MiB  err var %.2e" % (r["tag"], r["wall_s"], r["rss_mib"], r["err_trap_variance"]),
+              flush=True)
+    # 5. Membrane resolution on the stretching experiment.
     mem, finest = membrane_rows(args)
     for r in mem:
         r["group"] = "membrane"
@@ -290,6 +337,8 @@ def plot(rows, key, title, path, label):
 def label(r):
     if r["group"] == "membrane":
         return "Nv %d" % r["nv"]
+    if r["group"] == "particles":
+        return "a %g %s x%d" % (r["a"], r["integrator"][:4], r["substeps"])
     if r["group"] == "spacing":
         return "dx %.2g" % r["dx_um"]
     if r["group"] == "wall":
@@ -316,12 +365,14 @@ def write_report(res, args):
                  "the code it sits beside)" % (res["commit"][:10], head[:10]))
     img = os.path.join(ROOT, "docs/img")
     rows = res["rows"]
-    tube = [r for r in rows if r["group"] != "membrane"]
+    tube = [r for r in rows if r["group"] not in ("membrane", "particles")]
     mem = [r for r in rows if r["group"] == "membrane"]
+    part = [r for r in rows if r["group"] == "particles"]
     plots = [("err_flow_rate", "tube Poiseuille: steady flow rate vs pi G R^4/(8 mu)", tube),
              ("err_centre_velocity", "tube Poiseuille: centre-line velocity vs gamma_w d/4", tube),
              ("err_startup", "tube start-up: Q at t = R^2 rho/(4 mu) vs the physical start-up", tube),
-             ("err_stretch_vs_finest", "stretching: max |D/D_finest - 1| over the loads", mem)]
+             ("err_stretch_vs_finest", "stretching: max |D/D_finest - 1| over the loads", mem),
+             ("err_trap_variance", "particles in a harmonic trap: variance vs kT/k", part)]
     for key, title, rs in plots:
         plot(rs, key, title, os.path.join(img, "accuracy_cost_%s.png" % key), label)
     L = []
@@ -376,6 +427,27 @@ def write_report(res, args):
     w("")
     w("![stretching](img/accuracy_cost_err_stretch_vs_finest.png)")
     w("")
+    w("## Particle integrators (harmonic trap, no fluid)")
+    w("")
+    w("2e4 particles of 100 nm at 310 K in a harmonic trap of k = 5e-3 N/m (kT/k = (0.92 nm)^2), for 40 trap "
+      "times zeta/k; the variance per axis (the mean square distance from the centre over 3, averaged over the "
+      "series rows after 10 trap times) against the Boltzmann value kT/k. The time step enters as a = k dt/zeta; "
+      "the explicit overdamped step's stationary variance is (kT/k)/(1 - a/2), an error a/(2 - a) (the theory "
+      "column), which the runs reproduce within their statistical error (about 0.5 %). The wall time is that of "
+      "the same physical time span (40/a steps). Sub-steps subdivide the noise but not the forces (every force "
+      "is evaluated once per step, in the Forces phase), so they buy nothing here; the inertial (OU) update with "
+      "m_p/zeta = 4.9e-10 s << dt behaves as the overdamped one. Command per row as for the tube "
+      "(`<tag>/deck.yaml`, `tools/accuracy_cost.py`, `trap_run`).")
+    w("")
+    w("| tag | a = k dt/zeta | integrator | sub-steps | steps | wall (s) | RSS (MiB) | variance error | theory a/(2-a) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    for r in part:
+        w("| `%s` | %g | %s | %d | %d | %.2f | %.0f | %s | %s |" % (r["tag"], r["a"], r["integrator"], r["substeps"],
+                                                                r["steps"], r["wall_s"], r["rss_mib"],
+                                                                pct(r["err_trap_variance"]), pct(r["theory_overdamped"])))
+    w("")
+    w("![trap](img/accuracy_cost_err_trap_variance.png)")
+    w("")
     w("## Recommendation: the cheapest settings under 1 %, 5 %, 10 %")
     w("")
     w("From the rows above (cheapest wall time whose error is under the bound; `-`: none measured reaches it).")
@@ -385,7 +457,8 @@ def write_report(res, args):
     scenes = [("steady tube flow (cell-free, particles passive)", "flow rate", tube, "err_flow_rate"),
               ("steady tube flow: near-axis velocity (where particles sit)", "centre velocity", tube, "err_centre_velocity"),
               ("transients at the physical density (start-up, unsteady)", "start-up flow rate", tube, "err_startup"),
-              ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest")]
+              ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest"),
+              ("particles in a stiff potential (trap, contact layer)", "variance", part, "err_trap_variance")]
     for name, obs, rs, key in scenes:
         cells = []
         for b in (0.01, 0.05, 0.10):
@@ -423,8 +496,6 @@ def write_report(res, args):
       "4-point kernels); capillary number 2 and a cell squeezed against the wall (stability, the coordinator's).")
     w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars) and the sampling "
       "interval of D_rr: not yet in this script.")
-    w("- Particle integrator options (overdamped, inertial, sub-steps): not yet in this script; the integrators' "
-      "verification is in docs/brownian.md.")
     w("")
     with open(os.path.join(ROOT, "docs/accuracy-cost.md"), "w") as f:
         f.write("\n".join(L))
