@@ -216,6 +216,8 @@ def membrane_rows(args):
                 e_f += [abs(p["DA_um"] / ref[F]["DA_um"] - 1), abs(p["DT_um"] / ref[F]["DT_um"] - 1)]
             if F in mills:
                 e_m += [abs(p["DA_um"] / mills[F][0] - 1), abs(p["DT_um"] / mills[F][1] - 1)]
+        r["reference"] = r["nv"] == finest   # the reference itself: not a recommendation
+        r["complete"] = r["forces"] == len(curves[finest])   # a mesh stopped by the module (a link at l_m) is not
         r["err_stretch_vs_finest"] = max(e_f) if e_f else float("nan")
         r["err_stretch_vs_mills"] = sum(e_m) / len(e_m) if e_m else float("nan")
     return rows, finest
@@ -224,10 +226,12 @@ def membrane_rows(args):
 def effect_costs(args):
     """Per-phase time per step of the paper's tube scene (every effect on) from the run's own table."""
     out_rows = []
-    for deck, steps in (("inputs/tube_hct0.yaml", 300), ("tests/decks/contact_cells.yaml", 40)):
+    for deck, steps in (("inputs/default.yaml", 300), ("inputs/tube_hct0.yaml", 300),
+                        ("inputs/contact_tube.yaml", 200), ("tests/decks/contact_cells.yaml", 40)):
         d = os.path.join(args.out, "effects_" + os.path.basename(deck).split(".")[0])
+        quiet_output = ["--set", "output.snapshots=0", "--set", "output.checkpoints=0", "--set", "output.series=0"]
         cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", os.path.join(ROOT, deck), "--steps", str(steps),
-               "--out", d, "--threads", str(args.threads)]
+               "--out", d, "--threads", str(args.threads)] + quiet_output
         out, wall_s, rss = run_measured(cmd, args.threads)
         table = out.split("time per phase and module:")[-1].splitlines()[2:]
         for line in table:
@@ -237,7 +241,8 @@ def effect_costs(args):
             if len(parts) >= 5:
                 out_rows.append({"deck": deck, "steps": steps, "phase": parts[0], "module": parts[1],
                                  "ms_per_step": float(parts[4]), "share": parts[3],
-                                 "command": "hemoscale run %s --steps %d --threads %d" % (deck, steps, args.threads)})
+                                 "command": "hemoscale run %s --steps %d --threads %d %s" % (deck, steps, args.threads,
+                                                                                         " ".join(quiet_output))})
     return out_rows
 
 
@@ -347,7 +352,8 @@ def label(r):
 
 
 def cheapest(rows, key, bound):
-    ok = [r for r in rows if key in r and r[key] == r[key] and r[key] < bound]
+    ok = [r for r in rows if key in r and r[key] == r[key] and r[key] < bound and r.get("complete", True)
+          and not r.get("reference", False)]
     return min(ok, key=lambda r: r["wall_s"]) if ok else None
 
 
@@ -413,11 +419,14 @@ def write_report(res, args):
     w("")
     w("## Membrane resolution (optical-tweezers stretching, drivers/experiments/stretching.cpp)")
     w("")
-    w("The stretching curve of `test_stretching` (13 loads to 193 pN, 2 % of the vertices per side, step 0.9 of "
+    w("The stretching curve of `test_stretching` (13 loads to 193 pN, 2 %% of the vertices per side, step 0.9 of "
       "the module's stable step) at each vertex count; error: the largest |D/D_ref - 1| of the axial and transverse "
       "diameters over the loads against the finest mesh (%d vertices: numerical error only), and the mean against "
       "Mills et al. 2004 (model and numerics; the experiment's own spread is about 8 %%, docs/membrane.md). "
       "Command: `build/drivers/hemoscale_membrane_resolution OUT <Nv>`." % res["membrane_finest"])
+    w("")
+    w("A mesh whose run the module stopped before the last load (a link reached its maximum length l_m, the "
+      "module's refusal) is compared over the loads it reached and left out of the recommendation.")
     w("")
     w("| N_v | loads reached | wall (s) | RSS (MiB) | vs finest | vs Mills (mean) |")
     w("|---|---|---|---|---|---|")
@@ -450,12 +459,17 @@ def write_report(res, args):
     w("")
     w("## Recommendation: the cheapest settings under 1 %, 5 %, 10 %")
     w("")
-    w("From the rows above (cheapest wall time whose error is under the bound; `-`: none measured reaches it).")
+    w("From the rows above (cheapest wall time whose error is under the bound; `-`: none measured reaches it). "
+      "Tube rows are compared at one diameter (the vessel is the scene's); the start-up row takes every tube run.")
     w("")
     w("| scene type | observable | < 1 % | < 5 % | < 10 % |")
     w("|---|---|---|---|---|")
-    scenes = [("steady tube flow (cell-free, particles passive)", "flow rate", tube, "err_flow_rate"),
-              ("steady tube flow: near-axis velocity (where particles sit)", "centre velocity", tube, "err_centre_velocity"),
+    scenes = []
+    for D in sorted(set(r["diameter_um"] for r in tube)):
+        rs = [r for r in tube if r["diameter_um"] == D]
+        scenes.append(("steady tube flow, d = %g um (cell-free)" % D, "flow rate", rs, "err_flow_rate"))
+        scenes.append(("steady tube flow, d = %g um: near the axis" % D, "centre velocity", rs, "err_centre_velocity"))
+    scenes += [
               ("transients at the physical density (start-up, unsteady)", "start-up flow rate", tube, "err_startup"),
               ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest"),
               ("particles in a stiff potential (trap, contact layer)", "variance", part, "err_trap_variance")]

@@ -141,7 +141,7 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
 
 FluidLBM::~FluidLBM() = default;
 
-std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat)
+std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat, long* clamped)
 {
     // Fraction t in (0, 1] along e_q where |p_perp + t e_perp| = R (lattice units, axis at y = z = 0).
     const double R = domain.tube_radius() / domain.dx();
@@ -160,6 +160,8 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
                     const double b = 2.0 * (py * cy[q] + pz * cz[q]);
                     const double c = py * py + pz * pz - R * R;
                     const double t = (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a);
+                    // A fraction outside (1e-12, 1] (a node on the circle, round-off) is clamped: counted.
+                    if (clamped && !(t >= 1e-12 && t <= 1.0)) ++*clamped;
                     links.push_back({lat.index(i, j, k), q, std::min(1.0, std::max(t, 1e-12))});
                 }
             }
@@ -198,9 +200,11 @@ void FluidLBM::setup(Context& ctx)
         });
     }
     if (wall_ == "bouzidi") {
-        lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
+        long clamped = 0;
+        lattice_->set_wall_links(tube_wall_links(domain_, *lattice_, &clamped), params_.boolean("wall_mass_correction"));
         wall_links_ = decomp_.sum(lattice_->wall_link_count()); // collective: every rank sets up
         wall_fallbacks_ = decomp_.sum(lattice_->wall_link_fallbacks());
+        wall_clamped_ = decomp_.sum(clamped);
     }
     const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
@@ -521,6 +525,7 @@ void FluidLBM::report(Report& r) const
         r.add(m, "wall_links", double(wall_links_), "", "interpolated (Bouzidi) wall links");
         r.add(m, "wall_link_fallbacks", double(wall_fallbacks_), "",
               "links with q < 1/2 beside a one-node gap, taken half-way (first order there)");
+        r.add(m, "wall_link_fractions_clamped", double(wall_clamped_), "", "cut fractions outside (1e-12, 1] clamped into it");
     }
     r.add(m, "viscous_time", std::pow(0.5 * domain_.width(), 2) * rho_sim_ / mu_, "s",
           "R^2/nu: time to develop the flow");

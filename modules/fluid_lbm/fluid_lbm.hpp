@@ -29,7 +29,8 @@ void register_fluid_lbm(Registry& r);
 namespace hemoscale::fluid_lbm {
 
 /// The interpolated-wall links of a tube: every fluid-to-solid link with its cut fraction.
-std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat);
+/// `clamped` (optional) counts the cut fractions clamped into (1e-12, 1].
+std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat, long* clamped = nullptr);
 
 class FluidLBM final : public Module {
 public:
@@ -92,7 +93,7 @@ private:
     std::string wall_;
     double top_velocity_ = 0.0, bottom_velocity_ = 0.0; ///< channel walls along x, m/s
     long fluid_nodes_estimate_ = 0;
-    long wall_links_ = 0, wall_fallbacks_ = 0; ///< Bouzidi links and their half-way fallbacks (all ranks)
+    long wall_links_ = 0, wall_fallbacks_ = 0, wall_clamped_ = 0; ///< Bouzidi links, half-way fallbacks, clamped fractions (all ranks)
     SlabDecomposition decomp_;
     std::unique_ptr<AALattice> lattice_;
     LatticeFields fields_;

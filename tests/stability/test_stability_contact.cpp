@@ -148,6 +148,7 @@ TEST(StabilityContact, TenfoldDepthAgainstTheWallKeepsTheDistanceWithAndWithoutA
             ASSERT_NE(fb, nullptr);
             EXPECT_EQ(fb->value, 0.0);
             EXPECT_GT(rep.find("fluid", "wall_links")->value, 0.0);
+            EXPECT_EQ(rep.find("fluid", "wall_link_fractions_clamped")->value, 0.0);
             // Bouzidi wall with its mass correction: round-off (docs/verification.md, test_mass 1.1e-12 / 2e4 steps).
             EXPECT_LT(std::abs(m1 / m0 - 1.0), 1e-12);
         }
@@ -254,5 +255,24 @@ TEST(StabilityContact, WithoutContactThePressedParticlesAreReflectedAndCounted)
     s.sim->advance(2000);
     std::printf("[ measured ] no contact: %ld reflections in 2000 steps\n", ld->wall_reflections());
     EXPECT_GT(ld->wall_reflections(), 400);
+    EXPECT_EQ(ld->wall_clearance().second, 0);
+}
+
+TEST(StabilityContact, AStepLongerThanTheContactRangeIsCountedNotHidden)
+{
+    // The same pressed particles at ten times the step (3.5e-7 s): the free drift alone, F dt/zeta =
+    // 62 nm, exceeds r0 = 15 nm, so a particle just outside the range lands beyond the wall in one
+    // step and only the backstop stops it. That is a clamp: it must show in the count (the zero
+    // asserted above is meaningful), and the Morse pair must still hold them at the end.
+    SceneRun s("scene: {name: stability_contact}\n"
+               "domain: {shape: tube, diameter: 8 um, length: 20 um, dx: 0.5 um}\n"
+               "time: {steps: 400, dt: 3.5e-7 s}\nmodules:\n" +
+                   contact_line(false) + particles_line("[0, 20, 0]", "{region: uniform, radius_fraction: 0.95}") +
+                   "output: {snapshots: 0, series: 0, checkpoints: 0}\n",
+               "hemoscale_stab_long_step");
+    auto* ld = s.module<brownian_ld::BrownianLD>("particles");
+    s.sim->advance(400);
+    std::printf("[ measured ] step 3.5e-7 s: %ld reflections\n", ld->wall_reflections());
+    EXPECT_GT(ld->wall_reflections(), 0);
     EXPECT_EQ(ld->wall_clearance().second, 0);
 }
