@@ -24,6 +24,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
 OWN_OUTPUTS = ("docs/accuracy-cost.md", "docs/img/accuracy_cost_")
+SOURCES = ("core/", "modules/", "coupling/", "drivers/", "cmake/", "CMakeLists.txt", "tools/accuracy_cost.py")
 
 # Zeros of J0 (start-up Poiseuille flow in a tube; Abramowitz & Stegun table 9.5).
 J0_ZEROS = [2.404825557695773, 5.520078110286311, 8.653727912911013, 11.79153443901428, 14.93091770848779,
@@ -241,8 +242,7 @@ def effect_costs(args):
             if len(parts) >= 5:
                 out_rows.append({"deck": deck, "steps": steps, "phase": parts[0], "module": parts[1],
                                  "ms_per_step": float(parts[4]), "share": parts[3],
-                                 "command": "hemoscale run %s --steps %d --threads %d %s" % (deck, steps, args.threads,
-                                                                                         " ".join(quiet_output))})
+                                 "command": "hemoscale run %s --steps %d --threads %d" % (deck, steps, args.threads)})
     return out_rows
 
 
@@ -367,8 +367,12 @@ def write_report(res, args):
     if len(commits) != 1:
         sys.exit("accuracy_cost: results.json mixes runs of commits %s; regenerate" % ", ".join(sorted(commits)))
     if res["commit"] != head:
-        sys.exit("accuracy_cost: results.json is of commit %s, HEAD is %s; regenerate (the page must describe "
-                 "the code it sits beside)" % (res["commit"][:10], head[:10]))
+        # Commits that touch no source (this page itself, other docs) keep the results current.
+        changed = [f for f in git("diff", "--name-only", res["commit"], head).splitlines()
+                   if f.startswith(SOURCES)]
+        if changed:
+            sys.exit("accuracy_cost: results.json is of commit %s; HEAD %s changed %s; regenerate (the page must "
+                     "describe the code it sits beside)" % (res["commit"][:10], head[:10], ", ".join(changed[:5])))
     img = os.path.join(ROOT, "docs/img")
     rows = res["rows"]
     tube = [r for r in rows if r["group"] not in ("membrane", "particles")]
@@ -480,14 +484,40 @@ def write_report(res, args):
             cells.append("`%s` (%.2f s, %s)" % (c["tag"], c["wall_s"], pct(c[key])) if c else "-")
         w("| %s | %s | %s |" % (name, obs, " | ".join(cells)))
     w("")
-    w("Reading the rows:")
+    by = {r["tag"]: r for r in rows}
+    def v(tag, key):
+        return pct(by[tag][key]) if tag in by and key in by[tag] else "-"
+    w("Reading the rows (numbers from this run):")
     w("")
-    w("- The relaxed Reynolds number costs nothing in steady unidirectional flow (no inertial term) but its "
-      "denser fluid develops rho_sim/rho times more slowly in physical time: the start-up error of the relaxed "
-      "rows is that slowdown. Scenes whose answer is a steady state or a long-time statistic may relax; scenes "
-      "that resolve transients should not, or should check it with the start-up column.")
-    w("- TRT with the interpolated (Bouzidi) wall is the accurate wall at every diameter; the staircase wall's "
-      "error is irregular in the diameter (the circle cuts the lattice differently), BGK's grows with tau.")
+    w("- The relaxed Reynolds number costs nothing in steady unidirectional flow (no inertial term: flow rate %s "
+      "at Re 0.5 and %s at Re 2 against %s at the physical density) but its denser fluid develops rho_sim/rho "
+      "times more slowly in physical time: start-up error %s relaxed against %s physical. Scenes whose answer is a "
+      "steady state or a long-time statistic may relax; scenes that resolve transients should not."
+      % (v("tau1_relaxed_re0.5", "err_flow_rate"), v("tau1_relaxed_re2", "err_flow_rate"),
+         v("tau1_physical_re0.5", "err_flow_rate"), v("tau1_relaxed_re0.5", "err_startup"),
+         v("tau1_physical_re0.5", "err_startup")))
+    w("- A larger tau at the physical density is the cheap way to a longer step (2.6x fewer steps at 1.8, 5x at 3), "
+      "but the interpolated wall under TRT is exact only near tau = 1: flow rate %s, %s, %s at tau 1, 1.8, 3 "
+      "(40 nodes); the start-up error grows from %s to %s."
+      % (v("tau1_physical_re0.5", "err_flow_rate"), v("tau1.8_physical_re0.5", "err_flow_rate"),
+         v("tau3_physical_re0.5", "err_flow_rate"), v("tau1_physical_re0.5", "err_startup"),
+         v("tau3_physical_re0.5", "err_startup")))
+    w("- The interpolated (Bouzidi) wall with TRT converges with the nodes across (%s, %s, %s at 10, 20, 40); "
+      "the staircase's error is irregular in the diameter (the circle cuts the lattice differently: %s, %s, %s "
+      "with BGK), so a staircase figure at one diameter says little about another. At the same nodes across the "
+      "error does not depend on the diameter (`spacing_dx0.25` and `wall_bouzidi_trt_D20` are the same lattice "
+      "problem)."
+      % (v("wall_bouzidi_trt_D5", "err_flow_rate"), v("wall_bouzidi_trt_D10", "err_flow_rate"),
+         v("wall_bouzidi_trt_D20", "err_flow_rate"), v("wall_halfway_bgk_D5", "err_flow_rate"),
+         v("wall_halfway_bgk_D10", "err_flow_rate"), v("wall_halfway_bgk_D20", "err_flow_rate")))
+    w("- Particles: the error of a stiff potential is set by a = k dt/zeta alone (a/(2 - a)); sub-steps do not "
+      "help (%s with 4 against %s with 1 at a = 0.5) because the forces are evaluated once per step. The contact "
+      "layer avoids it with the linearly implicit step (docs/contact.md)."
+      % (v("trap_a0.5_overdamped_sub4", "err_trap_variance"), v("trap_a0.5_overdamped_sub1", "err_trap_variance")))
+    w("- Membrane: the 162-vertex cell stops before the last loads (a link reaches l_m), and the 613-vertex curve "
+      "differs from the 2562 one by up to %s at some load, more than its mean distance to Mills (%s): "
+      "the stretched diameters are not ordered by resolution (docs/membrane.md, Mesh resolution and cost)."
+      % (v("membrane_613", "err_stretch_vs_finest"), v("membrane_613", "err_stretch_vs_mills")))
     w("")
     w("## What each effect costs per step when it is on")
     w("")
@@ -496,6 +526,10 @@ def write_report(res, args):
       "analysis) and the contact deck with cells (membrane, particle-cell, cell-cell, cell-wall contact). A "
       "scene without an effect builds no module for it and runs nothing for it "
       "(`ctest -L effects`: `tests/stability/test_effects.cpp`).")
+    w("")
+    w("A one-way coupler's Spread phase spreads nothing; what it times is the list of nodes whose velocity the "
+      "fluid refreshes for the next interpolation (`*.velocity_nodes`, docs/fluid.md). The commands add "
+      "`--set output.snapshots=0 --set output.checkpoints=0 --set output.series=0` so that only the steps are timed.")
     w("")
     w("| deck | phase | module | ms per step | share | command |")
     w("|---|---|---|---|---|---|")
