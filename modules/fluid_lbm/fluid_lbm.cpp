@@ -82,6 +82,18 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
     reynolds_mode_ = p.string("reynolds_mode");
     lambda_ = p.real("magic");
     collision_ = p.string("collision") == "trt" ? Collision::trt(tau_, lambda_) : Collision::bgk(tau_);
+    // The upper bounds of the per-node viscosity (AALattice::tau_bounds, docs/fluid.md) hold for the
+    // deck's tau too. BGK: the half-way wall slip (16 Lambda - 3)/24 F/nu, Lambda = (tau - 1/2)^2, is
+    // 4 F/nu at tau = 3 (a 36 % flow-rate error in a 10-node tube, tests/stability). TRT: with Lambda
+    // fixed, tau_minus - 1/2 = Lambda/(tau - 1/2) must stay >= 0.01 (omega_minus <= 1.96).
+    if (p.string("collision") == "bgk" && tau_ > 3.0)
+        p.fail("tau", log::fmt("BGK at tau = ", tau_, " exceeds 3: its half-way wall slip (16 Lambda - 3)/24 F/nu with "
+                               "Lambda = (tau - 1/2)^2 grows as tau^2 (4 F/nu at tau = 3, a hundred times that at tau = 1); "
+                               "use collision: trt, whose slip Lambda fixes"));
+    if (p.string("collision") == "trt" && tau_ > 0.5 + lambda_ / 0.01)
+        p.fail("tau", log::fmt("TRT at tau = ", tau_, " exceeds 1/2 + Lambda/0.01 = ", 0.5 + lambda_ / 0.01,
+                               ": the antisymmetric relaxation time 1/2 + Lambda/(tau - 1/2) would come within 0.01 of "
+                               "1/2 (omega_minus > 1.96), where it loses stability; lower tau or raise magic"));
     wall_ = p.string("wall");
     // resolved.yaml lists every default, so the default Lambda under BGK is accepted (it is unused).
     if (p.given("magic") && p.string("collision") != "trt" && lambda_ != 3.0 / 16.0)

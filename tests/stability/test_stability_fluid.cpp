@@ -210,3 +210,28 @@ TEST(StabilityFluid, TauAtOrBelowOneHalfIsRefused)
         }
     }
 }
+
+TEST(StabilityFluid, TauAboveTheCollisionsUpperBoundIsRefused)
+{
+    // BGK above tau = 3 (its wall slip, the bound of the per-node viscosity too, docs/fluid.md) and
+    // TRT above 1/2 + Lambda/0.01 = 19.25 (omega_minus > 1.96) are refused while the deck is read.
+    struct Bad {
+        std::string collision;
+        double tau;
+        std::string text;
+    };
+    for (const Bad& b : {Bad{"bgk", 3.01, "BGK at tau = 3.01 exceeds 3: its half-way wall slip"},
+                         Bad{"trt", 19.3, "TRT at tau = 19.3 exceeds 1/2 + Lambda/0.01 = 19.25"}}) {
+        try {
+            SceneRun s(channel_deck(b.collision, b.tau, 0.5, 10), "hemoscale_stab_tau_upper", false);
+            FAIL() << b.collision << " tau " << b.tau << " accepted";
+        } catch (const Error& e) {
+            const std::string m = e.what();
+            std::printf("[ message ] %s\n", m.c_str());
+            EXPECT_NE(m.find("key 'modules.fluid.tau'"), std::string::npos) << m;
+            EXPECT_NE(m.find(b.text), std::string::npos) << m;
+        }
+    }
+    // At the bound TRT is accepted (Re 0.1 keeps Ma = 0.14 under 0.3; BGK at tau = 3 runs above).
+    EXPECT_NO_THROW(SceneRun(channel_deck("trt", 19.25, 0.1, 10), "hemoscale_stab_tau_upper_ok", false));
+}
