@@ -108,7 +108,10 @@ foreach(src ${stability_sources})
   if(base MATCHES "effects")
     list(APPEND labels effects)   # "only the effects a scene calls for" (ctest -L effects)
   endif()
-  hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120)
+  # One thread: the lattices and particle sets are small, and on the shared machine a 2-thread run of
+  # test_stability_fluid took 94 s against 6.5 s on one (load 8-10); thread independence is tested
+  # bitwise elsewhere (tests/extra.cmake).
+  hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120 THREADS 1)
 endforeach()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
