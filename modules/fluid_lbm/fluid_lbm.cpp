@@ -82,6 +82,18 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
     reynolds_mode_ = p.string("reynolds_mode");
     lambda_ = p.real("magic");
     collision_ = p.string("collision") == "trt" ? Collision::trt(tau_, lambda_) : Collision::bgk(tau_);
+    // The upper bounds of the per-node viscosity (AALattice::tau_bounds, docs/fluid.md) hold for the
+    // deck's tau too. BGK: the half-way wall slip (16 Lambda - 3)/24 F/nu, Lambda = (tau - 1/2)^2, is
+    // 4 F/nu at tau = 3 (a 36 % flow-rate error in a 10-node tube, tests/stability). TRT: with Lambda
+    // fixed, tau_minus - 1/2 = Lambda/(tau - 1/2) must stay >= 0.01 (omega_minus <= 1.96).
+    if (p.string("collision") == "bgk" && tau_ > 3.0)
+        p.fail("tau", log::fmt("BGK at tau = ", tau_, " exceeds 3: its half-way wall slip (16 Lambda - 3)/24 F/nu with "
+                               "Lambda = (tau - 1/2)^2 grows as tau^2 (4 F/nu at tau = 3, a hundred times that at tau = 1); "
+                               "use collision: trt, whose slip Lambda fixes"));
+    if (p.string("collision") == "trt" && tau_ > 0.5 + lambda_ / 0.01)
+        p.fail("tau", log::fmt("TRT at tau = ", tau_, " exceeds 1/2 + Lambda/0.01 = ", 0.5 + lambda_ / 0.01,
+                               ": the antisymmetric relaxation time 1/2 + Lambda/(tau - 1/2) would come within 0.01 of "
+                               "1/2 (omega_minus > 1.96), where it loses stability; lower tau or raise magic"));
     wall_ = p.string("wall");
     // resolved.yaml lists every default, so the default Lambda under BGK is accepted (it is unused).
     if (p.given("magic") && p.string("collision") != "trt" && lambda_ != 3.0 / 16.0)
@@ -141,7 +153,7 @@ FluidLBM::FluidLBM(const std::string& name, const Parameters& p, const Domain& d
 
 FluidLBM::~FluidLBM() = default;
 
-std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat)
+std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat, long* clamped)
 {
     // Fraction t in (0, 1] along e_q where |p_perp + t e_perp| = R (lattice units, axis at y = z = 0).
     const double R = domain.tube_radius() / domain.dx();
@@ -160,6 +172,8 @@ std::vector<WallLink> tube_wall_links(const Domain& domain, const AALattice& lat
                     const double b = 2.0 * (py * cy[q] + pz * cz[q]);
                     const double c = py * py + pz * pz - R * R;
                     const double t = (-b + std::sqrt(std::max(0.0, b * b - 4.0 * a * c))) / (2.0 * a);
+                    // A fraction outside (1e-12, 1] (a node on the circle, round-off) is clamped: counted.
+                    if (clamped && !(t >= 1e-12 && t <= 1.0)) ++*clamped;
                     links.push_back({lat.index(i, j, k), q, std::min(1.0, std::max(t, 1e-12))});
                 }
             }
@@ -197,8 +211,13 @@ void FluidLBM::setup(Context& ctx)
             return std::array<double, 3>{j <= 0 ? bottom : (j >= ny - 1 ? top : 0.0), 0.0, 0.0};
         });
     }
-    if (wall_ == "bouzidi")
-        lattice_->set_wall_links(tube_wall_links(domain_, *lattice_), params_.boolean("wall_mass_correction"));
+    if (wall_ == "bouzidi") {
+        long clamped = 0;
+        lattice_->set_wall_links(tube_wall_links(domain_, *lattice_, &clamped), params_.boolean("wall_mass_correction"));
+        wall_links_ = decomp_.sum(lattice_->wall_link_count()); // collective: every rank sets up
+        wall_fallbacks_ = decomp_.sum(lattice_->wall_link_fallbacks());
+        wall_clamped_ = decomp_.sum(clamped);
+    }
     const auto n = lattice_->n();
     const long nodes = n[0] * n[1] * n[2];
     LatticeLayout& lay = fields_.layout;
@@ -514,6 +533,12 @@ void FluidLBM::report(Report& r) const
     r.add(m, "body_force_lattice", gradient_ * dt_ * dt_ / (rho_sim_ * dx_), "", "G dt^2/(rho dx)");
     if (shear_rate_ > 0) r.add(m, "steps_per_shear_time", 1.0 / (shear_rate_ * dt_), "", "steps per 1/gamma_w");
     r.add(m, "fluid_nodes", double(fluid_nodes_estimate_), "", "lattice nodes in the fluid");
+    if (wall_ == "bouzidi" && lattice_) {
+        r.add(m, "wall_links", double(wall_links_), "", "interpolated (Bouzidi) wall links");
+        r.add(m, "wall_link_fallbacks", double(wall_fallbacks_), "",
+              "links with q < 1/2 beside a one-node gap, taken half-way (first order there)");
+        r.add(m, "wall_link_fractions_clamped", double(wall_clamped_), "", "cut fractions outside (1e-12, 1] clamped into it");
+    }
     r.add(m, "viscous_time", std::pow(0.5 * domain_.width(), 2) * rho_sim_ / mu_, "s",
           "R^2/nu: time to develop the flow");
 }
