@@ -190,14 +190,15 @@ void FluidMembrane::connect(Context& ctx)
 
 void FluidMembrane::refresh_inside()
 {
-    Kokkos::deep_copy(inside_old_, inside_);
-    fluid_membrane::inside_flags(*mesh_, ff_->layout, inside_);
+    // The vertices snapped once for the flags and (ald) the links of this step; the previous flags
+    // go to inside_old_ in the same pass.
+    if (!search_) search_ = std::make_shared<fluid_membrane::LinkSearch>();
+    search_->snap(*mesh_, ff_->layout);
+    long swept = 0;
+    search_->inside_flags(*mesh_, ff_->layout, inside_, inside_old_, &swept);
     // Swept nodes (the membrane passed them): the rule is "keep" (Aidun group, validation-data.md
     // section 7): the populations stay and the node changes side. Counted for the mass diagnostics.
-    const auto a = inside_, b = inside_old_;
-    long swept = 0;
-    Kokkos::parallel_reduce("fluid_membrane::swept", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
-                            KOKKOS_LAMBDA(const long i, long& s) { s += a(i) != b(i) ? 1 : 0; }, swept);
+    const auto a = inside_;
     swept_total_ += swept;
     if (ratio_ != 1.0 && (swept > 0 || visc_.version == 0)) {
         const auto r = visc_.ratio;
@@ -263,7 +264,7 @@ void FluidMembrane::build()
     refresh_inside();
     if (method_ == Method::Ald) {
         // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
-        fluid_membrane::build_links(*mesh_, ff_->layout, links_, step_);
+        search_->build_links(*mesh_, ff_->layout, links_, step_);
         links_.interpolated = interpolated_;
         velocity_nodes_.n = 0; // the link exchange reads no macroscopic field
         ++velocity_nodes_.version;
@@ -285,54 +286,67 @@ void FluidMembrane::gather()
     }
     // eqn:fsi2: vertex v receives sum over links l of wgt(l, v) momentum(l). Each term is rounded to
     // the fixed-point grid and summed exactly (integer sums are associative), then over ranks.
+    // A gather by vertex over its triangles' crossings (LinkSearch::Gather): each vertex sums its
+    // own terms, no atomics; the integer sums are those of any order.
     const auto acc = acc_;
-    Kokkos::deep_copy(acc, std::int64_t(0));
     const auto q = links_.q;
     const auto m = links_.momentum;
     const auto uw = links_.uw;
-    const auto vert = links_.vert;
     const auto wgt = links_.wgt;
     const bool gal = galilean_;
     const bool implicit = implicit_;
     const bool interp = interpolated_;
     const bool sub = subtract_p0_;
     const auto qd = links_.qd;
+    if (!search_) search_ = std::make_shared<fluid_membrane::LinkSearch>();
+    const auto& G = search_->gather();
+    if (links_.n > 0 && G.step != links_.step)
+        throw Error("module '" + name() + "': the link set was not built by this coupler's search (gather without build)");
+    const bool none = links_.n == 0;
+    const auto vts = G.vt_start, vtl = G.vt_list, toff = G.tri_offset, el = G.entry_link;
     int bad = 0;
     Kokkos::parallel_reduce(
-        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, links_.n),
-        KOKKOS_LAMBDA(const long l, int& err) {
-            const int d = q(l);
-            const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
-            // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
-            // net force on a closed membrane, but a link crossed twice near tangency (a chord of the
-            // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
-            // on different triangles, a spurious squeeze of the absolute pressure. Both directed
-            // links of every crossed link are in the set, so these terms cancel in any total.
-            const double p0 = sub ? 2.0 * d3q19::w[d] : 0.0;
-            double mom[3] = {m(l, 0) - p0 * c[0], m(l, 1) - p0 * c[1], m(l, 2) - p0 * c[2]};
-            if (gal) {
-                // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
-                const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
-                for (int k = 0; k < 3; ++k) mom[k] -= uw(l, k) * 6.0 * d3q19::w[d] * cu;
-            }
-            for (int a = 0; a < 3; ++a) {
-                const double wa = wgt(l, a);
-                const int v = vert(l, a);
-                for (int k = 0; k < 3; ++k) {
-                    const double t = wa * mom[k];
-                    if (!(std::abs(t) < kMaxTerm)) {
-                        err += 1;
-                        continue;
+        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv),
+        KOKKOS_LAMBDA(const long v, int& err) {
+            std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+            for (long e = none ? 0 : vts(v); !none && e < vts(v + 1); ++e) {
+                const long t = vtl(e) / 3;
+                const int a = int(vtl(e) % 3);
+                for (long k = 2 * toff(t); k < 2 * toff(t + 1); ++k) {
+                    const long l = el(k);
+                    if (l < 0) continue;
+                    const int d = q(l);
+                    const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
+                    // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
+                    // net force on a closed membrane, but a link crossed twice near tangency (a chord of the
+                    // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
+                    // on different triangles, a spurious squeeze of the absolute pressure. Both directed
+                    // links of every crossed link are in the set, so these terms cancel in any total.
+                    const double p0 = sub ? 2.0 * d3q19::w[d] : 0.0;
+                    double mom[3] = {m(l, 0) - p0 * c[0], m(l, 1) - p0 * c[1], m(l, 2) - p0 * c[2]};
+                    if (gal) {
+                        // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
+                        const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
+                        for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
                     }
-                    Kokkos::atomic_add(&acc(v, k), std::int64_t(std::llround(t * kFix)));
+                    const double wa = wgt(l, a);
+                    for (int kk = 0; kk < 3; ++kk) {
+                        const double tt = wa * mom[kk];
+                        if (!(std::abs(tt) < kMaxTerm)) {
+                            err += 1;
+                            continue;
+                        }
+                        s[kk] += std::int64_t(std::llround(tt * kFix));
+                    }
+                    // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
+                    // over the triangle's vertices: exact for a uniform motion of the vertices).
+                    const double s6 = wa * 6.0 * d3q19::w[d] * (interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0);
+                    const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
+                    for (int kk = 0; kk < 6; ++kk)
+                        if (zz[kk] != 0.0) s[3 + kk] += std::int64_t(std::llround(s6 * zz[kk] * kFix));
                 }
-                // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
-                // over the triangle's vertices: exact for a uniform motion of the vertices).
-                const double s6 = wa * 6.0 * d3q19::w[d] * (interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0);
-                const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
-                for (int k = 0; k < 6; ++k)
-                    if (zz[k] != 0.0) Kokkos::atomic_add(&acc(v, 3 + k), std::int64_t(std::llround(s6 * zz[k] * kFix)));
             }
+            for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];
         },
         bad);
     int bad_all = bad;

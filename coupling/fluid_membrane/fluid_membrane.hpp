@@ -25,11 +25,16 @@
 #include "core/seams.hpp"
 
 #include <cstdint>
+#include <memory>
 
 namespace hemoscale {
 class Registry;
 void register_fluid_membrane(Registry& r);
 } // namespace hemoscale
+
+namespace hemoscale::fluid_membrane {
+class LinkSearch;
+} // namespace hemoscale::fluid_membrane
 
 namespace hemoscale::coupling {
 
@@ -103,6 +108,7 @@ private:
     const LatticeFields* ff_ = nullptr;
     SlabDecomposition dec_;
     LinkSet links_;
+    std::shared_ptr<fluid_membrane::LinkSearch> search_; ///< the link search's buffers, kept between steps
     Kokkos::View<int*> inside_, inside_old_;
     NodeViscosity visc_;
     NodeForce force_;

@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <string>
 
@@ -75,73 +76,6 @@ KOKKOS_INLINE_FUNCTION bool segment_hits(const long long* A, const long long* B,
     return true;
 }
 
-/// Vertex positions snapped to fixed point, each cell unwrapped along periodic axes by walking its
-/// triangle edges from its first vertex (each vertex at the minimum image of a neighbour already
-/// placed), so a connected cell is one piece in unwrapped node coordinates whatever its size, as
-/// long as every edge is shorter than half the box.
-Kokkos::View<long long* [3]> snap_vertices(const SurfaceMesh& mesh, const LatticeLayout& L)
-{
-    Kokkos::View<long long* [3]> xs(Kokkos::view_alloc("fluid_membrane::snapped", Kokkos::WithoutInitializing), mesh.nv);
-    const double ext[3] = {double(L.nx_global), double(L.n[1]), double(L.n[2])};
-    auto x = Kokkos::create_mirror_view_and_copy(HostSpace(), mesh.x);
-    auto tri = Kokkos::create_mirror_view_and_copy(HostSpace(), mesh.tri);
-    std::vector<double> u(3 * std::size_t(mesh.nv));
-    std::vector<char> placed(mesh.nv, 0);
-    std::vector<long> start, adj, queue;
-    for (long c = 0; c < mesh.ncells; ++c) {
-        const long v0 = mesh.vert_off[c], v1 = mesh.vert_off[c + 1];
-        // vertex -> neighbours over the cell's triangle edges (CSR)
-        start.assign(v1 - v0 + 1, 0);
-        for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t)
-            for (int k = 0; k < 3; ++k) {
-                const long v = tri(t, k);
-                if (v >= v0 && v < v1) start[v - v0 + 1] += 2;
-            }
-        for (long v = 0; v < v1 - v0; ++v) start[v + 1] += start[v];
-        adj.assign(start.back(), 0);
-        std::vector<long> fill(start.begin(), start.end() - 1);
-        for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t)
-            for (int k = 0; k < 3; ++k) {
-                const long v = tri(t, k);
-                if (v < v0 || v >= v1) continue;
-                adj[fill[v - v0]++] = tri(t, (k + 1) % 3);
-                adj[fill[v - v0]++] = tri(t, (k + 2) % 3);
-            }
-        for (long r = v0; r < v1; ++r) {
-            if (placed[r]) continue;
-            placed[r] = 1; // a new piece (the first vertex, or a vertex on no triangle): as stored
-            for (int d = 0; d < 3; ++d) u[3 * r + d] = x(r, d);
-            queue.assign(1, r);
-            for (std::size_t h = 0; h < queue.size(); ++h) {
-                const long v = queue[h];
-                for (long e = start[v - v0]; e < start[v - v0 + 1]; ++e) {
-                    const long w = adj[e];
-                    if (w < v0 || w >= v1 || placed[w]) continue;
-                    for (int d = 0; d < 3; ++d) {
-                        double p = x(w, d);
-                        if (L.periodic[d] && ext[d] > 0) p -= ext[d] * std::round((p - u[3 * v + d]) / ext[d]);
-                        u[3 * w + d] = p;
-                    }
-                    placed[w] = 1;
-                    queue.push_back(w);
-                }
-            }
-        }
-        for (long v = v0; v < v1; ++v)
-            for (int d = 0; d < 3; ++d) {
-                const double p = u[3 * v + d];
-                if (!std::isfinite(p))
-                    throw Error("fluid_membrane: vertex " + std::to_string(v) + " has a non-finite coordinate");
-                if (std::abs(p) >= kMaxCoord)
-                    throw Error("fluid_membrane: vertex " + std::to_string(v) + " at node coordinate " +
-                                std::to_string(p) + " is beyond the link search's fixed-point range (|X| < " +
-                                std::to_string(long(kMaxCoord)) + " node spacings); the lattice is too large for it");
-                xs(v, d) = std::llround(p * double(kOne));
-            }
-    }
-    return xs;
-}
-
 void check_mesh(const SurfaceMesh& mesh)
 {
     if (long(mesh.vert_off.size()) != mesh.ncells + 1 || long(mesh.tri_off.size()) != mesh.ncells + 1)
@@ -188,16 +122,82 @@ NodeMap node_map(const LatticeLayout& L)
     return {L.nx_global, L.x_offset, L.n[0], L.n[1], L.n[2], L.periodic[0], L.periodic[1], L.periodic[2], L.solid};
 }
 
+constexpr long long kFastExtent = 1LL << 26; ///< triangles below 1024 spacings take the 64-bit line walk
+
+/// Grow a view (contents not kept) to at least n entries.
+template <class V>
+void grow(V& v, long n, const char* label)
+{
+    if (long(v.extent(0)) >= n) return;
+    v = V(Kokkos::view_alloc(std::string(label), Kokkos::WithoutInitializing), n + n / 4 + 64);
+}
+
+KOKKOS_INLINE_FUNCTION int sgn64(long long v) { return (v > 0) - (v < 0); }
+KOKKOS_INLINE_FUNCTION int lex64(long long x, long long y, long long z) { return x != 0 ? sgn64(x) : (y != 0 ? sgn64(y) : sgn64(z)); }
+
+/// The edge-function part of segment_hits (with ties) for the whole lattice line through P along
+/// c: E = c . (p x q) does not change when P moves along c, so it decides every link of the line
+/// at once. 64-bit exact for coordinates relative to P below 2^28 (products below 2^56).
+KOKKOS_INLINE_FUNCTION bool line_hits(const long long (*V)[3], const long long* P, const int* c)
+{
+    long long a[3], b[3], d[3];
+    for (int k = 0; k < 3; ++k) {
+        a[k] = V[0][k] - P[k];
+        b[k] = V[1][k] - P[k];
+        d[k] = V[2][k] - P[k];
+    }
+    const long long* u[3] = {a, b, d};
+    int s[3];
+    for (int e = 0; e < 3; ++e) {
+        const long long* p = u[e];
+        const long long* q = u[(e + 1) % 3];
+        const long long E = c[0] * (p[1] * q[2] - p[2] * q[1]) + c[1] * (p[2] * q[0] - p[0] * q[2]) +
+                            c[2] * (p[0] * q[1] - p[1] * q[0]);
+        s[e] = sgn64(E);
+        if (s[e] == 0) {
+            const long long g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+            s[e] = lex64(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
+        }
+        if (e > 0 && s[e] != s[0]) return false;
+    }
+    return true;
+}
+
 /// Per-triangle link crossings: Fill = false counts, Fill = true writes at the triangle's offset.
+/// Fast path (ties on, triangle below kFastExtent): for each pair direction q, the lattice lines
+/// along c_q through the box of candidate start nodes (one representative node per line, on the
+/// box's first plane across the line's leading axis d0) are tested with line_hits; on a hit line the
+/// plane's side D(m) = m n.c - n.a is linear in the step m along the line, so exactly one link
+/// [P0 + m c, P0 + (m + 1) c] has its ends on opposite sides (the tie rule of segment_hits
+/// included); only that link gets the exact test. The hits are those of the full box walk (the
+/// slow path, kept for large triangles and the naive test), in another order within the triangle.
 template <bool Fill>
 struct LinkKernel {
     TriView tri;
     Kokkos::View<long long* [3]> xs;
     NodeMap map;
-    bool ties;
+    bool ties, walk;
     Kokkos::View<long*> count, offset;
     Kokkos::View<long* [3]> out_i; ///< a, b, q
     Kokkos::View<double* [4]> out_d; ///< t, w0, w1, w2
+    Kokkos::View<long*> out_t;       ///< triangle
+
+    KOKKOS_INLINE_FUNCTION void emit(long t, long gx, long gy, long gz, int q, const int* c, double f, const double* w,
+                                     long& pos, long& m) const
+    {
+        const long a = map(gx, gy, gz), b = map(gx + c[0], gy + c[1], gz + c[2]);
+        if (a == -1 || b == -1 || (a == -2 && b == -2)) return;
+        if constexpr (Fill) {
+            out_i(pos, 0) = a;
+            out_i(pos, 1) = b;
+            out_i(pos, 2) = q;
+            out_d(pos, 0) = f;
+            for (int k = 0; k < 3; ++k) out_d(pos, 1 + k) = w[k];
+            out_t(pos) = t;
+            ++pos;
+        }
+        ++m;
+    }
 
     KOKKOS_INLINE_FUNCTION void operator()(const long t) const
     {
@@ -211,6 +211,21 @@ struct LinkKernel {
             hi[d] = V[0][d] > V[1][d] ? V[0][d] : V[1][d];
             hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
         }
+        const bool fast = ties && walk && hi[0] - lo[0] < kFastExtent && hi[1] - lo[1] < kFastExtent && hi[2] - lo[2] < kFastExtent;
+        // fast path: vertices relative to the node O below the box (|R| < 2^27), the plane normal
+        long O[3] = {0, 0, 0};
+        long long R[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        i128 n[3] = {0, 0, 0};
+        if (fast) {
+            for (int d = 0; d < 3; ++d) O[d] = floor_fp(lo[d]);
+            for (int k = 0; k < 3; ++k)
+                for (int d = 0; d < 3; ++d) R[k][d] = V[k][d] - O[d] * kOne;
+            const long long e1[3] = {R[1][0] - R[0][0], R[1][1] - R[0][1], R[1][2] - R[0][2]};
+            const long long e2[3] = {R[2][0] - R[0][0], R[2][1] - R[0][1], R[2][2] - R[0][2]};
+            n[0] = i128(e1[1]) * e2[2] - i128(e1[2]) * e2[1];
+            n[1] = i128(e1[2]) * e2[0] - i128(e1[0]) * e2[2];
+            n[2] = i128(e1[0]) * e2[1] - i128(e1[1]) * e2[0];
+        }
         long m = 0, pos = Fill ? offset(t) : 0;
         for (int q = 1; q <= 9; ++q) {
             const int c[3] = {d3q19::cx[q], d3q19::cy[q], d3q19::cz[q]};
@@ -220,24 +235,86 @@ struct LinkKernel {
                 r0[d] = ceil_fp(lo[d] - (c[d] > 0 ? kOne : 0));
                 r1[d] = floor_fp(hi[d] - (c[d] < 0 ? -kOne : 0));
             }
-            for (long gz = r0[2]; gz <= r1[2]; ++gz)
-                for (long gy = r0[1]; gy <= r1[1]; ++gy)
-                    for (long gx = r0[0]; gx <= r1[0]; ++gx) {
-                        const long long P[3] = {gx * kOne, gy * kOne, gz * kOne};
-                        double f, w[3];
-                        if (!segment_hits(V[0], V[1], V[2], P, c, ties, f, w)) continue;
-                        const long a = map(gx, gy, gz), b = map(gx + c[0], gy + c[1], gz + c[2]);
-                        if (a == -1 || b == -1 || (a == -2 && b == -2)) continue;
-                        if constexpr (Fill) {
-                            out_i(pos, 0) = a;
-                            out_i(pos, 1) = b;
-                            out_i(pos, 2) = q;
-                            out_d(pos, 0) = f;
-                            for (int k = 0; k < 3; ++k) out_d(pos, 1 + k) = w[k];
-                            ++pos;
+            if (!fast) {
+                for (long gz = r0[2]; gz <= r1[2]; ++gz)
+                    for (long gy = r0[1]; gy <= r1[1]; ++gy)
+                        for (long gx = r0[0]; gx <= r1[0]; ++gx) {
+                            const long long P[3] = {gx * kOne, gy * kOne, gz * kOne};
+                            double f, w[3];
+                            if (!segment_hits(V[0], V[1], V[2], P, c, ties, f, w)) continue;
+                            emit(t, gx, gy, gz, q, c, f, w, pos, m);
                         }
-                        ++m;
+                continue;
+            }
+            if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2]) continue;
+            const int d0 = c[0] != 0 ? 0 : (c[1] != 0 ? 1 : 2), d1 = (d0 + 1) % 3, d2 = (d0 + 2) % 3;
+            const long span = r1[d0] - r0[d0];
+            // representatives: X_d0 at the box's first plane along c; the other axes over every
+            // value from which the line enters the box within span steps
+            long lo1 = r0[d1], hi1 = r1[d1], lo2 = r0[d2], hi2 = r1[d2];
+            if (c[d1] > 0) lo1 -= span;
+            if (c[d1] < 0) hi1 += span;
+            if (c[d2] > 0) lo2 -= span;
+            if (c[d2] < 0) hi2 += span;
+            long P0[3];
+            P0[d0] = c[d0] > 0 ? r0[d0] : r1[d0];
+            // Edge function of edge u -> w at node P (coordinates relative to the origin O, the
+            // node at the box's low corner): E(P) = c . ((u - P) x (w - P)) = c . (u x w) + P . (c x (w - u)),
+            // exact in 64 bits here; a zero takes the sign of the perturbation, lex(c x (w - u)).
+            long long E0[3], G[3][3];
+            int tie[3];
+            for (int e = 0; e < 3; ++e) {
+                const long long* u = R[e];
+                const long long* w2 = R[(e + 1) % 3];
+                const long long g[3] = {w2[0] - u[0], w2[1] - u[1], w2[2] - u[2]};
+                E0[e] = c[0] * (u[1] * w2[2] - u[2] * w2[1]) + c[1] * (u[2] * w2[0] - u[0] * w2[2]) +
+                        c[2] * (u[0] * w2[1] - u[1] * w2[0]);
+                G[e][0] = c[1] * g[2] - c[2] * g[1];
+                G[e][1] = c[2] * g[0] - c[0] * g[2];
+                G[e][2] = c[0] * g[1] - c[1] * g[0];
+                tie[e] = lex64(G[e][0], G[e][1], G[e][2]);
+            }
+            const i128 cn = c[0] * n[0] + c[1] * n[1] + c[2] * n[2];
+            if (cn == 0) continue; // parallel to the link: the translated line misses it
+            const i128 ncs = cn * kOne;
+            const int tie_side = lex(n[0], n[1], n[2]);
+            const double inv = 1.0 / double(cn);
+            for (long p2 = lo2; p2 <= hi2; ++p2)
+                for (long p1 = lo1; p1 <= hi1; ++p1) {
+                    P0[d1] = p1;
+                    P0[d2] = p2;
+                    const long long Pr[3] = {(P0[0] - O[0]) * kOne, (P0[1] - O[1]) * kOne, (P0[2] - O[2]) * kOne};
+                    long long E[3];
+                    int sg[3];
+                    for (int e = 0; e < 3; ++e) {
+                        E[e] = E0[e] + Pr[0] * G[e][0] + Pr[1] * G[e][1] + Pr[2] * G[e][2];
+                        sg[e] = E[e] != 0 ? sgn64(E[e]) : tie[e];
                     }
+                    if (sg[0] != sg[1] || sg[1] != sg[2]) continue;
+                    // D(m) = m ncs - na0 (n.(X - A) at X = P0 + m c); the sign rule of segment_hits
+                    const i128 na0 = n[0] * (i128(R[0][0]) - Pr[0]) + n[1] * (i128(R[0][1]) - Pr[1]) +
+                                     n[2] * (i128(R[0][2]) - Pr[2]);
+                    i128 fl = na0 / ncs, rem = na0 % ncs;
+                    if (rem != 0 && ((rem < 0) != (ncs < 0))) {
+                        fl -= 1;
+                        rem += ncs;
+                    }
+                    // D(fl) = 0: that node takes the tie side; the link with opposite ends starts
+                    // there when its tie differs from sgn(ncs) (the side of D(fl + 1) = ncs), else one before
+                    if (rem == 0 && tie_side == sgn(ncs)) fl -= 1;
+                    if (fl < 0 || fl > span) continue;
+                    const long mm = long(fl);
+                    const long P[3] = {P0[0] + mm * c[0], P0[1] + mm * c[1], P0[2] + mm * c[2]};
+                    if (P[0] < r0[0] || P[0] > r1[0] || P[1] < r0[1] || P[1] > r1[1] || P[2] < r0[2] || P[2] > r1[2])
+                        continue;
+                    // segment_hits' outputs from the same integers: t = n.a / ncs at the link's start,
+                    // weights from the (line-invariant) edge functions
+                    const i128 na = na0 - i128(mm) * ncs;
+                    double f = double(na) / double(ncs);
+                    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+                    const double w[3] = {double(E[1]) * inv, double(E[2]) * inv, double(E[0]) * inv};
+                    emit(t, P[0], P[1], P[2], q, c, f, w, pos, m);
+                }
         }
         if constexpr (!Fill) count(t) = m;
     }
@@ -252,48 +329,588 @@ bool crossing_less(const Crossing& x, const Crossing& y)
     return x.tri < y.tri;
 }
 
+/// Exclusive prefix sum of count[0, n) into offset[0, n]; returns the total.
+long prefix_sum(const Kokkos::View<long*>& count, const Kokkos::View<long*>& offset, long n)
+{
+    long total = 0;
+    Kokkos::parallel_scan("fluid_membrane::prefix_sum", Kokkos::RangePolicy<ExecSpace>(0, n),
+                          KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
+                              if (final) offset(i) = acc;
+                              acc += count(i);
+                          },
+                          total);
+    Kokkos::fence();
+    offset(n) = total;
+    return total;
+}
+
 } // namespace
+
+struct LinkSearch::Impl {
+    // topology (cached)
+    const int* tri_data = nullptr;
+    long nv = -1, nt = -1, ncells = -1;
+    std::vector<int> vert_off, tri_off;
+    Kokkos::View<long*> order, parent, tri_cell, cell_v; ///< cell_v: each cell's range in order
+    // per step
+    Kokkos::View<double* [3]> unwrapped;
+    Kokkos::View<long long* [3]> xs;
+    bool snapped = false;
+    // links
+    Kokkos::View<long*> count, offset;
+    Kokkos::View<long* [3]> cr_i;
+    Kokkos::View<double* [4]> cr_d;
+    Kokkos::View<long*> cr_t;
+    Kokkos::View<long*> ent_key, ent_src, perm, tmp;
+    Kokkos::View<long**> hist;
+    // inside flags
+    Kokkos::View<long*> lcount, loffset;
+    Kokkos::View<long* [4]> lrec; ///< cell, j, k, i0
+    Kokkos::View<long*> bcount, bstart, bcursor, brec;
+
+    void topology(const SurfaceMesh& mesh, Gather& g);
+    /// Stable LSD radix sort of perm[0, n) by key[perm] (fixed chunking: the result is unique).
+    void radix_sort(long n, long maxkey);
+    long find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk = true);
+};
+
+void LinkSearch::Impl::topology(const SurfaceMesh& mesh, Gather& g)
+{
+    if (tri_data == mesh.tri.data() && nv == mesh.nv && nt == mesh.nt && ncells == mesh.ncells &&
+        vert_off == mesh.vert_off && tri_off == mesh.tri_off)
+        return;
+    check_mesh(mesh);
+    tri_data = mesh.tri.data();
+    nv = mesh.nv;
+    nt = mesh.nt;
+    ncells = mesh.ncells;
+    vert_off = mesh.vert_off;
+    tri_off = mesh.tri_off;
+    // The unwrapping order of snap(): per cell, breadth-first over triangle edges from the first
+    // unplaced vertex; each vertex is placed at the minimum image of its parent.
+    order = Kokkos::View<long*>("fluid_membrane::unwrap_order", nv);
+    parent = Kokkos::View<long*>("fluid_membrane::unwrap_parent", nv);
+    cell_v = Kokkos::View<long*>("fluid_membrane::cell_vertices", ncells + 1);
+    tri_cell = Kokkos::View<long*>("fluid_membrane::tri_cell", nt);
+    auto tri = mesh.tri;
+    std::vector<char> placed(nv, 0);
+    std::vector<long> start, adj, queue;
+    long pos = 0;
+    for (long c = 0; c < ncells; ++c) {
+        const long v0 = mesh.vert_off[c], v1 = mesh.vert_off[c + 1];
+        cell_v(c) = pos;
+        start.assign(v1 - v0 + 1, 0);
+        for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t) {
+            tri_cell(t) = c;
+            for (int k = 0; k < 3; ++k) {
+                const long v = tri(t, k);
+                if (v >= v0 && v < v1) start[v - v0 + 1] += 2;
+            }
+        }
+        for (long v = 0; v < v1 - v0; ++v) start[v + 1] += start[v];
+        adj.assign(start.back(), 0);
+        std::vector<long> fill(start.begin(), start.end() - 1);
+        for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t)
+            for (int k = 0; k < 3; ++k) {
+                const long v = tri(t, k);
+                if (v < v0 || v >= v1) continue;
+                adj[fill[v - v0]++] = tri(t, (k + 1) % 3);
+                adj[fill[v - v0]++] = tri(t, (k + 2) % 3);
+            }
+        for (long r = v0; r < v1; ++r) {
+            if (placed[r]) continue;
+            placed[r] = 1;
+            parent(r) = -1;
+            order(pos++) = r;
+            queue.assign(1, r);
+            for (std::size_t h = 0; h < queue.size(); ++h) {
+                const long v = queue[h];
+                for (long e = start[v - v0]; e < start[v - v0 + 1]; ++e) {
+                    const long w = adj[e];
+                    if (w < v0 || w >= v1 || placed[w]) continue;
+                    placed[w] = 1;
+                    parent(w) = v;
+                    order(pos++) = w;
+                    queue.push_back(w);
+                }
+            }
+        }
+    }
+    cell_v(ncells) = pos;
+    // vertex -> (triangle, corner), for the coupler's gather by vertex
+    g.vt_start = Kokkos::View<long*>("fluid_membrane::vt_start", nv + 1);
+    g.vt_list = Kokkos::View<long*>("fluid_membrane::vt_list", 3 * nt);
+    for (long t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) ++g.vt_start(tri(t, k) + 1);
+    for (long v = 0; v < nv; ++v) g.vt_start(v + 1) += g.vt_start(v);
+    std::vector<long> fill(g.vt_start.data(), g.vt_start.data() + nv);
+    for (long t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k) g.vt_list(fill[tri(t, k)]++) = 3 * t + k;
+    unwrapped = Kokkos::View<double* [3]>("fluid_membrane::unwrapped", nv);
+    xs = Kokkos::View<long long* [3]>("fluid_membrane::snapped", nv);
+    count = Kokkos::View<long*>("fluid_membrane::count", nt);
+    offset = Kokkos::View<long*>("fluid_membrane::offset", nt + 1);
+    lcount = Kokkos::View<long*>("fluid_membrane::line_count", nt);
+    loffset = Kokkos::View<long*>("fluid_membrane::line_offset", nt + 1);
+    g.tri_offset = offset;
+    g.step = -2;
+}
+
+void LinkSearch::Impl::radix_sort(long n, long maxkey)
+{
+    grow(perm, n, "fluid_membrane::perm");
+    grow(tmp, n, "fluid_membrane::perm_tmp");
+    {
+        const auto p = perm;
+        Kokkos::parallel_for("fluid_membrane::iota", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long i) { p(i) = i; });
+        Kokkos::fence();
+    }
+    if (n < 2) return;
+    int bits = 1;
+    while (bits < 62 && (maxkey >> bits) != 0) ++bits;
+    const int passes = (bits + 11) / 12, B = (bits + passes - 1) / passes;
+    const long R = 1L << B;
+    const long chunks = std::max(1L, std::min(64L, n / 8192));
+    if (long(hist.extent(0)) < chunks || long(hist.extent(1)) < R)
+        hist = Kokkos::View<long**>("fluid_membrane::radix_hist", std::max<long>(chunks, hist.extent(0)),
+                                    std::max<long>(R, hist.extent(1)));
+    const auto key = ent_key;
+    for (int pass = 0; pass < passes; ++pass) {
+        const int shift = pass * B;
+        const auto in = perm, out = tmp;
+        const auto h = hist;
+        Kokkos::parallel_for("fluid_membrane::radix_count", Kokkos::RangePolicy<ExecSpace>(0, chunks), KOKKOS_LAMBDA(const long c) {
+            for (long d = 0; d < R; ++d) h(c, d) = 0;
+            const long b = c * n / chunks, e = (c + 1) * n / chunks;
+            for (long i = b; i < e; ++i) ++h(c, (key(in(i)) >> shift) & (R - 1));
+        });
+        Kokkos::fence();
+        long acc = 0;
+        for (long d = 0; d < R; ++d)
+            for (long c = 0; c < chunks; ++c) {
+                const long t = h(c, d);
+                h(c, d) = acc;
+                acc += t;
+            }
+        Kokkos::parallel_for("fluid_membrane::radix_scatter", Kokkos::RangePolicy<ExecSpace>(0, chunks), KOKKOS_LAMBDA(const long c) {
+            const long b = c * n / chunks, e = (c + 1) * n / chunks;
+            for (long i = b; i < e; ++i) out(h(c, (key(in(i)) >> shift) & (R - 1))++) = in(i);
+        });
+        Kokkos::fence();
+        std::swap(perm, tmp);
+    }
+}
+
+long LinkSearch::Impl::find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk)
+{
+    const NodeMap map = node_map(layout);
+    LinkKernel<false> k0{mesh.tri, xs, map, ties, walk, count, offset, {}, {}, {}};
+    Kokkos::parallel_for("fluid_membrane::count_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k0);
+    Kokkos::fence();
+    const long total = prefix_sum(count, offset, nt);
+    if (long(cr_i.extent(0)) < total) {
+        const long cap = total + total / 4 + 64;
+        cr_i = Kokkos::View<long* [3]>(Kokkos::view_alloc("fluid_membrane::crossings_i", Kokkos::WithoutInitializing), cap);
+        cr_d = Kokkos::View<double* [4]>(Kokkos::view_alloc("fluid_membrane::crossings_d", Kokkos::WithoutInitializing), cap);
+        cr_t = Kokkos::View<long*>(Kokkos::view_alloc("fluid_membrane::crossings_t", Kokkos::WithoutInitializing), cap);
+    }
+    LinkKernel<true> k1{mesh.tri, xs, map, ties, walk, count, offset, cr_i, cr_d, cr_t};
+    Kokkos::parallel_for("fluid_membrane::fill_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k1);
+    Kokkos::fence();
+    return total;
+}
+
+LinkSearch::LinkSearch() : impl_(new Impl) {}
+LinkSearch::~LinkSearch() = default;
+
+void LinkSearch::snap(const SurfaceMesh& mesh, const LatticeLayout& L)
+{
+    Impl& I = *impl_;
+    I.topology(mesh, gather_);
+    const double ext[3] = {double(L.nx_global), double(L.n[1]), double(L.n[2])};
+    const bool per[3] = {L.periodic[0] && ext[0] > 0, L.periodic[1] && ext[1] > 0, L.periodic[2] && ext[2] > 0};
+    const auto x = mesh.x;
+    const auto u = I.unwrapped;
+    const auto xs = I.xs;
+    const auto order = I.order, parent = I.parent, cv = I.cell_v;
+    const long nv = I.nv;
+    long bad = nv; // lowest vertex with a bad coordinate
+    Kokkos::parallel_reduce(
+        "fluid_membrane::snap", Kokkos::RangePolicy<ExecSpace>(0, I.ncells),
+        KOKKOS_LAMBDA(const long c, long& first) {
+            // each vertex at the minimum image of its parent (placed before it in the order)
+            for (long i = cv(c); i < cv(c + 1); ++i) {
+                const long w = order(i), p = parent(w);
+                for (int d = 0; d < 3; ++d) {
+                    double y = x(w, d);
+                    if (p >= 0 && per[d]) y -= ext[d] * std::round((y - u(p, d)) / ext[d]);
+                    u(w, d) = y;
+                }
+            }
+            for (long i = cv(c); i < cv(c + 1); ++i) {
+                const long v = order(i);
+                for (int d = 0; d < 3; ++d) {
+                    const double y = u(v, d);
+                    if (!std::isfinite(y) || std::abs(y) >= kMaxCoord) {
+                        if (v < first) first = v;
+                        break;
+                    }
+                    xs(v, d) = std::llround(y * double(kOne));
+                }
+            }
+        },
+        Kokkos::Min<long>(bad));
+    if (bad < nv)
+        for (int d = 0; d < 3; ++d) {
+            const double p = u(bad, d);
+            if (!std::isfinite(p))
+                throw Error("fluid_membrane: vertex " + std::to_string(bad) + " has a non-finite coordinate");
+            if (std::abs(p) >= kMaxCoord)
+                throw Error("fluid_membrane: vertex " + std::to_string(bad) + " at node coordinate " + std::to_string(p) +
+                            " is beyond the link search's fixed-point range (|X| < " + std::to_string(long(kMaxCoord)) +
+                            " node spacings); the lattice is too large for it");
+        }
+    I.snapped = true;
+}
+
+std::vector<Crossing> LinkSearch::crossings(const SurfaceMesh& mesh, const LatticeLayout& layout, const SearchOptions& opt)
+{
+    Impl& I = *impl_;
+    if (!I.snapped) snap(mesh, layout);
+    const long total = I.find(mesh, layout, opt.symbolic_ties, opt.line_walk);
+    std::vector<Crossing> out(total);
+    for (long p = 0; p < total; ++p) {
+        Crossing& c = out[p];
+        c.a = I.cr_i(p, 0);
+        c.b = I.cr_i(p, 1);
+        c.q = int(I.cr_i(p, 2));
+        c.t = I.cr_d(p, 0);
+        c.tri = I.cr_t(p);
+        for (int k = 0; k < 3; ++k) c.w[k] = I.cr_d(p, 1 + k);
+    }
+    return out;
+}
+
+long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layout, LinkSet& links, long step)
+{
+    Impl& I = *impl_;
+    if (!I.snapped) snap(mesh, layout);
+    const long total = I.find(mesh, layout, true);
+    // Directed links: crossing k gives (a, q) as entry 2k and (b, opp q) as entry 2k + 1, where owned.
+    grow(I.ent_key, 2 * total, "fluid_membrane::entry_key");
+    grow(I.ent_src, 2 * total, "fluid_membrane::entry_src");
+    grow(gather_.entry_link, 2 * total, "fluid_membrane::entry_link");
+    const auto cri = I.cr_i;
+    const auto crd = I.cr_d;
+    const auto crt = I.cr_t;
+    const auto key = I.ent_key, src = I.ent_src, el = gather_.entry_link;
+    long ne = 0;
+    Kokkos::parallel_scan("fluid_membrane::directed", Kokkos::RangePolicy<ExecSpace>(0, 2 * total),
+                          KOKKOS_LAMBDA(const long e, long& acc, const bool final) {
+                              const long k = e / 2;
+                              const long node = cri(k, e % 2);
+                              if (final) el(e) = -1;
+                              if (node < 0) return;
+                              if (final) {
+                                  const int q = int(cri(k, 2));
+                                  key(acc) = node * 32 + (e % 2 ? d3q19::opposite(q) : q);
+                                  src(acc) = e;
+                              }
+                              ++acc;
+                          },
+                          ne);
+    Kokkos::fence();
+    I.radix_sort(ne, std::max(1L, layout.nodes()) * 32);
+    // nearest crossing per (node, q): the smallest (fraction, triangle) of each run of equal keys
+    if (long(links.node.extent(0)) < ne) {
+        const long cap = std::max<long>(ne, long(1.25 * ne) + 16);
+        links.node = Kokkos::View<long*>("fluid_membrane::link_node", cap);
+        links.q = Kokkos::View<int*>("fluid_membrane::link_q", cap);
+        links.qd = Kokkos::View<double*>("fluid_membrane::link_qd", cap);
+        links.uw = Vec3View("fluid_membrane::link_uw", cap);
+        links.momentum = Vec3View("fluid_membrane::link_momentum", cap);
+        links.vert = Kokkos::View<int* [3]>("fluid_membrane::link_vert", cap);
+        links.wgt = Vec3View("fluid_membrane::link_wgt", cap);
+    }
+    const auto perm = I.perm;
+    const auto tri = mesh.tri;
+    const auto V = mesh.v;
+    const bool vel = mesh.v.extent(0) > 0;
+    const auto lnode = links.node;
+    const auto lq = links.q;
+    const auto lqd = links.qd;
+    const auto luw = links.uw;
+    const auto lm = links.momentum;
+    const auto lv = links.vert;
+    const auto lw = links.wgt;
+    long n = 0;
+    Kokkos::parallel_scan(
+        "fluid_membrane::nearest", Kokkos::RangePolicy<ExecSpace>(0, ne), KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
+            const long kk = key(perm(i));
+            if (i > 0 && key(perm(i - 1)) == kk) return;
+            if (final) {
+                long best = src(perm(i));
+                double bq = best % 2 ? 1.0 - crd(best / 2, 0) : crd(best / 2, 0);
+                for (long j = i + 1; j < ne && key(perm(j)) == kk; ++j) {
+                    const long e = src(perm(j));
+                    const double qd = e % 2 ? 1.0 - crd(e / 2, 0) : crd(e / 2, 0);
+                    if (qd < bq || (qd == bq && crt(e / 2) < crt(best / 2))) {
+                        best = e;
+                        bq = qd;
+                    }
+                }
+                const long l = acc, c = best / 2, t = crt(c);
+                el(best) = l;
+                lnode(l) = kk >> 5;
+                lq(l) = int(kk & 31);
+                lqd(l) = bq;
+                double u[3] = {0, 0, 0};
+                for (int k = 0; k < 3; ++k) {
+                    const int v = tri(t, k);
+                    lv(l, k) = v;
+                    lw(l, k) = crd(c, 1 + k);
+                    if (vel)
+                        for (int x = 0; x < 3; ++x) u[x] += crd(c, 1 + k) * V(v, x);
+                }
+                for (int x = 0; x < 3; ++x) {
+                    luw(l, x) = u[x];
+                    lm(l, x) = 0.0;
+                }
+            }
+            ++acc;
+        },
+        n);
+    Kokkos::fence();
+    links.n = n;
+    links.step = step;
+    gather_.step = step;
+    return n;
+}
+
+long LinkSearch::inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag,
+                              Kokkos::View<int*> old, long* swept)
+{
+    Impl& I = *impl_;
+    if (!I.snapped) snap(mesh, layout);
+    const NodeMap map = node_map(layout);
+    if (long(flag.extent(0)) != layout.nodes())
+        throw Error("fluid_membrane::inside_flags: the flag view has " + std::to_string(flag.extent(0)) +
+                    " entries, the layout " + std::to_string(layout.nodes()) + " nodes");
+    const bool keep_old = old.extent(0) > 0;
+    if (keep_old && old.extent(0) != flag.extent(0))
+        throw Error("fluid_membrane::inside_flags: the previous flags' view differs in size from the flags'");
+    const auto xs = I.xs;
+    const auto tri = mesh.tri;
+    const auto tcell = I.tri_cell;
+    const long nt = I.nt;
+    // x-line crossings per triangle: line (J, K) in unwrapped node coordinates and the first node
+    // beyond the crossing, i0 = ceil(x_c) (a node exactly on the plane lies beyond: delta_x > 0).
+    const auto count = I.lcount, offset = I.loffset;
+    auto pass = [&](bool fill, Kokkos::View<long* [4]> rec) {
+        Kokkos::parallel_for(
+            "fluid_membrane::line_crossings", Kokkos::RangePolicy<ExecSpace>(0, nt), KOKKOS_LAMBDA(const long t) {
+                long long V[3][3];
+                for (int k = 0; k < 3; ++k)
+                    for (int d = 0; d < 3; ++d) V[k][d] = xs(tri(t, k), d);
+                long long lo[3], hi[3];
+                for (int d = 1; d < 3; ++d) {
+                    lo[d] = V[0][d] < V[1][d] ? V[0][d] : V[1][d];
+                    lo[d] = lo[d] < V[2][d] ? lo[d] : V[2][d];
+                    hi[d] = V[0][d] > V[1][d] ? V[0][d] : V[1][d];
+                    hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
+                }
+                const int c[3] = {1, 0, 0};
+                long m = 0, pos = fill ? offset(t) : 0;
+                for (long k = ceil_fp(lo[2]); k <= floor_fp(hi[2]); ++k)
+                    for (long j = ceil_fp(lo[1]); j <= floor_fp(hi[1]); ++j) {
+                        const long long P[3] = {0, j * kOne, k * kOne};
+                        // the line test only (edge functions); where along the line is i0 below
+                        i128 a[3], b[3], d[3];
+                        for (int e = 0; e < 3; ++e) {
+                            a[e] = i128(V[0][e]) - P[e];
+                            b[e] = i128(V[1][e]) - P[e];
+                            d[e] = i128(V[2][e]) - P[e];
+                        }
+                        const i128 e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
+                        const i128 e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+                        const i128 n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
+                                           e1[0] * e2[1] - e1[1] * e2[0]};
+                        if (n[0] == 0) continue; // parallel to x
+                        const i128* u[3] = {a, b, d};
+                        int s[3];
+                        for (int e = 0; e < 3; ++e) {
+                            const i128* p = u[e];
+                            const i128* q = u[(e + 1) % 3];
+                            const i128 E = p[1] * q[2] - p[2] * q[1]; // c . (p x q) with c = e_x
+                            s[e] = sgn(E);
+                            if (s[e] == 0) {
+                                const i128 g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
+                                s[e] = lex(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
+                            }
+                        }
+                        if (!(s[0] == s[1] && s[1] == s[2])) continue;
+                        if (fill) {
+                            // D(i) = n . (i e_x - a) in fixed point = n_x kOne i - n . a; beyond: D / n_x >= 0
+                            i128 num = n[0] * a[0] + n[1] * a[1] + n[2] * a[2], den = n[0] * kOne;
+                            if (den < 0) {
+                                num = -num;
+                                den = -den;
+                            }
+                            i128 q0 = num / den;
+                            if (num % den != 0 && num > 0) q0 += 1;
+                            rec(pos, 0) = tcell(t);
+                            rec(pos, 1) = j;
+                            rec(pos, 2) = k;
+                            rec(pos, 3) = long(q0);
+                            ++pos;
+                        }
+                        ++m;
+                    }
+                if (!fill) count(t) = m;
+            });
+        Kokkos::fence();
+    };
+    pass(false, {});
+    const long total = prefix_sum(count, offset, nt);
+    if (long(I.lrec.extent(0)) < total)
+        I.lrec = Kokkos::View<long* [4]>(Kokkos::view_alloc("fluid_membrane::line_rec", Kokkos::WithoutInitializing),
+                                         total + total / 4 + 64);
+    pass(true, I.lrec);
+    // Bucket the records by the lattice line they lie on (wrapped along periodic axes; lines outside
+    // the lattice go to the last bucket, checked for closure only), sorted within each line by
+    // (cell, k, j, i0): the order the flags are filled in is that of the records' values alone.
+    const long n0 = layout.n[0], n1 = layout.n[1], n2 = layout.n[2], nl = n1 * n2;
+    const bool py = layout.periodic[1], pz = layout.periodic[2];
+    grow(I.bcount, nl + 2, "fluid_membrane::line_bucket_count");
+    grow(I.bstart, nl + 2, "fluid_membrane::line_bucket_start");
+    grow(I.bcursor, nl + 2, "fluid_membrane::line_bucket_cursor");
+    grow(I.brec, total, "fluid_membrane::line_bucket_rec");
+    const auto rec = I.lrec;
+    const auto bc = I.bcount, bs = I.bstart, cur = I.bcursor, br = I.brec;
+    auto line_of = [=] KOKKOS_FUNCTION(const long p) -> long {
+        long j = rec(p, 1), k = rec(p, 2);
+        if (py) j = ((j % n1) + n1) % n1;
+        else if (j < 0 || j >= n1) return nl;
+        if (pz) k = ((k % n2) + n2) % n2;
+        else if (k < 0 || k >= n2) return nl;
+        return k * n1 + j;
+    };
+    Kokkos::parallel_for("fluid_membrane::line_bucket_zero", Kokkos::RangePolicy<ExecSpace>(0, nl + 1),
+                         KOKKOS_LAMBDA(const long b) { bc(b) = 0; });
+    Kokkos::fence();
+    Kokkos::parallel_for("fluid_membrane::line_bucket_count", Kokkos::RangePolicy<ExecSpace>(0, total),
+                         KOKKOS_LAMBDA(const long p) { Kokkos::atomic_increment(&bc(line_of(p))); });
+    Kokkos::fence();
+    prefix_sum(I.bcount, I.bstart, nl + 1);
+    Kokkos::deep_copy(Kokkos::subview(I.bcursor, std::make_pair(0L, nl + 1)), Kokkos::subview(I.bstart, std::make_pair(0L, nl + 1)));
+    Kokkos::parallel_for("fluid_membrane::line_bucket_fill", Kokkos::RangePolicy<ExecSpace>(0, total),
+                         KOKKOS_LAMBDA(const long p) { br(Kokkos::atomic_fetch_add(&cur(line_of(p)), 1L)) = p; });
+    Kokkos::fence();
+    auto less = [=] KOKKOS_FUNCTION(const long x, const long y) {
+        for (int f = 0; f < 4; ++f) {
+            const int g = f == 0 ? 0 : (f == 1 ? 2 : (f == 2 ? 1 : 3)); // cell, k, j, i0
+            if (rec(x, g) != rec(y, g)) return rec(x, g) < rec(y, g);
+        }
+        return false;
+    };
+    Kokkos::parallel_for("fluid_membrane::line_bucket_sort", Kokkos::RangePolicy<ExecSpace>(0, nl),
+                         KOKKOS_LAMBDA(const long b) {
+                             for (long i = bs(b) + 1; i < bs(b + 1); ++i) {
+                                 const long v = br(i);
+                                 long j = i;
+                                 for (; j > bs(b) && less(v, br(j - 1)); --j) br(j) = br(j - 1);
+                                 br(j) = v;
+                             }
+                         });
+    Kokkos::fence();
+    // Per line: the previous flags, the spans between pairs of crossings of each cell, the overlaps
+    // (a node inside a cell of higher index than its flag's), the nodes that changed side.
+    long overlaps = 0, odd = 0, nswept = 0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::line_flags", Kokkos::RangePolicy<ExecSpace>(0, nl),
+        KOKKOS_LAMBDA(const long b, long& ov, long& od, long& sw) {
+            const long base = b * n0;
+            if (keep_old)
+                for (long i = 0; i < n0; ++i) old(base + i) = flag(base + i);
+            for (long i = 0; i < n0; ++i) flag(base + i) = -1;
+            for (long g = bs(b); g < bs(b + 1);) {
+                const long r0 = br(g);
+                long e = g;
+                while (e < bs(b + 1) && rec(br(e), 0) == rec(r0, 0) && rec(br(e), 1) == rec(r0, 1) &&
+                       rec(br(e), 2) == rec(r0, 2))
+                    ++e;
+                if ((e - g) % 2 != 0) {
+                    ++od;
+                    g = e;
+                    continue;
+                }
+                const int cell = int(rec(r0, 0));
+                for (long p = g; p < e; p += 2)
+                    for (long i = rec(br(p), 3); i < rec(br(p + 1), 3); ++i) {
+                        const long c = map(i, rec(r0, 1), rec(r0, 2));
+                        if (c < 0) continue;
+                        if (flag(c) >= 0 && flag(c) != cell) ++ov;
+                        else if (flag(c) < 0) flag(c) = cell;
+                    }
+                g = e;
+            }
+            if (keep_old)
+                for (long i = 0; i < n0; ++i) sw += old(base + i) != flag(base + i) ? 1 : 0;
+        },
+        overlaps, odd, nswept);
+    Kokkos::fence();
+    // lines outside the lattice: closure only
+    {
+        std::vector<std::array<long, 4>> out;
+        for (long i = I.bstart(nl); i < I.bstart(nl + 1); ++i) {
+            const long p = I.brec(i);
+            out.push_back({rec(p, 0), rec(p, 2), rec(p, 1), rec(p, 3)});
+        }
+        std::sort(out.begin(), out.end());
+        for (std::size_t g = 0; g < out.size();) {
+            std::size_t e = g;
+            while (e < out.size() && out[e][0] == out[g][0] && out[e][1] == out[g][1] && out[e][2] == out[g][2]) ++e;
+            odd += (e - g) % 2;
+            g = e;
+        }
+    }
+    if (odd > 0) {
+        // the first open line in (cell, k, j) order, named as before
+        std::vector<std::array<long, 4>> all(total);
+        for (long p = 0; p < total; ++p) all[p] = {rec(p, 0), rec(p, 2), rec(p, 1), rec(p, 3)};
+        std::sort(all.begin(), all.end());
+        for (std::size_t g = 0; g < all.size();) {
+            std::size_t e = g;
+            while (e < all.size() && all[e][0] == all[g][0] && all[e][1] == all[g][1] && all[e][2] == all[g][2]) ++e;
+            if ((e - g) % 2 != 0)
+                throw Error("fluid_membrane: cell " + std::to_string(all[g][0]) + " is not closed (the lattice line y = " +
+                            std::to_string(all[g][2]) + ", z = " + std::to_string(all[g][1]) + " crosses it " +
+                            std::to_string(e - g) + " times); every cell must be a closed triangulated surface");
+            g = e;
+        }
+    }
+    if (swept) *swept = keep_old ? nswept : 0;
+    return overlaps;
+}
 
 std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayout& layout, const SearchOptions& opt)
 {
     check_mesh(mesh);
-    const NodeMap map = node_map(layout);
-    const auto xs = snap_vertices(mesh, layout);
-    const long nt = mesh.nt;
-    Kokkos::View<long*> count(Kokkos::view_alloc("fluid_membrane::count", Kokkos::WithoutInitializing), nt),
-        offset(Kokkos::view_alloc("fluid_membrane::offset", Kokkos::WithoutInitializing), nt + 1);
-    LinkKernel<false> k0{mesh.tri, xs, map, opt.symbolic_ties, count, offset, {}, {}};
-    Kokkos::parallel_for("fluid_membrane::count_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k0);
-    Kokkos::fence();
-    long total = 0;
-    for (long t = 0; t < nt; ++t) {
-        offset(t) = total;
-        total += count(t);
-    }
-    offset(nt) = total;
-    Kokkos::View<long* [3]> oi(Kokkos::view_alloc("fluid_membrane::crossings_i", Kokkos::WithoutInitializing), total);
-    Kokkos::View<double* [4]> od(Kokkos::view_alloc("fluid_membrane::crossings_d", Kokkos::WithoutInitializing), total);
-    LinkKernel<true> k1{mesh.tri, xs, map, opt.symbolic_ties, count, offset, oi, od};
-    Kokkos::parallel_for("fluid_membrane::fill_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k1);
-    Kokkos::fence();
-    std::vector<Crossing> out(total);
-    for (long t = 0; t < nt; ++t)
-        for (long p = offset(t); p < offset(t + 1); ++p) {
-            Crossing& c = out[p];
-            c.a = oi(p, 0);
-            c.b = oi(p, 1);
-            c.q = int(oi(p, 2));
-            c.t = od(p, 0);
-            c.tri = t;
-            for (int k = 0; k < 3; ++k) c.w[k] = od(p, 1 + k);
-        }
+    node_map(layout);
+    LinkSearch s;
+    s.snap(mesh, layout);
+    std::vector<Crossing> out = s.crossings(mesh, layout, opt);
     std::sort(out.begin(), out.end(), crossing_less);
     return out;
 }
 
 long build_links(const SurfaceMesh& mesh, const LatticeLayout& layout, LinkSet& links, long step)
 {
-    return build_links(find_crossings(mesh, layout), mesh, links, step);
+    check_mesh(mesh);
+    node_map(layout);
+    LinkSearch s;
+    s.snap(mesh, layout);
+    return s.build_links(mesh, layout, links, step);
 }
 
 long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkSet& links, long step)
@@ -359,125 +976,13 @@ long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkS
 long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag)
 {
     check_mesh(mesh);
-    const NodeMap map = node_map(layout);
+    node_map(layout);
     if (long(flag.extent(0)) != layout.nodes())
         throw Error("fluid_membrane::inside_flags: the flag view has " + std::to_string(flag.extent(0)) +
                     " entries, the layout " + std::to_string(layout.nodes()) + " nodes");
-    const auto xs = snap_vertices(mesh, layout);
-    // x-line crossings per triangle: line (J, K) in unwrapped node coordinates and the first node
-    // beyond the crossing, i0 = ceil(x_c) (a node exactly on the plane lies beyond: delta_x > 0).
-    struct Rec {
-        long cell, j, k, i0;
-    };
-    std::vector<long> tri_cell(mesh.nt);
-    for (long c = 0; c < mesh.ncells; ++c)
-        for (long t = mesh.tri_off[c]; t < mesh.tri_off[c + 1]; ++t) tri_cell[t] = c;
-    const long nt = mesh.nt;
-    Kokkos::View<long*> count(Kokkos::view_alloc("fluid_membrane::line_count", Kokkos::WithoutInitializing), nt),
-        offset(Kokkos::view_alloc("fluid_membrane::line_offset", Kokkos::WithoutInitializing), nt + 1);
-    Kokkos::View<long* [3]> rec("fluid_membrane::line_rec", 0);
-    auto tri = mesh.tri;
-    auto pass = [&](bool fill) {
-        Kokkos::parallel_for(
-            "fluid_membrane::line_crossings", Kokkos::RangePolicy<ExecSpace>(0, nt), KOKKOS_LAMBDA(const long t) {
-                long long V[3][3];
-                for (int k = 0; k < 3; ++k)
-                    for (int d = 0; d < 3; ++d) V[k][d] = xs(tri(t, k), d);
-                long long lo[3], hi[3];
-                for (int d = 1; d < 3; ++d) {
-                    lo[d] = V[0][d] < V[1][d] ? V[0][d] : V[1][d];
-                    lo[d] = lo[d] < V[2][d] ? lo[d] : V[2][d];
-                    hi[d] = V[0][d] > V[1][d] ? V[0][d] : V[1][d];
-                    hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
-                }
-                const int c[3] = {1, 0, 0};
-                long m = 0, pos = fill ? offset(t) : 0;
-                for (long k = ceil_fp(lo[2]); k <= floor_fp(hi[2]); ++k)
-                    for (long j = ceil_fp(lo[1]); j <= floor_fp(hi[1]); ++j) {
-                        const long long P[3] = {0, j * kOne, k * kOne};
-                        // the line test only (edge functions); where along the line is i0 below
-                        i128 a[3], b[3], d[3];
-                        for (int e = 0; e < 3; ++e) {
-                            a[e] = i128(V[0][e]) - P[e];
-                            b[e] = i128(V[1][e]) - P[e];
-                            d[e] = i128(V[2][e]) - P[e];
-                        }
-                        const i128 e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-                        const i128 e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-                        const i128 n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                                           e1[0] * e2[1] - e1[1] * e2[0]};
-                        if (n[0] == 0) continue; // parallel to x
-                        const i128* u[3] = {a, b, d};
-                        int s[3];
-                        for (int e = 0; e < 3; ++e) {
-                            const i128* p = u[e];
-                            const i128* q = u[(e + 1) % 3];
-                            const i128 E = p[1] * q[2] - p[2] * q[1]; // c . (p x q) with c = e_x
-                            s[e] = sgn(E);
-                            if (s[e] == 0) {
-                                const i128 g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-                                s[e] = lex(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
-                            }
-                        }
-                        if (!(s[0] == s[1] && s[1] == s[2])) continue;
-                        if (fill) {
-                            // D(i) = n . (i e_x - a) in fixed point = n_x kOne i - n . a; beyond: D / n_x >= 0
-                            i128 num = n[0] * a[0] + n[1] * a[1] + n[2] * a[2], den = n[0] * kOne;
-                            if (den < 0) {
-                                num = -num;
-                                den = -den;
-                            }
-                            i128 q0 = num / den;
-                            if (num % den != 0 && num > 0) q0 += 1;
-                            rec(pos, 0) = j;
-                            rec(pos, 1) = k;
-                            rec(pos, 2) = long(q0);
-                            ++pos;
-                        }
-                        ++m;
-                    }
-                if (!fill) count(t) = m;
-            });
-        Kokkos::fence();
-    };
-    pass(false);
-    long total = 0;
-    for (long t = 0; t < nt; ++t) {
-        offset(t) = total;
-        total += count(t);
-    }
-    offset(nt) = total;
-    rec = Kokkos::View<long* [3]>(Kokkos::view_alloc("fluid_membrane::line_rec", Kokkos::WithoutInitializing), total);
-    pass(true);
-    std::vector<Rec> r(total);
-    for (long t = 0; t < nt; ++t)
-        for (long p = offset(t); p < offset(t + 1); ++p) r[p] = {tri_cell[t], rec(p, 0), rec(p, 1), rec(p, 2)};
-    std::sort(r.begin(), r.end(), [](const Rec& x, const Rec& y) {
-        if (x.cell != y.cell) return x.cell < y.cell;
-        if (x.k != y.k) return x.k < y.k;
-        if (x.j != y.j) return x.j < y.j;
-        return x.i0 < y.i0;
-    });
-    Kokkos::deep_copy(flag, -1);
-    long overlaps = 0;
-    for (std::size_t g = 0; g < r.size();) {
-        std::size_t e = g;
-        while (e < r.size() && r[e].cell == r[g].cell && r[e].j == r[g].j && r[e].k == r[g].k) ++e;
-        if ((e - g) % 2 != 0)
-            throw Error("fluid_membrane: cell " + std::to_string(r[g].cell) + " is not closed (the lattice line y = " +
-                        std::to_string(r[g].j) + ", z = " + std::to_string(r[g].k) + " crosses it " +
-                        std::to_string(e - g) + " times); every cell must be a closed triangulated surface");
-        for (std::size_t p = g; p < e; p += 2)
-            for (long i = r[p].i0; i < r[p + 1].i0; ++i) {
-                const long c = map(i, r[g].j, r[g].k);
-                if (c < 0) continue;
-                const int cell = int(r[g].cell);
-                if (flag(c) >= 0 && flag(c) != cell) ++overlaps;
-                else if (flag(c) < 0) flag(c) = cell;
-            }
-        g = e;
-    }
-    return overlaps;
+    LinkSearch s;
+    s.snap(mesh, layout);
+    return s.inside_flags(mesh, layout, flag);
 }
 
 } // namespace hemoscale::fluid_membrane

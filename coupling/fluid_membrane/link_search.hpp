@@ -20,11 +20,19 @@
 /// link); no global search.
 ///
 /// **Determinism.** Triangles are processed in parallel into slots fixed by a prefix sum of their
-/// counts, then sorted by (node, q, fraction, triangle): the same links in the same order for any
-/// thread count.
+/// counts, then sorted by (node, q) with a stable radix sort (fixed chunking) and the nearest
+/// crossing (fraction, then triangle) kept per directed link: the same links in the same order for
+/// any thread count.
+///
+/// **Cost.** Per triangle and pair direction the search walks the lattice lines parallel to c_q
+/// through the triangle's box (an exact 64-bit line test, the same sign decisions as the full
+/// test), finds the one link of a hit line whose end nodes lie on opposite sides of the plane, and
+/// runs the exact 128-bit test on that link only. `LinkSearch` keeps every buffer and the cells'
+/// unwrapping order between steps (no per-step allocation once the capacity is reached).
 #pragma once
 #include "core/seams.hpp"
 
+#include <memory>
 #include <vector>
 
 namespace hemoscale::fluid_membrane {
@@ -44,6 +52,9 @@ struct SearchOptions {
     /// false: zero edge functions count as hits in every triangle (the naive inclusive test, which
     /// counts a link through a shared edge twice). For the negative control of the tests only.
     bool symbolic_ties = true;
+    /// false: test every link of each triangle's box exactly (the reference the line walk must
+    /// reproduce bit for bit; for the tests).
+    bool line_walk = true;
 };
 
 /// Every crossing of a lattice link (both end nodes fluid, at least one owned) with a triangle of
@@ -69,5 +80,41 @@ long build_links(const std::vector<Crossing>& crossings, const SurfaceMesh& mesh
 /// return value counts such nodes. Throws Error when a cell is not closed (odd crossing count on a
 /// line). Solid nodes get -1.
 long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag);
+
+/// The search with its buffers kept between calls (the coupler holds one). Call snap() once per
+/// set of vertex positions, then build_links() and/or inside_flags(); the results are those of the
+/// free functions above, bit for bit.
+class LinkSearch {
+public:
+    LinkSearch();
+    ~LinkSearch();
+    LinkSearch(const LinkSearch&) = delete;
+    LinkSearch& operator=(const LinkSearch&) = delete;
+    /// Snap the vertices (unwrapped per cell) to the fixed-point grid. The mesh's topology (cells,
+    /// triangles) is checked and cached at the first call and whenever it changes.
+    void snap(const SurfaceMesh& mesh, const LatticeLayout& layout);
+    long build_links(const SurfaceMesh& mesh, const LatticeLayout& layout, LinkSet& links, long step = -1);
+    /// As the free function; with `old` (same extent) the previous flags are copied there first and
+    /// `*swept` receives the number of nodes whose flag changed.
+    long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag,
+                      Kokkos::View<int*> old = {}, long* swept = nullptr);
+    /// Crossings of the snapped vertices, unsorted (triangle order), for find_crossings.
+    std::vector<Crossing> crossings(const SurfaceMesh& mesh, const LatticeLayout& layout, const SearchOptions& opt);
+
+    /// For a gather by vertex after build_links(): vertex v's incident (triangle t, corner a) pairs
+    /// are vt_list[vt_start[v], vt_start[v+1]) as 3 t + a; triangle t's crossings are
+    /// [tri_offset[t], tri_offset[t+1]) and crossing k's directed links 2k (from a) and 2k+1 (from
+    /// b) are links entry_link[2k], entry_link[2k+1] (-1: not a link of the set).
+    struct Gather {
+        Kokkos::View<long*> vt_start, vt_list, tri_offset, entry_link;
+        long step = -2; ///< LinkSet::step of the build they describe
+    };
+    const Gather& gather() const { return gather_; }
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    Gather gather_;
+};
 
 } // namespace hemoscale::fluid_membrane

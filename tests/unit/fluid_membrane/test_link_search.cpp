@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <map>
 #include <set>
 #include <tuple>
@@ -358,4 +359,42 @@ TEST(LinkSearch, OrderIsSortedAndRepeatable)
     long in1 = 0;
     for (long n = 0; n < L.nodes(); ++n) in1 += flag(n) == 1;
     EXPECT_GT(in1, 30); // the wrapped cell has an inside (4/3 pi 2.5^3 = 65)
+}
+
+// The line walk (per pair direction, one exact test per lattice line through the triangle) must
+// give exactly the crossings of the full walk over each triangle's box (every candidate link tested
+// exactly): same links, same fractions and weights to the bit. Meshes with every kind of tie
+// (lattice-aligned faces, vertices on nodes, edges through nodes) and generic ones, some across a
+// periodic face. Negative control: the comparison tells the inclusive tie rule's set apart.
+TEST(LinkSearch, LineWalkMatchesTheFullBoxWalk)
+{
+    const auto L = periodic_layout(20, 20, 20);
+    std::vector<HostMesh> meshes;
+    meshes.push_back(cube({3, 3, 3}, {9, 9, 9}));
+    meshes.push_back(octahedron({7, 7, 7}, 2));
+    meshes.push_back(octahedron({7.5, 7.25, 7.0}, 3));
+    meshes.push_back(icosphere({10.3, 10.1, 9.8}, 4.0, 3));
+    HostMesh two = icosphere({10.3, 10.1, 9.8}, 4.0, 2);
+    two.append(icosphere({10.3, 10.1, 1.0}, 2.5, 2)); // across the periodic z face
+    meshes.push_back(two);
+    meshes.push_back(sheet(5.2, 2.3, 8.7, 2.4, 8.6));
+    auto same = [](const std::vector<Crossing>& x, const std::vector<Crossing>& y) {
+        if (x.size() != y.size()) return false;
+        for (std::size_t i = 0; i < x.size(); ++i) {
+            if (x[i].a != y[i].a || x[i].b != y[i].b || x[i].q != y[i].q || x[i].tri != y[i].tri) return false;
+            if (std::memcmp(&x[i].t, &y[i].t, sizeof(double)) != 0 || std::memcmp(x[i].w, y[i].w, sizeof x[i].w) != 0)
+                return false;
+        }
+        return true;
+    };
+    for (std::size_t k = 0; k < meshes.size(); ++k) {
+        const SurfaceMesh m = to_surface(meshes[k]);
+        const auto walk = find_crossings(m, L);
+        SearchOptions full;
+        full.line_walk = false;
+        const auto ref = find_crossings(m, L, full);
+        EXPECT_GT(ref.size(), 0u) << "mesh " << k;
+        EXPECT_TRUE(same(walk, ref)) << "mesh " << k << ": " << walk.size() << " vs " << ref.size() << " crossings";
+        if (k == 0) EXPECT_FALSE(same(find_crossings(m, L, SearchOptions{false}), ref)); // negative control
+    }
 }
