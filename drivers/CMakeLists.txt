@@ -10,7 +10,7 @@ target_compile_options(hemoscale_experiments PRIVATE -ffp-contract=off)
 add_library(hemoscale_all INTERFACE)
 target_link_libraries(hemoscale_all INTERFACE hemoscale_registry hemoscale_experiments)
 
-add_executable(hemoscale hemoscale.cpp bench.cpp bench_particles.cpp bench_membrane.cpp bench_contact.cpp analyze.cpp)
+add_executable(hemoscale hemoscale.cpp bench.cpp bench_particles.cpp bench_membrane.cpp bench_contact.cpp bench_cells.cpp analyze.cpp)
 target_link_libraries(hemoscale PRIVATE hemoscale_all)
 
 # Studies (not tests): the mesh-resolution and relaxed-shape studies of docs/membrane.md.

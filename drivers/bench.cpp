@@ -155,11 +155,12 @@ int run_bench_table(const BenchOptions& o, const std::string& exe)
 
 int run_bench(const BenchOptions& o, MPI_Comm comm)
 {
+    if (o.what == "cells") return run_bench_cells(o, comm);
     if (!o.args.empty())
         throw Error("hemoscale bench " + o.what + " takes no positional arguments (got '" + o.args.front() +
                     "'); its options are --size, --repeats, --steps, --particles (see hemoscale bench --help)");
     if (o.what == "particles") return run_bench_particles(o, comm);
-    if (o.what != "fluid") throw Error("unknown benchmark '" + o.what + "' (known: fluid, particles)");
+    if (o.what != "fluid") throw Error("unknown benchmark '" + o.what + "' (known: fluid, particles, cells)");
     if (o.steps < 2 || o.steps % 2) throw Error("--steps must be even and >= 2 (the AA pattern pairs steps)");
     if (o.repeats < 1) throw Error("--repeats must be >= 1");
     int ranks = 1, rank = 0;

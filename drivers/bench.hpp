@@ -39,6 +39,11 @@ int run_bench_contact(const std::vector<std::string>& args, MPI_Comm comm);
 /// the coupled fluid step against the same fluid without particles, all in one run.
 int run_bench_particles(const BenchOptions& o, MPI_Comm comm);
 
+/// `hemoscale bench cells [both|hct20|tube25] [vertices]`: red blood cells coupled to the fluid by
+/// the link bounce-back in a tube, per-phase times beside the same lattice without cells, in this
+/// process (docs/performance.md, "Coupled cells").
+int run_bench_cells(const BenchOptions& o, MPI_Comm comm);
+
 /// `hemoscale bench fluid`: STREAM-like triad bandwidth, then MLUPS of the fluid on a periodic
 /// box and on the 20 um tube, best of `repeats`, with the roofline fraction at 304 B per node update.
 int run_bench(const BenchOptions& o, MPI_Comm comm);

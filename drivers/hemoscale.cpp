@@ -132,9 +132,9 @@ int main(int argc, char** argv)
     info->add_option("--threads", threads, "Kokkos threads")->check(threads_ok);
 
     BenchOptions bopt;
-    auto* bench = app.add_subcommand("bench", "Benchmarks (fluid: MLUPS against the measured memory bandwidth; particles: spreading and interpolation per particle and the coupled fluid step against the uncoupled one; membrane: force evaluations/s; contact: contact evaluations/s, or its hard case)");
-    bench->add_option("what", bopt.what, "What to benchmark: fluid, particles, membrane, contact")->required()->check(CLI::IsMember({"fluid", "particles", "membrane", "contact"}));
-    bench->add_option("args", bopt.args, "membrane: [cells=100] [vertices=613] [evaluations=200]; contact: [evaluations=20] | hard [steps=100000] [depth_kT=1e8]");
+    auto* bench = app.add_subcommand("bench", "Benchmarks (fluid: MLUPS against the measured memory bandwidth; particles: spreading and interpolation per particle and the coupled fluid step against the uncoupled one; membrane: force evaluations/s; contact: contact evaluations/s, or its hard case; cells: red blood cells coupled to the fluid in a tube, per phase against the fluid alone)");
+    bench->add_option("what", bopt.what, "What to benchmark: fluid, particles, membrane, contact, cells")->required()->check(CLI::IsMember({"fluid", "particles", "membrane", "contact", "cells"}));
+    bench->add_option("args", bopt.args, "membrane: [cells=100] [vertices=613] [evaluations=200]; contact: [evaluations=20] | hard [steps=100000] [depth_kT=1e8]; cells: [scene=both|hct20|tube25] [vertices=613 (hct20), 642 (tube25)] (with --steps, --repeats)");
     bench->add_option("--particles", bopt.particles, "bench particles: particle count (default: 1e4 and 1e5)")->check(whole_in(1, max_long, "give a particle count, e.g. --particles 100000"));
     bench->add_flag("--json", bopt.json, "Machine-readable output");
     bench->add_option("--size", bopt.box, "Periodic box edge in nodes (default 128)")->check(whole_in(4, 4096, "give the box edge in nodes, e.g. --size 64"));
