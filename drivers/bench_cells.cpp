@@ -8,8 +8,13 @@
 //   hct20:  the paper's 20 um tube, 30 um long, dx = 0.5 um, 20 cells of 613 vertices (the paper's
 //           mesh): 20 x 94 um^3 / (pi 10^2 30 um^3) = 20 % hematocrit;
 //   tube25: a 25 um tube, 50 um long, dx = 0.5 um, 36 cells of 642 vertices (~13 %).
-// Wall shear rate 1000 1/s (the paper's), BGK tau = 1, halfway links, the membrane's default
-// moduli (membrane mechanics every step; the membrane may sub-step when stiff).
+// Wall shear rate 1000 1/s (the paper's), BGK tau = 0.6, halfway links, the membrane's default
+// moduli (membrane mechanics every step; the membrane may sub-step when stiff). tau = 0.6, not 1:
+// at tau = 0.8 and 1 (dt 3x and 5x larger) a biconcave cell in the driven tube diverges within
+// 30-45 steps (the fluid's speed grows ~1.5x per step from the first steps; one cell is enough),
+// while a sphere of the same size, or the same cell in linear shear, stays stable
+// (docs/performance.md, "Coupled cells"). The cost per step hardly depends on tau, except the
+// membrane's sub-steps, which follow dt.
 #include "bench.hpp"
 
 #include "core/deck.hpp"
@@ -24,6 +29,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -121,7 +127,7 @@ std::string deck_text(const Scene& s, const std::vector<double>& centres, int st
     text += buf;
     std::snprintf(buf, sizeof buf, "time: {steps: %d}\n", steps);
     text += buf;
-    text += "modules:\n  fluid: {type: fluid_lbm, collision: bgk, tau: 1.0, drive: {wall_shear_rate: 1000 1/s}}\n";
+    text += "modules:\n  fluid: {type: fluid_lbm, collision: bgk, tau: 0.6, drive: {wall_shear_rate: 1000 1/s}}\n";
     if (!centres.empty()) {
         std::snprintf(buf, sizeof buf, "  cells:\n    type: membrane_sl\n    mesh: {vertices: %d}\n    cells: {centres: [", s.vertices);
         text += buf;
@@ -164,9 +170,19 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         for (const auto& p : m.x) R0 = std::max(R0, std::hypot(p[0], p[1]));
         const std::vector<double> centres = arrangement(s, R0, 0.75); // 1.5 dx off the wall
         const double vcell = membrane_sl::mesh_volume(m), vtube = M_PI * 0.25 * s.diameter * s.diameter * s.length;
-        const double alone0 = time_phases(deck_text(s, {}, o.steps + 2), o.steps, o.repeats, comm)["fluid/fluid"];
-        auto c = time_phases(deck_text(s, centres, o.steps + 2), o.steps, o.repeats, comm);
-        const double alone1 = time_phases(deck_text(s, {}, o.steps + 2), o.steps, o.repeats, comm)["fluid/fluid"];
+        const int total_steps = 2 + o.steps * o.repeats;
+        const std::string coupled = deck_text(s, centres, total_steps);
+        const auto dir = std::filesystem::temp_directory_path() / "hemoscale_bench_cells";
+        const std::string path = (dir / (s.name + ".yaml")).string();
+        if (rank == 0) {
+            std::filesystem::create_directories(dir);
+            std::ofstream(path) << coupled;
+            std::printf("\n%s: the coupled deck is %s (hemoscale run it to reproduce)\n", s.name.c_str(), path.c_str());
+            std::fflush(stdout);
+        }
+        const double alone0 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm)["fluid/fluid"];
+        auto c = time_phases(coupled, o.steps, o.repeats, comm);
+        const double alone1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm)["fluid/fluid"];
         const double alone = std::min(alone0, alone1);
         if (rank != 0) continue;
         const double fluid = c["fluid/fluid"] + c["correct/fluid"];
@@ -176,7 +192,7 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         for (const auto& [k, v] : c)
             if (k != "wall") total += v;
         const double nodes = M_PI * 0.25 * s.diameter * s.diameter * s.length / 0.125; // fluid nodes, about
-        std::printf("\n%s: tube %g um x %g um, dx 0.5 um, %d cells x %d vertices (R0 %.2f um, V %.1f um^3), "
+        std::printf("%s: tube %g um x %g um, dx 0.5 um, %d cells x %d vertices (R0 %.2f um, V %.1f um^3), "
                     "hematocrit %.1f %%\n",
                     s.name.c_str(), s.diameter, s.length, s.cells, s.vertices, R0, vcell,
                     100.0 * s.cells * vcell / vtube);

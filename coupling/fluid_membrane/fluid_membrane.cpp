@@ -37,6 +37,12 @@ namespace {
 /// forces are the same bits for any order of the terms: any thread count, any number of ranks.
 constexpr double kFix = 1125899906842624.0; // 2^50
 constexpr double kMaxTerm = 1.0;            // |w m| of one link (lattice units); larger: the fluid diverged
+/// std::llround (halves away from zero), inline: x - trunc(x) is exact for finite x.
+KOKKOS_INLINE_FUNCTION std::int64_t round_fix(double x)
+{
+    const double r = std::trunc(x), f = x - r;
+    return std::int64_t(r) + (f >= 0.5 ? 1 : (f <= -0.5 ? -1 : 0));
+}
 } // namespace
 
 ParameterSchema FluidMembrane::schema()
@@ -286,8 +292,9 @@ void FluidMembrane::gather()
     }
     // eqn:fsi2: vertex v receives sum over links l of wgt(l, v) momentum(l). Each term is rounded to
     // the fixed-point grid and summed exactly (integer sums are associative), then over ranks.
-    // A gather by vertex over its triangles' crossings (LinkSearch::Gather): each vertex sums its
-    // own terms, no atomics; the integer sums are those of any order.
+    // A gather in two passes, no atomics: per triangle, the sums of its own crossings' links for
+    // each of its corners (the link data read once, in crossing order); then per vertex over its
+    // incident (triangle, corner) pairs (LinkSearch::Gather). Integer sums: the bits of any order.
     const auto acc = acc_;
     const auto q = links_.q;
     const auto m = links_.momentum;
@@ -303,52 +310,84 @@ void FluidMembrane::gather()
     if (links_.n > 0 && G.step != links_.step)
         throw Error("module '" + name() + "': the link set was not built by this coupler's search (gather without build)");
     const bool none = links_.n == 0;
-    const auto vts = G.vt_start, vtl = G.vt_list, toff = G.tri_offset, el = G.entry_link;
+    const long nt = mesh_->nt;
+    if (long(tri_acc_.extent(0)) < nt) tri_acc_ = Kokkos::View<std::int64_t* [27]>(Kokkos::view_alloc("fluid_membrane::triangle_sums", Kokkos::WithoutInitializing), nt);
+    const auto ta = tri_acc_;
+    const auto vts = G.vt_start, vtl = G.vt_list, toff = G.tri_offset, el = G.entry_link, le = G.link_entry;
+    const auto cw = G.crossing;
+    // Pass 0, in link order (the link arrays read sequentially): each link's momentum less the
+    // reference pressure's share (and the Galilean term), its direction and its drag factor, put
+    // at its entry, so that the triangle pass reads entries and weights in crossing order.
+    const long nl = links_.n;
+    if (long(ent_rec_.extent(0)) < long(el.extent(0))) ent_rec_ = Kokkos::View<double* [5]>(Kokkos::view_alloc("fluid_membrane::entry_terms", Kokkos::WithoutInitializing), el.extent(0));
+    const auto er = ent_rec_;
+    Kokkos::parallel_for(
+        "fluid_membrane::link_terms", Kokkos::RangePolicy<ExecSpace>(0, nl), KOKKOS_LAMBDA(const long l) {
+            const int d = q(l);
+            const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
+            // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
+            // net force on a closed membrane, but a link crossed twice near tangency (a chord of the
+            // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
+            // on different triangles, a spurious squeeze of the absolute pressure. Both directed
+            // links of every crossed link are in the set, so these terms cancel in any total.
+            const double p0 = sub ? 2.0 * d3q19::w[d] : 0.0;
+            double mom[3] = {m(l, 0) - p0 * c[0], m(l, 1) - p0 * c[1], m(l, 2) - p0 * c[2]};
+            if (gal) {
+                // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
+                const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
+                for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
+            }
+            const long e = le(l);
+            for (int kk = 0; kk < 3; ++kk) er(e, kk) = mom[kk];
+            er(e, 3) = double(d);
+            er(e, 4) = interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0;
+        });
     int bad = 0;
     Kokkos::parallel_reduce(
-        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv),
-        KOKKOS_LAMBDA(const long v, int& err) {
-            std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-            for (long e = none ? 0 : vts(v); !none && e < vts(v + 1); ++e) {
-                const long t = vtl(e) / 3;
-                const int a = int(vtl(e) % 3);
-                for (long k = 2 * toff(t); k < 2 * toff(t + 1); ++k) {
-                    const long l = el(k);
-                    if (l < 0) continue;
-                    const int d = q(l);
-                    const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
-                    // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
-                    // net force on a closed membrane, but a link crossed twice near tangency (a chord of the
-                    // cell, both ends outside) gives its two crossings opposite pushes of 2 w_q c_q p0/c_s^2
-                    // on different triangles, a spurious squeeze of the absolute pressure. Both directed
-                    // links of every crossed link are in the set, so these terms cancel in any total.
-                    const double p0 = sub ? 2.0 * d3q19::w[d] : 0.0;
-                    double mom[3] = {m(l, 0) - p0 * c[0], m(l, 1) - p0 * c[1], m(l, 2) - p0 * c[2]};
-                    if (gal) {
-                        // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
-                        const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
-                        for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
-                    }
-                    const double wa = wgt(l, a);
+        "fluid_membrane::triangle_force", Kokkos::RangePolicy<ExecSpace>(0, nt),
+        KOKKOS_LAMBDA(const long t, int& err) {
+            std::int64_t s[27];
+            for (int kk = 0; kk < 27; ++kk) s[kk] = 0;
+            for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
+                if (el(k) < 0) continue;
+                const int d = int(er(k, 3));
+                const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
+                const double mom[3] = {er(k, 0), er(k, 1), er(k, 2)};
+                const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
+                const double fac = er(k, 4);
+                for (int a = 0; a < 3; ++a) {
+                    std::int64_t* sa = s + 9 * a;
+                    const double wa = cw(k / 2, 1 + a); // = links' wgt(l, a): the crossing's weight
                     for (int kk = 0; kk < 3; ++kk) {
                         const double tt = wa * mom[kk];
                         if (!(std::abs(tt) < kMaxTerm)) {
                             err += 1;
                             continue;
                         }
-                        s[kk] += std::int64_t(std::llround(tt * kFix));
+                        sa[kk] += round_fix(tt * kFix);
                     }
                     // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
-                    // over the triangle's vertices: exact for a uniform motion of the vertices).
-                    const double s6 = wa * 6.0 * d3q19::w[d] * (interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0);
-                    const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
+                    // over the triangle's vertices: exact for a uniform motion of the vertices). The entries
+                    // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
+                    const double s6 = wa * 6.0 * d3q19::w[d] * fac;
+                    const std::int64_t r6 = round_fix(s6 * kFix);
                     for (int kk = 0; kk < 6; ++kk)
-                        if (zz[kk] != 0.0) s[3 + kk] += std::int64_t(std::llround(s6 * zz[kk] * kFix));
+                        if (zz[kk] != 0.0) sa[3 + kk] += zz[kk] > 0.0 ? r6 : -r6;
                 }
             }
-            for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];
+            for (int kk = 0; kk < 27; ++kk) ta(t, kk) = s[kk];
         },
         bad);
+    Kokkos::parallel_for(
+        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv), KOKKOS_LAMBDA(const long v) {
+            std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+            for (long e = none ? 0 : vts(v); !none && e < vts(v + 1); ++e) {
+                const long t = vtl(e) / 3, a = vtl(e) % 3;
+                for (int kk = 0; kk < 9; ++kk) s[kk] += ta(t, 9 * a + kk);
+            }
+            for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];
+        });
+    Kokkos::fence();
     int bad_all = bad;
     MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
     if (bad_all)
@@ -382,7 +421,6 @@ void FluidMembrane::gather()
     // Node coverage beta_x = lambda_max(sum over the node's links of 6 w_q c_q c_q^T): the fraction
     // of a node's velocity the bounce-back replaces by the wall's in one step (links sorted by node).
     const auto node = links_.node;
-    const long nl = links_.n;
     double beta = 0.0;
     Kokkos::parallel_reduce(
         "fluid_membrane::node_coverage", Kokkos::RangePolicy<ExecSpace>(0, nl),

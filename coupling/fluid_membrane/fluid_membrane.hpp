@@ -116,6 +116,8 @@ private:
     LatticeMap map_;
     Vec3View xw_;  ///< ibm: vertex positions wrapped into the periodic box
     Kokkos::View<std::int64_t* [9]> acc_;  ///< fixed-point vertex sums (force, drag bound, drag matrix)
+    Kokkos::View<std::int64_t* [27]> tri_acc_; ///< the same per triangle corner (the gather's first pass)
+    Kokkos::View<double* [5]> ent_rec_;   ///< per link entry: momentum terms, direction, drag factor
     long step_ = 0;
     long swept_total_ = 0;
     double drag_rate_max_ = 0.0, coverage_max_ = 0.0, margin_ = 2.0;

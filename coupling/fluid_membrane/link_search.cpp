@@ -171,35 +171,49 @@ KOKKOS_INLINE_FUNCTION bool line_hits(const long long (*V)[3], const long long* 
 /// [P0 + m c, P0 + (m + 1) c] has its ends on opposite sides (the tie rule of segment_hits
 /// included); only that link gets the exact test. The hits are those of the full box walk (the
 /// slow path, kept for large triangles and the naive test), in another order within the triangle.
-template <bool Fill>
+/// One pass: each work item is a fixed chunk of kChunk triangles, written in triangle order into
+/// the chunk's staging range [chunk_off(c), chunk_off(c + 1)) (capacity kept from the last step);
+/// hits beyond it are counted only (chunk_need), and the caller grows the range and runs again.
+constexpr long kChunk = 128;
+
 struct LinkKernel {
     TriView tri;
     Kokkos::View<long long* [3]> xs;
     NodeMap map;
     bool ties, walk;
-    Kokkos::View<long*> count, offset;
+    long nt;
+    Kokkos::View<long*> count, chunk_off, chunk_need;
     Kokkos::View<long* [3]> out_i; ///< a, b, q
     Kokkos::View<double* [4]> out_d; ///< t, w0, w1, w2
     Kokkos::View<long*> out_t;       ///< triangle
 
+    KOKKOS_INLINE_FUNCTION void operator()(const long ch) const
+    {
+        long pos = chunk_off(ch);
+        const long lim = chunk_off(ch + 1);
+        const long t1 = (ch + 1) * kChunk < nt ? (ch + 1) * kChunk : nt;
+        for (long t = ch * kChunk; t < t1; ++t) triangle(t, pos, lim);
+        chunk_need(ch) = pos - chunk_off(ch);
+    }
+
     KOKKOS_INLINE_FUNCTION void emit(long t, long gx, long gy, long gz, int q, const int* c, double f, const double* w,
-                                     long& pos, long& m) const
+                                     long& pos, long& m, long lim) const
     {
         const long a = map(gx, gy, gz), b = map(gx + c[0], gy + c[1], gz + c[2]);
         if (a == -1 || b == -1 || (a == -2 && b == -2)) return;
-        if constexpr (Fill) {
+        if (pos < lim) {
             out_i(pos, 0) = a;
             out_i(pos, 1) = b;
             out_i(pos, 2) = q;
             out_d(pos, 0) = f;
             for (int k = 0; k < 3; ++k) out_d(pos, 1 + k) = w[k];
             out_t(pos) = t;
-            ++pos;
         }
+        ++pos;
         ++m;
     }
 
-    KOKKOS_INLINE_FUNCTION void operator()(const long t) const
+    KOKKOS_INLINE_FUNCTION void triangle(const long t, long& pos, const long lim) const
     {
         long long V[3][3];
         for (int k = 0; k < 3; ++k)
@@ -212,21 +226,28 @@ struct LinkKernel {
             hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
         }
         const bool fast = ties && walk && hi[0] - lo[0] < kFastExtent && hi[1] - lo[1] < kFastExtent && hi[2] - lo[2] < kFastExtent;
-        // fast path: vertices relative to the node O below the box (|R| < 2^27), the plane normal
+        // fast path: vertices relative to the node O below the box (|R| < 2^27), the plane normal n
+        // (|n| < 2^55) and the cross products X_e = R_e x R_e+1 of the edges' ends (|X| < 2^55)
         long O[3] = {0, 0, 0};
-        long long R[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-        i128 n[3] = {0, 0, 0};
+        long long R[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, n[3] = {0, 0, 0}, X[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
         if (fast) {
             for (int d = 0; d < 3; ++d) O[d] = floor_fp(lo[d]);
             for (int k = 0; k < 3; ++k)
                 for (int d = 0; d < 3; ++d) R[k][d] = V[k][d] - O[d] * kOne;
             const long long e1[3] = {R[1][0] - R[0][0], R[1][1] - R[0][1], R[1][2] - R[0][2]};
             const long long e2[3] = {R[2][0] - R[0][0], R[2][1] - R[0][1], R[2][2] - R[0][2]};
-            n[0] = i128(e1[1]) * e2[2] - i128(e1[2]) * e2[1];
-            n[1] = i128(e1[2]) * e2[0] - i128(e1[0]) * e2[2];
-            n[2] = i128(e1[0]) * e2[1] - i128(e1[1]) * e2[0];
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            for (int e = 0; e < 3; ++e) {
+                const long long* u = R[e];
+                const long long* w2 = R[(e + 1) % 3];
+                X[e][0] = u[1] * w2[2] - u[2] * w2[1];
+                X[e][1] = u[2] * w2[0] - u[0] * w2[2];
+                X[e][2] = u[0] * w2[1] - u[1] * w2[0];
+            }
         }
-        long m = 0, pos = Fill ? offset(t) : 0;
+        long m = 0;
         for (int q = 1; q <= 9; ++q) {
             const int c[3] = {d3q19::cx[q], d3q19::cy[q], d3q19::cz[q]};
             long r0[3], r1[3];
@@ -242,24 +263,34 @@ struct LinkKernel {
                             const long long P[3] = {gx * kOne, gy * kOne, gz * kOne};
                             double f, w[3];
                             if (!segment_hits(V[0], V[1], V[2], P, c, ties, f, w)) continue;
-                            emit(t, gx, gy, gz, q, c, f, w, pos, m);
+                            emit(t, gx, gy, gz, q, c, f, w, pos, m, lim);
                         }
                 continue;
             }
             if (r0[0] > r1[0] || r0[1] > r1[1] || r0[2] > r1[2]) continue;
+            const long long cn = c[0] * n[0] + c[1] * n[1] + c[2] * n[2];
+            if (cn == 0) continue; // parallel to the link: the translated line misses it
             const int d0 = c[0] != 0 ? 0 : (c[1] != 0 ? 1 : 2), d1 = (d0 + 1) % 3, d2 = (d0 + 2) % 3;
             const long span = r1[d0] - r0[d0];
-            // representatives: X_d0 at the box's first plane along c; the other axes over every
-            // value from which the line enters the box within span steps
-            long lo1 = r0[d1], hi1 = r1[d1], lo2 = r0[d2], hi2 = r1[d2];
-            if (c[d1] > 0) lo1 -= span;
-            if (c[d1] < 0) hi1 += span;
-            if (c[d2] > 0) lo2 -= span;
-            if (c[d2] < 0) hi2 += span;
+            // Representatives: X_d0 = base, the box's first plane along c. Along a line the
+            // invariant I_d = X_d - c_d c_d0 X_d0 (d = d1, d2) is fixed; the triangle's points span
+            // [min, max] of its vertices' values, so only lines with I_d there can meet it.
             long P0[3];
             P0[d0] = c[d0] > 0 ? r0[d0] : r1[d0];
-            // Edge function of edge u -> w at node P (coordinates relative to the origin O, the
-            // node at the box's low corner): E(P) = c . ((u - P) x (w - P)) = c . (u x w) + P . (c x (w - u)),
+            long lo12[2], hi12[2];
+            for (int h = 0; h < 2; ++h) {
+                const int d = h ? d2 : d1;
+                const long long k = c[d] * c[d0];
+                long long imin = V[0][d] - k * V[0][d0], imax = imin;
+                for (int v = 1; v < 3; ++v) {
+                    const long long I = V[v][d] - k * V[v][d0];
+                    imin = I < imin ? I : imin;
+                    imax = I > imax ? I : imax;
+                }
+                lo12[h] = ceil_fp(imin) + k * P0[d0];
+                hi12[h] = floor_fp(imax) + k * P0[d0];
+            }
+            // Edge function of edge u -> w at node P (relative to O): E(P) = c . (u x w) + P . (c x (w - u)),
             // exact in 64 bits here; a zero takes the sign of the perturbation, lex(c x (w - u)).
             long long E0[3], G[3][3];
             int tie[3];
@@ -267,20 +298,17 @@ struct LinkKernel {
                 const long long* u = R[e];
                 const long long* w2 = R[(e + 1) % 3];
                 const long long g[3] = {w2[0] - u[0], w2[1] - u[1], w2[2] - u[2]};
-                E0[e] = c[0] * (u[1] * w2[2] - u[2] * w2[1]) + c[1] * (u[2] * w2[0] - u[0] * w2[2]) +
-                        c[2] * (u[0] * w2[1] - u[1] * w2[0]);
+                E0[e] = c[0] * X[e][0] + c[1] * X[e][1] + c[2] * X[e][2];
                 G[e][0] = c[1] * g[2] - c[2] * g[1];
                 G[e][1] = c[2] * g[0] - c[0] * g[2];
                 G[e][2] = c[0] * g[1] - c[1] * g[0];
                 tie[e] = lex64(G[e][0], G[e][1], G[e][2]);
             }
-            const i128 cn = c[0] * n[0] + c[1] * n[1] + c[2] * n[2];
-            if (cn == 0) continue; // parallel to the link: the translated line misses it
-            const i128 ncs = cn * kOne;
-            const int tie_side = lex(n[0], n[1], n[2]);
-            const double inv = 1.0 / double(cn);
-            for (long p2 = lo2; p2 <= hi2; ++p2)
-                for (long p1 = lo1; p1 <= hi1; ++p1) {
+            const i128 ncs = i128(cn) * kOne;
+            const int tie_side = lex64(n[0], n[1], n[2]);
+            const double inv = 1.0 / double(cn), dncs = double(ncs);
+            for (long p2 = lo12[1]; p2 <= hi12[1]; ++p2)
+                for (long p1 = lo12[0]; p1 <= hi12[0]; ++p1) {
                     P0[d1] = p1;
                     P0[d2] = p2;
                     const long long Pr[3] = {(P0[0] - O[0]) * kOne, (P0[1] - O[1]) * kOne, (P0[2] - O[2]) * kOne};
@@ -291,32 +319,40 @@ struct LinkKernel {
                         sg[e] = E[e] != 0 ? sgn64(E[e]) : tie[e];
                     }
                     if (sg[0] != sg[1] || sg[1] != sg[2]) continue;
-                    // D(m) = m ncs - na0 (n.(X - A) at X = P0 + m c); the sign rule of segment_hits
-                    const i128 na0 = n[0] * (i128(R[0][0]) - Pr[0]) + n[1] * (i128(R[0][1]) - Pr[1]) +
-                                     n[2] * (i128(R[0][2]) - Pr[2]);
-                    i128 fl = na0 / ncs, rem = na0 % ncs;
-                    if (rem != 0 && ((rem < 0) != (ncs < 0))) {
-                        fl -= 1;
-                        rem += ncs;
+                    // D(m) = m ncs - na0 (n.(X - A) at X = P0 + m c); the sign rule of segment_hits:
+                    // fl = floor(na0 / ncs) from a double estimate, corrected exactly
+                    const i128 na0 = i128(n[0]) * (R[0][0] - Pr[0]) + i128(n[1]) * (R[0][1] - Pr[1]) +
+                                     i128(n[2]) * (R[0][2] - Pr[2]);
+                    const double est = std::floor(double(na0) / dncs);
+                    if (!(est >= -2.0 && est <= double(span) + 2.0)) continue; // far outside [0, span]
+                    long fl = long(est);
+                    // floor: fl ncs <= na0 < (fl + 1) ncs for ncs > 0 (reversed for ncs < 0)
+                    if (ncs > 0) {
+                        while (i128(fl) * ncs > na0) --fl;
+                        while (i128(fl + 1) * ncs <= na0) ++fl;
+                    } else {
+                        while (i128(fl) * ncs < na0) --fl;
+                        while (i128(fl + 1) * ncs >= na0) ++fl;
                     }
+                    const i128 na_fl = na0 - i128(fl) * ncs; // the remainder, 0 when D(fl) = 0
                     // D(fl) = 0: that node takes the tie side; the link with opposite ends starts
                     // there when its tie differs from sgn(ncs) (the side of D(fl + 1) = ncs), else one before
-                    if (rem == 0 && tie_side == sgn(ncs)) fl -= 1;
+                    if (na_fl == 0 && tie_side == sgn(ncs)) fl -= 1;
                     if (fl < 0 || fl > span) continue;
-                    const long mm = long(fl);
+                    const long mm = fl;
                     const long P[3] = {P0[0] + mm * c[0], P0[1] + mm * c[1], P0[2] + mm * c[2]};
                     if (P[0] < r0[0] || P[0] > r1[0] || P[1] < r0[1] || P[1] > r1[1] || P[2] < r0[2] || P[2] > r1[2])
                         continue;
-                    // segment_hits' outputs from the same integers: t = n.a / ncs at the link's start,
-                    // weights from the (line-invariant) edge functions
+                    // segment_hits' outputs from the same integers: t = n.a / ncs at the link's
+                    // start, weights from the (line-invariant) edge functions
                     const i128 na = na0 - i128(mm) * ncs;
-                    double f = double(na) / double(ncs);
+                    double f = double(na) / dncs;
                     f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
                     const double w[3] = {double(E[1]) * inv, double(E[2]) * inv, double(E[0]) * inv};
-                    emit(t, P[0], P[1], P[2], q, c, f, w, pos, m);
+                    emit(t, P[0], P[1], P[2], q, c, f, w, pos, m, lim);
                 }
         }
-        if constexpr (!Fill) count(t) = m;
+        count(t) = m;
     }
 };
 
@@ -361,7 +397,12 @@ struct LinkSearch::Impl {
     Kokkos::View<long* [3]> cr_i;
     Kokkos::View<double* [4]> cr_d;
     Kokkos::View<long*> cr_t;
-    Kokkos::View<long*> ent_key, ent_src, perm, tmp;
+    Kokkos::View<long*> ent_key, ent_src, tmp_key, tmp_src;
+    std::vector<long> chunk_cap;            ///< staging capacity per chunk of triangles
+    Kokkos::View<long*> chunk_off, chunk_need;
+    Kokkos::View<long* [3]> st_i;
+    Kokkos::View<double* [4]> st_d;
+    Kokkos::View<long*> st_t;
     Kokkos::View<long**> hist;
     // inside flags
     Kokkos::View<long*> lcount, loffset;
@@ -369,7 +410,8 @@ struct LinkSearch::Impl {
     Kokkos::View<long*> bcount, bstart, bcursor, brec;
 
     void topology(const SurfaceMesh& mesh, Gather& g);
-    /// Stable LSD radix sort of perm[0, n) by key[perm] (fixed chunking: the result is unique).
+    /// Stable LSD radix sort of the pairs (ent_key, ent_src)[0, n) by key (fixed chunking: the
+    /// result is unique).
     void radix_sort(long n, long maxkey);
     long find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk = true);
 };
@@ -458,13 +500,9 @@ void LinkSearch::Impl::topology(const SurfaceMesh& mesh, Gather& g)
 
 void LinkSearch::Impl::radix_sort(long n, long maxkey)
 {
-    grow(perm, n, "fluid_membrane::perm");
-    grow(tmp, n, "fluid_membrane::perm_tmp");
-    {
-        const auto p = perm;
-        Kokkos::parallel_for("fluid_membrane::iota", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long i) { p(i) = i; });
-        Kokkos::fence();
-    }
+    // (key, src) pairs sorted in place of ent_key/ent_src (tmp_key/tmp_src the other buffers)
+    grow(tmp_key, n, "fluid_membrane::entry_key_tmp");
+    grow(tmp_src, n, "fluid_membrane::entry_src_tmp");
     if (n < 2) return;
     int bits = 1;
     while (bits < 62 && (maxkey >> bits) != 0) ++bits;
@@ -474,15 +512,14 @@ void LinkSearch::Impl::radix_sort(long n, long maxkey)
     if (long(hist.extent(0)) < chunks || long(hist.extent(1)) < R)
         hist = Kokkos::View<long**>("fluid_membrane::radix_hist", std::max<long>(chunks, hist.extent(0)),
                                     std::max<long>(R, hist.extent(1)));
-    const auto key = ent_key;
     for (int pass = 0; pass < passes; ++pass) {
         const int shift = pass * B;
-        const auto in = perm, out = tmp;
+        const auto ik = ent_key, is = ent_src, ok = tmp_key, os = tmp_src;
         const auto h = hist;
         Kokkos::parallel_for("fluid_membrane::radix_count", Kokkos::RangePolicy<ExecSpace>(0, chunks), KOKKOS_LAMBDA(const long c) {
             for (long d = 0; d < R; ++d) h(c, d) = 0;
             const long b = c * n / chunks, e = (c + 1) * n / chunks;
-            for (long i = b; i < e; ++i) ++h(c, (key(in(i)) >> shift) & (R - 1));
+            for (long i = b; i < e; ++i) ++h(c, (ik(i) >> shift) & (R - 1));
         });
         Kokkos::fence();
         long acc = 0;
@@ -494,19 +531,54 @@ void LinkSearch::Impl::radix_sort(long n, long maxkey)
             }
         Kokkos::parallel_for("fluid_membrane::radix_scatter", Kokkos::RangePolicy<ExecSpace>(0, chunks), KOKKOS_LAMBDA(const long c) {
             const long b = c * n / chunks, e = (c + 1) * n / chunks;
-            for (long i = b; i < e; ++i) out(h(c, (key(in(i)) >> shift) & (R - 1))++) = in(i);
+            for (long i = b; i < e; ++i) {
+                const long p = h(c, (ik(i) >> shift) & (R - 1))++;
+                ok(p) = ik(i);
+                os(p) = is(i);
+            }
         });
         Kokkos::fence();
-        std::swap(perm, tmp);
+        std::swap(ent_key, tmp_key);
+        std::swap(ent_src, tmp_src);
     }
 }
 
 long LinkSearch::Impl::find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk)
 {
     const NodeMap map = node_map(layout);
-    LinkKernel<false> k0{mesh.tri, xs, map, ties, walk, count, offset, {}, {}, {}};
-    Kokkos::parallel_for("fluid_membrane::count_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k0);
-    Kokkos::fence();
+    const long nch = (nt + kChunk - 1) / kChunk;
+    if (long(chunk_cap.size()) != nch) {
+        chunk_cap.assign(nch, 8 * kChunk); // about 2.5 crossings per triangle at 0.4 dx^2 each
+        chunk_off = Kokkos::View<long*>("fluid_membrane::chunk_offset", nch + 1);
+        chunk_need = Kokkos::View<long*>("fluid_membrane::chunk_need", nch);
+        chunk_off(0) = -1; // not laid out yet
+    }
+    for (int attempt = 0;; ++attempt) {
+        if (chunk_off(0) != 0 || attempt > 0) {
+            long acc = 0;
+            for (long c = 0; c < nch; ++c) {
+                chunk_off(c) = acc;
+                acc += chunk_cap[c];
+            }
+            chunk_off(nch) = acc;
+            if (long(st_i.extent(0)) < acc) {
+                const long cap = acc + acc / 4;
+                st_i = Kokkos::View<long* [3]>(Kokkos::view_alloc("fluid_membrane::staging_i", Kokkos::WithoutInitializing), cap);
+                st_d = Kokkos::View<double* [4]>(Kokkos::view_alloc("fluid_membrane::staging_d", Kokkos::WithoutInitializing), cap);
+                st_t = Kokkos::View<long*>(Kokkos::view_alloc("fluid_membrane::staging_t", Kokkos::WithoutInitializing), cap);
+            }
+        }
+        LinkKernel k{mesh.tri, xs, map, ties, walk, nt, count, chunk_off, chunk_need, st_i, st_d, st_t};
+        Kokkos::parallel_for("fluid_membrane::find_links", Kokkos::RangePolicy<ExecSpace>(0, nch), k);
+        Kokkos::fence();
+        bool over = false;
+        for (long c = 0; c < nch; ++c)
+            if (chunk_need(c) > chunk_cap[c]) {
+                chunk_cap[c] = chunk_need(c) + chunk_need(c) / 4 + 64;
+                over = true;
+            }
+        if (!over) break;
+    }
     const long total = prefix_sum(count, offset, nt);
     if (long(cr_i.extent(0)) < total) {
         const long cap = total + total / 4 + 64;
@@ -514,8 +586,19 @@ long LinkSearch::Impl::find(const SurfaceMesh& mesh, const LatticeLayout& layout
         cr_d = Kokkos::View<double* [4]>(Kokkos::view_alloc("fluid_membrane::crossings_d", Kokkos::WithoutInitializing), cap);
         cr_t = Kokkos::View<long*>(Kokkos::view_alloc("fluid_membrane::crossings_t", Kokkos::WithoutInitializing), cap);
     }
-    LinkKernel<true> k1{mesh.tri, xs, map, ties, walk, count, offset, cr_i, cr_d, cr_t};
-    Kokkos::parallel_for("fluid_membrane::fill_links", Kokkos::RangePolicy<ExecSpace>(0, nt), k1);
+    // the chunks' records, already in triangle order, side by side
+    const auto co = chunk_off, cn = chunk_need, off = offset;
+    const auto si = st_i, ci = cr_i;
+    const auto sd = st_d, cd = cr_d;
+    const auto stt = st_t, ct = cr_t;
+    Kokkos::parallel_for("fluid_membrane::compact_links", Kokkos::RangePolicy<ExecSpace>(0, nch), KOKKOS_LAMBDA(const long c) {
+        const long dst = off(c * kChunk);
+        for (long p = 0; p < cn(c); ++p) {
+            for (int k = 0; k < 3; ++k) ci(dst + p, k) = si(co(c) + p, k);
+            for (int k = 0; k < 4; ++k) cd(dst + p, k) = sd(co(c) + p, k);
+            ct(dst + p) = stt(co(c) + p);
+        }
+    });
     Kokkos::fence();
     return total;
 }
@@ -621,6 +704,7 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
                           ne);
     Kokkos::fence();
     I.radix_sort(ne, std::max(1L, layout.nodes()) * 32);
+    const auto skey = I.ent_key, ssrc = I.ent_src;
     // nearest crossing per (node, q): the smallest (fraction, triangle) of each run of equal keys
     if (long(links.node.extent(0)) < ne) {
         const long cap = std::max<long>(ne, long(1.25 * ne) + 16);
@@ -632,7 +716,6 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
         links.vert = Kokkos::View<int* [3]>("fluid_membrane::link_vert", cap);
         links.wgt = Vec3View("fluid_membrane::link_wgt", cap);
     }
-    const auto perm = I.perm;
     const auto tri = mesh.tri;
     const auto V = mesh.v;
     const bool vel = mesh.v.extent(0) > 0;
@@ -643,16 +726,18 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     const auto lm = links.momentum;
     const auto lv = links.vert;
     const auto lw = links.wgt;
+    grow(gather_.link_entry, ne, "fluid_membrane::link_entry");
+    const auto le = gather_.link_entry;
     long n = 0;
     Kokkos::parallel_scan(
         "fluid_membrane::nearest", Kokkos::RangePolicy<ExecSpace>(0, ne), KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
-            const long kk = key(perm(i));
-            if (i > 0 && key(perm(i - 1)) == kk) return;
+            const long kk = skey(i);
+            if (i > 0 && skey(i - 1) == kk) return;
             if (final) {
-                long best = src(perm(i));
+                long best = ssrc(i);
                 double bq = best % 2 ? 1.0 - crd(best / 2, 0) : crd(best / 2, 0);
-                for (long j = i + 1; j < ne && key(perm(j)) == kk; ++j) {
-                    const long e = src(perm(j));
+                for (long j = i + 1; j < ne && skey(j) == kk; ++j) {
+                    const long e = ssrc(j);
                     const double qd = e % 2 ? 1.0 - crd(e / 2, 0) : crd(e / 2, 0);
                     if (qd < bq || (qd == bq && crt(e / 2) < crt(best / 2))) {
                         best = e;
@@ -661,6 +746,7 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
                 }
                 const long l = acc, c = best / 2, t = crt(c);
                 el(best) = l;
+                le(l) = best;
                 lnode(l) = kk >> 5;
                 lq(l) = int(kk & 31);
                 lqd(l) = bq;
@@ -683,6 +769,7 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     Kokkos::fence();
     links.n = n;
     links.step = step;
+    gather_.crossing = I.cr_d;
     gather_.step = step;
     return n;
 }

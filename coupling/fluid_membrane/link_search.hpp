@@ -107,6 +107,8 @@ public:
     /// b) are links entry_link[2k], entry_link[2k+1] (-1: not a link of the set).
     struct Gather {
         Kokkos::View<long*> vt_start, vt_list, tri_offset, entry_link;
+        Kokkos::View<long*> link_entry;     ///< the inverse: link l's entry (2k or 2k + 1)
+        Kokkos::View<double* [4]> crossing; ///< crossing k's fraction and weights (t, w0, w1, w2)
         long step = -2; ///< LinkSet::step of the build they describe
     };
     const Gather& gather() const { return gather_; }

@@ -49,19 +49,39 @@ void AALattice::apply_surface_links(bool after_odd)
         long(L->momentum.extent(0)) < n)
         throw Error("fluid_lbm: the surface link set holds fewer entries than its count n = " + std::to_string(n));
     const long n0 = n_[0], n1 = n_[1], n2 = n_[2], nodes = n0 * n1 * n2;
-    // Validate on the host (links come from another module): a clear error instead of a wrong write.
-    for (long l = 0; l < n; ++l) {
-        const long c = L->node(l);
-        const int q = L->q(l);
-        if (c < 0 || c >= nodes || q < 1 || q >= Q)
-            throw Error("fluid_lbm: surface link " + std::to_string(l) + " has node " + std::to_string(c) +
-                        " (bound [0, " + std::to_string(nodes) + ")) or direction " + std::to_string(q) +
-                        " (bound [1, 18]); the coupler built a wrong link set");
-        const long x = index(c % n0, (c / n0) % n1, c / (n0 * n1));
-        if (mask_h_(x) || mask_h_(x + offset_[q]))
-            throw Error("fluid_lbm: surface link " + std::to_string(l) + " (node " + std::to_string(c) +
-                        ", direction " + std::to_string(q) +
-                        ") touches a solid node; surface links join two fluid nodes (walls use the mask)");
+    // Validate (links come from another module): a clear error instead of a wrong write. One
+    // parallel pass; the first bad link (lowest index) is named.
+    {
+        const auto node = L->node;
+        const auto lq = L->q;
+        const auto mask = mask_h_;
+        Kokkos::Array<long, Q> off;
+        for (int q = 0; q < Q; ++q) off[q] = offset_[q];
+        const long px = px_, py = py_;
+        long first = n;
+        Kokkos::parallel_reduce(
+            "fluid_lbm::surface_links_check", Kokkos::RangePolicy<ExecSpace>(0, n),
+            KOKKOS_LAMBDA(const long l, long& f) {
+                const long c = node(l);
+                const int q = lq(l);
+                bool bad = c < 0 || c >= nodes || q < 1 || q >= Q;
+                if (!bad) {
+                    const long x = (c % n0 + 1) + px * ((c / n0) % n1 + 1 + py * (c / (n0 * n1) + 1));
+                    bad = mask(x) || mask(x + off[q]);
+                }
+                if (bad && l < f) f = l;
+            },
+            Kokkos::Min<long>(first));
+        if (first < n) {
+            const long l = first, c = L->node(l);
+            const int q = L->q(l);
+            if (c < 0 || c >= nodes || q < 1 || q >= Q)
+                throw Error("fluid_lbm: surface link " + std::to_string(l) + " has node " + std::to_string(c) +
+                            " (bound [0, " + std::to_string(nodes) + ")) or direction " + std::to_string(q) +
+                            " (bound [1, 18]); the coupler built a wrong link set");
+            throw Error("fluid_lbm: surface link " + std::to_string(l) + " (node " + std::to_string(c) + ", direction " +
+                        std::to_string(q) + ") touches a solid node; surface links join two fluid nodes (walls use the mask)");
+        }
     }
     if (long(surface_val_.extent(0)) < n) {
         surface_val_ = Kokkos::View<double*>("fluid_lbm::surface_val", n);
@@ -181,11 +201,18 @@ void AALattice::apply_surface_links(bool after_odd)
             f_(index(c % n0, (c / n0) % n1, c / (n0 * n1))) -= s;
         }
     }
-    for (long l = 0; l < n; ++l) surface_pidx_(l) = -1;
-    if (after_odd) return;
     long np = 0;
-    for (long l = 0; l < n; ++l) np += surface_dst_(l) < 0;
-    if (np == 0) return;
+    {
+        const auto pidx = surface_pidx_;
+        Kokkos::parallel_reduce(
+            "fluid_lbm::surface_links_pending", Kokkos::RangePolicy<ExecSpace>(0, n),
+            KOKKOS_LAMBDA(const long l, long& c) {
+                pidx(l) = -1;
+                c += dst(l) < 0 ? 1 : 0;
+            },
+            np);
+    }
+    if (after_odd || np == 0) return;
     pending_dst_ = Kokkos::View<long*>("fluid_lbm::pending_dst", np);
     pending_val_ = Kokkos::View<double*>("fluid_lbm::pending_val", np);
     np = 0;
