@@ -34,12 +34,23 @@
 #include <string>
 #include <vector>
 
+#include <time.h>
+
 namespace hemoscale {
 
 namespace {
 
+/// CPU time of this process (all threads): on a shared machine a step's CPU time is far less
+/// sensitive to the other jobs than its wall time.
+double cpu_seconds()
+{
+    timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+}
+
 /// Seconds per step of each "phase/module" over `steps` steps after a 2-step warm-up, best of
-/// `repeats` (per key); "wall" is the wall time per step.
+/// `repeats` (the repeat with the best wall time); "wall" and "cpu" are the wall and CPU time per step.
 std::map<std::string, double> time_phases(const std::string& text, int steps, int repeats, MPI_Comm comm)
 {
     Registry reg;
@@ -57,11 +68,13 @@ std::map<std::string, double> time_phases(const std::string& text, int steps, in
         for (const auto& t : sim.scheduler().timings()) before[t.phase + "/" + t.module] = t.seconds;
         MPI_Barrier(comm);
         const auto t0 = std::chrono::steady_clock::now();
+        const double c0 = cpu_seconds();
         sim.advance(steps);
         MPI_Barrier(comm);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / steps;
         std::map<std::string, double> sec;
         sec["wall"] = wall;
+        sec["cpu"] = (cpu_seconds() - c0) / steps;
         for (const auto& t : sim.scheduler().timings())
             sec[t.phase + "/" + t.module] = (t.seconds - before[t.phase + "/" + t.module]) / steps;
         if (r == 0 || wall < best["wall"]) best = sec; // the repeat with the best wall time, whole
@@ -180,17 +193,18 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
             std::printf("\n%s: the coupled deck is %s (hemoscale run it to reproduce)\n", s.name.c_str(), path.c_str());
             std::fflush(stdout);
         }
-        const double alone0 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm)["fluid/fluid"];
+        auto a0 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm);
         auto c = time_phases(coupled, o.steps, o.repeats, comm);
-        const double alone1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm)["fluid/fluid"];
-        const double alone = std::min(alone0, alone1);
+        auto a1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm);
+        const double alone0 = a0["fluid/fluid"], alone1 = a1["fluid/fluid"];
+        const double alone = std::min(alone0, alone1), alone_cpu = std::min(a0["cpu"], a1["cpu"]);
         if (rank != 0) continue;
         const double fluid = c["fluid/fluid"] + c["correct/fluid"];
         const double forces = c["forces/cells"], integrate = c["integrate/cells"];
         const double search = c["spread/coupling"], gather = c["interpolate/coupling"] + c["correct/coupling"];
         double total = 0.0;
         for (const auto& [k, v] : c)
-            if (k != "wall") total += v;
+            if (k != "wall" && k != "cpu") total += v;
         const double nodes = M_PI * 0.25 * s.diameter * s.diameter * s.length / 0.125; // fluid nodes, about
         std::printf("%s: tube %g um x %g um, dx 0.5 um, %d cells x %d vertices (R0 %.2f um, V %.1f um^3), "
                     "hematocrit %.1f %%\n",
@@ -207,7 +221,9 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         row("membrane forces", forces);
         row("integrate (eqn:sl2)", integrate);
         row("coupled step (sum of phases)", total);
-        std::printf("  coupled step / fluid alone: %.2f (wall time %.3f ms/step)\n", total / alone, 1e3 * c["wall"]);
+        std::printf("  coupled step / fluid alone: %.2f (wall time %.3f ms/step); by CPU time of the whole step "
+                    "(all threads): %.3f / %.3f ms = %.2f\n",
+                    total / alone, 1e3 * c["wall"], 1e3 * c["cpu"], 1e3 * alone_cpu, c["cpu"] / alone_cpu);
         std::printf("  membrane forces: %.2f M vertex evaluations/s (%ld vertices per step)\n",
                     double(s.cells) * s.vertices / forces * 1e-6, long(s.cells) * s.vertices);
     }

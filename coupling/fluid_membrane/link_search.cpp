@@ -97,12 +97,19 @@ struct NodeMap {
     MaskView solid;
     KOKKOS_INLINE_FUNCTION long operator()(long gx, long gy, long gz) const
     {
-        if (px) gx = ((gx % nxg) + nxg) % nxg;
-        else if (gx < 0 || gx >= nxg) return -1;
-        if (py) gy = ((gy % n1) + n1) % n1;
-        else if (gy < 0 || gy >= n1) return -1;
-        if (pz) gz = ((gz % n2) + n2) % n2;
-        else if (gz < 0 || gz >= n2) return -1;
+        // (the remainders only off the lattice: a node inside needs none)
+        if (gx < 0 || gx >= nxg) {
+            if (!px) return -1;
+            gx = ((gx % nxg) + nxg) % nxg;
+        }
+        if (gy < 0 || gy >= n1) {
+            if (!py) return -1;
+            gy = ((gy % n1) + n1) % n1;
+        }
+        if (gz < 0 || gz >= n2) {
+            if (!pz) return -1;
+            gz = ((gz % n2) + n2) % n2;
+        }
         const long i = gx - x0;
         if (i < 0 || i >= n0) return -2;
         const long c = (gz * n1 + gy) * n0 + i;
@@ -323,7 +330,8 @@ struct LinkKernel {
                     // fl = floor(na0 / ncs) from a double estimate, corrected exactly
                     const i128 na0 = i128(n[0]) * (R[0][0] - Pr[0]) + i128(n[1]) * (R[0][1] - Pr[1]) +
                                      i128(n[2]) * (R[0][2] - Pr[2]);
-                    const double est = std::floor(double(na0) / dncs);
+                    const double est = std::floor((double(n[0]) * double(R[0][0] - Pr[0]) + double(n[1]) * double(R[0][1] - Pr[1]) +
+                                                   double(n[2]) * double(R[0][2] - Pr[2])) / dncs); // corrected below
                     if (!(est >= -2.0 && est <= double(span) + 2.0)) continue; // far outside [0, span]
                     long fl = long(est);
                     // floor: fl ncs <= na0 < (fl + 1) ncs for ncs > 0 (reversed for ncs < 0)
@@ -346,7 +354,9 @@ struct LinkKernel {
                     // segment_hits' outputs from the same integers: t = n.a / ncs at the link's
                     // start, weights from the (line-invariant) edge functions
                     const i128 na = na0 - i128(mm) * ncs;
-                    double f = double(na) / dncs;
+                    // the correctly rounded double of na (int64's conversion when it fits: the same value)
+                    const bool small = na >= -(i128(1) << 62) && na < (i128(1) << 62);
+                    double f = (small ? double((long long)na) : double(na)) / dncs;
                     f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
                     const double w[3] = {double(E[1]) * inv, double(E[2]) * inv, double(E[0]) * inv};
                     emit(t, P[0], P[1], P[2], q, c, f, w, pos, m, lim);
