@@ -41,7 +41,7 @@ constexpr double kMaxTerm = 1.0;            // |w m| of one link (lattice units)
 KOKKOS_INLINE_FUNCTION std::int64_t round_fix(double x)
 {
     const double r = std::trunc(x), f = x - r;
-    return std::int64_t(r) + (f >= 0.5 ? 1 : (f <= -0.5 ? -1 : 0));
+    return std::int64_t(r) + std::int64_t(f >= 0.5) - std::int64_t(f <= -0.5); // branch-free
 }
 } // namespace
 
@@ -351,9 +351,9 @@ void FluidMembrane::gather()
             for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
                 if (el(k) < 0) continue;
                 const int d = int(er(k, 3));
-                const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
                 const double mom[3] = {er(k, 0), er(k, 1), er(k, 2)};
-                const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
+                const int ci[3] = {d3q19::cx[d], d3q19::cy[d], d3q19::cz[d]};
+                const std::int64_t zz[6] = {ci[0] * ci[0], ci[1] * ci[1], ci[2] * ci[2], ci[0] * ci[1], ci[0] * ci[2], ci[1] * ci[2]};
                 const double fac = er(k, 4);
                 for (int a = 0; a < 3; ++a) {
                     std::int64_t* sa = s + 9 * a;
@@ -371,8 +371,7 @@ void FluidMembrane::gather()
                     // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
                     const double s6 = wa * 6.0 * d3q19::w[d] * fac;
                     const std::int64_t r6 = round_fix(s6 * kFix);
-                    for (int kk = 0; kk < 6; ++kk)
-                        if (zz[kk] != 0.0) sa[3 + kk] += zz[kk] > 0.0 ? r6 : -r6;
+                    for (int kk = 0; kk < 6; ++kk) sa[3 + kk] += zz[kk] * r6; // entries 0, +-1
                 }
             }
             for (int kk = 0; kk < 27; ++kk) ta(t, kk) = s[kk];
