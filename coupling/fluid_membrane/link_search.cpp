@@ -323,9 +323,9 @@ struct LinkKernel {
                     int sg[3];
                     for (int e = 0; e < 3; ++e) {
                         E[e] = E0[e] + Pr[0] * G[e][0] + Pr[1] * G[e][1] + Pr[2] * G[e][2];
-                        sg[e] = E[e] != 0 ? sgn64(E[e]) : tie[e];
+                        sg[e] = sgn64(E[e]) + int(E[e] == 0) * tie[e]; // branch-free
                     }
-                    if (sg[0] != sg[1] || sg[1] != sg[2]) continue;
+                    if ((sg[0] != sg[1]) | (sg[1] != sg[2])) continue;
                     // D(m) = m ncs - na0 (n.(X - A) at X = P0 + m c); the sign rule of segment_hits:
                     // fl = floor(na0 / ncs) from a double estimate, corrected exactly
                     const i128 na0 = i128(n[0]) * (R[0][0] - Pr[0]) + i128(n[1]) * (R[0][1] - Pr[1]) +
