@@ -408,6 +408,7 @@ struct LinkSearch::Impl {
     Kokkos::View<double* [4]> cr_d;
     Kokkos::View<long*> cr_t;
     Kokkos::View<long*> ent_key, ent_src, tmp_key, tmp_src;
+    Kokkos::View<double*> ent_qd, tmp_qd; ///< the entry's fraction from its node, carried by the sort
     std::vector<long> chunk_cap;            ///< staging capacity per chunk of triangles
     Kokkos::View<long*> chunk_off, chunk_need;
     Kokkos::View<long* [3]> st_i;
@@ -420,7 +421,7 @@ struct LinkSearch::Impl {
     Kokkos::View<long*> bcount, bstart, bcursor, brec;
 
     void topology(const SurfaceMesh& mesh, Gather& g);
-    /// Stable LSD radix sort of the pairs (ent_key, ent_src)[0, n) by key (fixed chunking: the
+    /// Stable LSD radix sort of the records (ent_key, ent_src, ent_qd)[0, n) by key (fixed chunking: the
     /// result is unique).
     void radix_sort(long n, long maxkey);
     long find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk = true);
@@ -513,6 +514,7 @@ void LinkSearch::Impl::radix_sort(long n, long maxkey)
     // (key, src) pairs sorted in place of ent_key/ent_src (tmp_key/tmp_src the other buffers)
     grow(tmp_key, n, "fluid_membrane::entry_key_tmp");
     grow(tmp_src, n, "fluid_membrane::entry_src_tmp");
+    grow(tmp_qd, n, "fluid_membrane::entry_qd_tmp");
     if (n < 2) return;
     int bits = 1;
     while (bits < 62 && (maxkey >> bits) != 0) ++bits;
@@ -525,6 +527,7 @@ void LinkSearch::Impl::radix_sort(long n, long maxkey)
     for (int pass = 0; pass < passes; ++pass) {
         const int shift = pass * B;
         const auto ik = ent_key, is = ent_src, ok = tmp_key, os = tmp_src;
+        const auto iq = ent_qd, oq = tmp_qd;
         const auto h = hist;
         Kokkos::parallel_for("fluid_membrane::radix_count", Kokkos::RangePolicy<ExecSpace>(0, chunks), KOKKOS_LAMBDA(const long c) {
             for (long d = 0; d < R; ++d) h(c, d) = 0;
@@ -545,11 +548,13 @@ void LinkSearch::Impl::radix_sort(long n, long maxkey)
                 const long p = h(c, (ik(i) >> shift) & (R - 1))++;
                 ok(p) = ik(i);
                 os(p) = is(i);
+                oq(p) = iq(i);
             }
         });
         Kokkos::fence();
         std::swap(ent_key, tmp_key);
         std::swap(ent_src, tmp_src);
+        std::swap(ent_qd, tmp_qd);
     }
 }
 
@@ -692,11 +697,13 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     // Directed links: crossing k gives (a, q) as entry 2k and (b, opp q) as entry 2k + 1, where owned.
     grow(I.ent_key, 2 * total, "fluid_membrane::entry_key");
     grow(I.ent_src, 2 * total, "fluid_membrane::entry_src");
+    grow(I.ent_qd, 2 * total, "fluid_membrane::entry_qd");
     grow(gather_.entry_link, 2 * total, "fluid_membrane::entry_link");
     const auto cri = I.cr_i;
     const auto crd = I.cr_d;
     const auto crt = I.cr_t;
     const auto key = I.ent_key, src = I.ent_src, el = gather_.entry_link;
+    const auto eqd = I.ent_qd;
     long ne = 0;
     Kokkos::parallel_scan("fluid_membrane::directed", Kokkos::RangePolicy<ExecSpace>(0, 2 * total),
                           KOKKOS_LAMBDA(const long e, long& acc, const bool final) {
@@ -708,6 +715,7 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
                                   const int q = int(cri(k, 2));
                                   key(acc) = node * 32 + (e % 2 ? d3q19::opposite(q) : q);
                                   src(acc) = e;
+                                  eqd(acc) = e % 2 ? 1.0 - crd(k, 0) : crd(k, 0);
                               }
                               ++acc;
                           },
@@ -715,6 +723,7 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     Kokkos::fence();
     I.radix_sort(ne, std::max(1L, layout.nodes()) * 32);
     const auto skey = I.ent_key, ssrc = I.ent_src;
+    const auto sqd = I.ent_qd;
     // nearest crossing per (node, q): the smallest (fraction, triangle) of each run of equal keys
     if (long(links.node.extent(0)) < ne) {
         const long cap = std::max<long>(ne, long(1.25 * ne) + 16);
@@ -744,38 +753,48 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
             const long kk = skey(i);
             if (i > 0 && skey(i - 1) == kk) return;
             if (final) {
+                // reads in key order only (the fraction travels with the key); a tie of fractions
+                // is decided by the triangle
                 long best = ssrc(i);
-                double bq = best % 2 ? 1.0 - crd(best / 2, 0) : crd(best / 2, 0);
+                double bq = sqd(i);
                 for (long j = i + 1; j < ne && skey(j) == kk; ++j) {
                     const long e = ssrc(j);
-                    const double qd = e % 2 ? 1.0 - crd(e / 2, 0) : crd(e / 2, 0);
+                    const double qd = sqd(j);
                     if (qd < bq || (qd == bq && crt(e / 2) < crt(best / 2))) {
                         best = e;
                         bq = qd;
                     }
                 }
-                const long l = acc, c = best / 2, t = crt(c);
+                const long l = acc;
                 el(best) = l;
                 le(l) = best;
                 lnode(l) = kk >> 5;
                 lq(l) = int(kk & 31);
                 lqd(l) = bq;
-                double u[3] = {0, 0, 0};
-                for (int k = 0; k < 3; ++k) {
-                    const int v = tri(t, k);
-                    lv(l, k) = v;
-                    lw(l, k) = crd(c, 1 + k);
-                    if (vel)
-                        for (int x = 0; x < 3; ++x) u[x] += crd(c, 1 + k) * V(v, x);
-                }
-                for (int x = 0; x < 3; ++x) {
-                    luw(l, x) = u[x];
-                    lm(l, x) = 0.0;
-                }
             }
             ++acc;
         },
         n);
+    Kokkos::fence();
+    // the rest of each link from its crossing, in crossing order (the reads sequential)
+    Kokkos::parallel_for(
+        "fluid_membrane::link_fill", Kokkos::RangePolicy<ExecSpace>(0, 2 * total), KOKKOS_LAMBDA(const long e) {
+            const long l = el(e);
+            if (l < 0) return;
+            const long c = e / 2, t = crt(c);
+            double u[3] = {0, 0, 0};
+            for (int k = 0; k < 3; ++k) {
+                const int v = tri(t, k);
+                lv(l, k) = v;
+                lw(l, k) = crd(c, 1 + k);
+                if (vel)
+                    for (int x = 0; x < 3; ++x) u[x] += crd(c, 1 + k) * V(v, x);
+            }
+            for (int x = 0; x < 3; ++x) {
+                luw(l, x) = u[x];
+                lm(l, x) = 0.0;
+            }
+        });
     Kokkos::fence();
     links.n = n;
     links.step = step;
