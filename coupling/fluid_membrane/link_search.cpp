@@ -178,6 +178,42 @@ KOKKOS_INLINE_FUNCTION bool line_hits(const long long (*V)[3], const long long* 
 /// [P0 + m c, P0 + (m + 1) c] has its ends on opposite sides (the tie rule of segment_hits
 /// included); only that link gets the exact test. The hits are those of the full box walk (the
 /// slow path, kept for large triangles and the naive test), in another order within the triangle.
+/// On a hit line through P0 (relative coordinates Pr): the start fl in [0, span] of the link whose
+/// ends lie on opposite sides of the plane, and its fraction f = n.a / (n.c kOne) (segment_hits'
+/// rounding: the exact integer, then one division). D(m) = m ncs - na0 with na0 = n.(A - P0);
+/// fl = floor(na0 / ncs) from a double estimate corrected exactly, less one when D(fl) = 0 and the
+/// node on the plane takes the side of D(fl + 1) (the tie rule of segment_hits). T: long long
+/// when |na0|, |ncs| < 2^62 are guaranteed (narrow triangles), else __int128.
+template <class T>
+KOKKOS_INLINE_FUNCTION bool locate(const long long* n, const long long* R0, const long long* Pr, long long cn,
+                                   int tie_side, double dncs, long span, long& fl_out, double& f)
+{
+    const T ncs = T(cn) * kOne;
+    const T na0 = T(n[0]) * (R0[0] - Pr[0]) + T(n[1]) * (R0[1] - Pr[1]) + T(n[2]) * (R0[2] - Pr[2]);
+    const double est = std::floor((double(n[0]) * double(R0[0] - Pr[0]) + double(n[1]) * double(R0[1] - Pr[1]) +
+                                   double(n[2]) * double(R0[2] - Pr[2])) / dncs); // corrected below
+    if (!(est >= -2.0 && est <= double(span) + 2.0)) return false; // far outside [0, span]
+    long fl = long(est);
+    // floor: fl ncs <= na0 < (fl + 1) ncs for ncs > 0 (reversed for ncs < 0)
+    if (ncs > 0) {
+        while (T(fl) * ncs > na0) --fl;
+        while (T(fl + 1) * ncs <= na0) ++fl;
+    } else {
+        while (T(fl) * ncs < na0) --fl;
+        while (T(fl + 1) * ncs >= na0) ++fl;
+    }
+    const T rem = na0 - T(fl) * ncs; // 0 when D(fl) = 0
+    if (rem == 0 && tie_side == (ncs > 0 ? 1 : -1)) fl -= 1;
+    if (fl < 0 || fl > span) return false;
+    const T na = na0 - T(fl) * ncs;
+    // the correctly rounded double of na (int64's conversion when it fits: the same value)
+    const bool small = na >= -(T(1) << 62) && na < (T(1) << 62);
+    f = (small ? double((long long)na) : double(na)) / dncs;
+    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+    fl_out = fl;
+    return true;
+}
+
 /// One pass: each work item is a fixed chunk of kChunk triangles, written in triangle order into
 /// the chunk's staging range [chunk_off(c), chunk_off(c + 1)) (capacity kept from the last step);
 /// hits beyond it are counted only (chunk_need), and the caller grows the range and runs again.
@@ -237,6 +273,7 @@ struct LinkKernel {
         // (|n| < 2^55) and the cross products X_e = R_e x R_e+1 of the edges' ends (|X| < 2^55)
         long O[3] = {0, 0, 0};
         long long R[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}}, n[3] = {0, 0, 0}, X[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        bool narrow = false; // below 4 spacings and |n| < 2^40: locate() exact in 64 bits (|n.a| < 2^63)
         if (fast) {
             for (int d = 0; d < 3; ++d) O[d] = floor_fp(lo[d]);
             for (int k = 0; k < 3; ++k)
@@ -246,6 +283,8 @@ struct LinkKernel {
             n[0] = e1[1] * e2[2] - e1[2] * e2[1];
             n[1] = e1[2] * e2[0] - e1[0] * e2[2];
             n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            narrow = hi[0] - lo[0] < (1LL << 18) && hi[1] - lo[1] < (1LL << 18) && hi[2] - lo[2] < (1LL << 18);
+            for (int k = 0; k < 3; ++k) narrow = narrow && n[k] < (1LL << 40) && n[k] > -(1LL << 40);
             for (int e = 0; e < 3; ++e) {
                 const long long* u = R[e];
                 const long long* w2 = R[(e + 1) % 3];
@@ -311,9 +350,8 @@ struct LinkKernel {
                 G[e][2] = c[0] * g[1] - c[1] * g[0];
                 tie[e] = lex64(G[e][0], G[e][1], G[e][2]);
             }
-            const i128 ncs = i128(cn) * kOne;
             const int tie_side = lex64(n[0], n[1], n[2]);
-            const double inv = 1.0 / double(cn), dncs = double(ncs);
+            const double inv = 1.0 / double(cn), dncs = double(i128(cn) * kOne);
             for (long p2 = lo12[1]; p2 <= hi12[1]; ++p2)
                 for (long p1 = lo12[0]; p1 <= hi12[0]; ++p1) {
                     P0[d1] = p1;
@@ -326,38 +364,16 @@ struct LinkKernel {
                         sg[e] = sgn64(E[e]) + int(E[e] == 0) * tie[e]; // branch-free
                     }
                     if ((sg[0] != sg[1]) | (sg[1] != sg[2])) continue;
-                    // D(m) = m ncs - na0 (n.(X - A) at X = P0 + m c); the sign rule of segment_hits:
-                    // fl = floor(na0 / ncs) from a double estimate, corrected exactly
-                    const i128 na0 = i128(n[0]) * (R[0][0] - Pr[0]) + i128(n[1]) * (R[0][1] - Pr[1]) +
-                                     i128(n[2]) * (R[0][2] - Pr[2]);
-                    const double est = std::floor((double(n[0]) * double(R[0][0] - Pr[0]) + double(n[1]) * double(R[0][1] - Pr[1]) +
-                                                   double(n[2]) * double(R[0][2] - Pr[2])) / dncs); // corrected below
-                    if (!(est >= -2.0 && est <= double(span) + 2.0)) continue; // far outside [0, span]
-                    long fl = long(est);
-                    // floor: fl ncs <= na0 < (fl + 1) ncs for ncs > 0 (reversed for ncs < 0)
-                    if (ncs > 0) {
-                        while (i128(fl) * ncs > na0) --fl;
-                        while (i128(fl + 1) * ncs <= na0) ++fl;
-                    } else {
-                        while (i128(fl) * ncs < na0) --fl;
-                        while (i128(fl + 1) * ncs >= na0) ++fl;
-                    }
-                    const i128 na_fl = na0 - i128(fl) * ncs; // the remainder, 0 when D(fl) = 0
-                    // D(fl) = 0: that node takes the tie side; the link with opposite ends starts
-                    // there when its tie differs from sgn(ncs) (the side of D(fl + 1) = ncs), else one before
-                    if (na_fl == 0 && tie_side == sgn(ncs)) fl -= 1;
-                    if (fl < 0 || fl > span) continue;
+                    long fl;
+                    double f;
+                    if (!(narrow ? locate<long long>(n, R[0], Pr, cn, tie_side, dncs, span, fl, f)
+                                 : locate<i128>(n, R[0], Pr, cn, tie_side, dncs, span, fl, f)))
+                        continue;
                     const long mm = fl;
                     const long P[3] = {P0[0] + mm * c[0], P0[1] + mm * c[1], P0[2] + mm * c[2]};
                     if (P[0] < r0[0] || P[0] > r1[0] || P[1] < r0[1] || P[1] > r1[1] || P[2] < r0[2] || P[2] > r1[2])
                         continue;
-                    // segment_hits' outputs from the same integers: t = n.a / ncs at the link's
-                    // start, weights from the (line-invariant) edge functions
-                    const i128 na = na0 - i128(mm) * ncs;
-                    // the correctly rounded double of na (int64's conversion when it fits: the same value)
-                    const bool small = na >= -(i128(1) << 62) && na < (i128(1) << 62);
-                    double f = (small ? double((long long)na) : double(na)) / dncs;
-                    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
+                    // segment_hits' weights from the (line-invariant) edge functions
                     const double w[3] = {double(E[1]) * inv, double(E[2]) * inv, double(E[0]) * inv};
                     emit(t, P[0], P[1], P[2], q, c, f, w, pos, m, lim);
                 }
