@@ -371,6 +371,9 @@ TEST(LinkSearch, LineWalkMatchesTheFullBoxWalk)
     const auto L = periodic_layout(20, 20, 20);
     std::vector<HostMesh> meshes;
     meshes.push_back(cube({3, 3, 3}, {9, 9, 9}));
+    // large triangles: the 128-bit hit arithmetic, and more crossings per chunk of triangles than
+    // the search's first staging capacity (8 per triangle), so it grows and runs again
+    meshes.push_back(cube({1.5, 1.25, 1.125}, {18.5, 18.25, 18.125}));
     meshes.push_back(octahedron({7, 7, 7}, 2));
     meshes.push_back(octahedron({7.5, 7.25, 7.0}, 3));
     meshes.push_back(icosphere({10.3, 10.1, 9.8}, 4.0, 3));
