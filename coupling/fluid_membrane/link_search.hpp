@@ -19,10 +19,10 @@
 /// **Binning.** Each triangle visits only the lattice nodes of its own bounding box (grown by one
 /// link); no global search.
 ///
-/// **Determinism.** Triangles are processed in parallel into slots fixed by a prefix sum of their
-/// counts, then sorted by (node, q) with a stable radix sort (fixed chunking) and the nearest
-/// crossing (fraction, then triangle) kept per directed link: the same links in the same order for
-/// any thread count.
+/// **Determinism.** Triangles are processed in parallel in fixed chunks (128 triangles, each chunk
+/// in triangle order) and laid side by side in triangle order, then sorted by (node, q) with a
+/// stable radix sort (fixed chunking) and the nearest crossing (fraction, then triangle) kept per
+/// directed link: the same links in the same order for any thread count.
 ///
 /// **Cost.** Per triangle and pair direction the search walks the lattice lines parallel to c_q
 /// through the triangle's box (an exact 64-bit line test, the same sign decisions as the full
