@@ -398,6 +398,8 @@ TEST(LinkSearch, LineWalkMatchesTheFullBoxWalk)
         const auto ref = find_crossings(m, L, full);
         EXPECT_GT(ref.size(), 0u) << "mesh " << k;
         EXPECT_TRUE(same(walk, ref)) << "mesh " << k << ": " << walk.size() << " vs " << ref.size() << " crossings";
-        if (k == 0) EXPECT_FALSE(same(find_crossings(m, L, SearchOptions{false}), ref)); // negative control
+        if (k == 0) {
+            EXPECT_FALSE(same(find_crossings(m, L, SearchOptions{false}), ref)); // negative control
+        }
     }
 }
