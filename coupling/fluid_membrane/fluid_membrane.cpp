@@ -37,6 +37,12 @@ namespace {
 /// forces are the same bits for any order of the terms: any thread count, any number of ranks.
 constexpr double kFix = 1125899906842624.0; // 2^50
 constexpr double kMaxTerm = 1.0;            // |w m| of one link (lattice units); larger: the fluid diverged
+/// std::llround (halves away from zero), inline: x - trunc(x) is exact for finite x.
+KOKKOS_INLINE_FUNCTION std::int64_t round_fix(double x)
+{
+    const double r = std::trunc(x), f = x - r;
+    return std::int64_t(r) + std::int64_t(f >= 0.5) - std::int64_t(f <= -0.5); // branch-free
+}
 } // namespace
 
 ParameterSchema FluidMembrane::schema()
@@ -190,14 +196,15 @@ void FluidMembrane::connect(Context& ctx)
 
 void FluidMembrane::refresh_inside()
 {
-    Kokkos::deep_copy(inside_old_, inside_);
-    fluid_membrane::inside_flags(*mesh_, ff_->layout, inside_);
+    // The vertices snapped once for the flags and (ald) the links of this step; the previous flags
+    // go to inside_old_ in the same pass.
+    if (!search_) search_ = std::make_shared<fluid_membrane::LinkSearch>();
+    search_->snap(*mesh_, ff_->layout);
+    long swept = 0;
+    search_->inside_flags(*mesh_, ff_->layout, inside_, inside_old_, &swept);
     // Swept nodes (the membrane passed them): the rule is "keep" (Aidun group, validation-data.md
     // section 7): the populations stay and the node changes side. Counted for the mass diagnostics.
-    const auto a = inside_, b = inside_old_;
-    long swept = 0;
-    Kokkos::parallel_reduce("fluid_membrane::swept", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
-                            KOKKOS_LAMBDA(const long i, long& s) { s += a(i) != b(i) ? 1 : 0; }, swept);
+    const auto a = inside_;
     swept_total_ += swept;
     if (ratio_ != 1.0 && (swept > 0 || visc_.version == 0)) {
         const auto r = visc_.ratio;
@@ -263,7 +270,7 @@ void FluidMembrane::build()
     refresh_inside();
     if (method_ == Method::Ald) {
         // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
-        fluid_membrane::build_links(*mesh_, ff_->layout, links_, step_);
+        search_->build_links(*mesh_, ff_->layout, links_, step_);
         links_.interpolated = interpolated_;
         velocity_nodes_.n = 0; // the link exchange reads no macroscopic field
         ++velocity_nodes_.version;
@@ -285,22 +292,37 @@ void FluidMembrane::gather()
     }
     // eqn:fsi2: vertex v receives sum over links l of wgt(l, v) momentum(l). Each term is rounded to
     // the fixed-point grid and summed exactly (integer sums are associative), then over ranks.
+    // A gather in two passes, no atomics: per triangle, the sums of its own crossings' links for
+    // each of its corners (the link data read once, in crossing order); then per vertex over its
+    // incident (triangle, corner) pairs (LinkSearch::Gather). Integer sums: the bits of any order.
     const auto acc = acc_;
-    Kokkos::deep_copy(acc, std::int64_t(0));
     const auto q = links_.q;
     const auto m = links_.momentum;
     const auto uw = links_.uw;
-    const auto vert = links_.vert;
     const auto wgt = links_.wgt;
     const bool gal = galilean_;
     const bool implicit = implicit_;
     const bool interp = interpolated_;
     const bool sub = subtract_p0_;
     const auto qd = links_.qd;
-    int bad = 0;
-    Kokkos::parallel_reduce(
-        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, links_.n),
-        KOKKOS_LAMBDA(const long l, int& err) {
+    if (!search_) search_ = std::make_shared<fluid_membrane::LinkSearch>();
+    const auto& G = search_->gather();
+    if (links_.n > 0 && G.step != links_.step)
+        throw Error("module '" + name() + "': the link set was not built by this coupler's search (gather without build)");
+    const bool none = links_.n == 0;
+    const long nt = mesh_->nt;
+    if (long(tri_acc_.extent(0)) < nt) tri_acc_ = Kokkos::View<std::int64_t* [27]>(Kokkos::view_alloc("fluid_membrane::triangle_sums", Kokkos::WithoutInitializing), nt);
+    const auto ta = tri_acc_;
+    const auto vts = G.vt_start, vtl = G.vt_list, toff = G.tri_offset, el = G.entry_link, le = G.link_entry;
+    const auto cw = G.crossing;
+    // Pass 0, in link order (the link arrays read sequentially): each link's momentum less the
+    // reference pressure's share (and the Galilean term), its direction and its drag factor, put
+    // at its entry, so that the triangle pass reads entries and weights in crossing order.
+    const long nl = links_.n;
+    if (long(ent_rec_.extent(0)) < long(el.extent(0))) ent_rec_ = Kokkos::View<double* [5]>(Kokkos::view_alloc("fluid_membrane::entry_terms", Kokkos::WithoutInitializing), el.extent(0));
+    const auto er = ent_rec_;
+    Kokkos::parallel_for(
+        "fluid_membrane::link_terms", Kokkos::RangePolicy<ExecSpace>(0, nl), KOKKOS_LAMBDA(const long l) {
             const int d = q(l);
             const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
             // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
@@ -313,28 +335,58 @@ void FluidMembrane::gather()
             if (gal) {
                 // Wen et al. 2014: the extra term -u_w (f*_q - f_opp) = -u_w 6 w_q c_q.u_w (half-way).
                 const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
-                for (int k = 0; k < 3; ++k) mom[k] -= uw(l, k) * 6.0 * d3q19::w[d] * cu;
+                for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
             }
-            for (int a = 0; a < 3; ++a) {
-                const double wa = wgt(l, a);
-                const int v = vert(l, a);
-                for (int k = 0; k < 3; ++k) {
-                    const double t = wa * mom[k];
-                    if (!(std::abs(t) < kMaxTerm)) {
-                        err += 1;
-                        continue;
+            const long e = le(l);
+            for (int kk = 0; kk < 3; ++kk) er(e, kk) = mom[kk];
+            er(e, 3) = double(d);
+            er(e, 4) = interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0;
+        });
+    int bad = 0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::triangle_force", Kokkos::RangePolicy<ExecSpace>(0, nt),
+        KOKKOS_LAMBDA(const long t, int& err) {
+            std::int64_t s[27];
+            for (int kk = 0; kk < 27; ++kk) s[kk] = 0;
+            for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
+                if (el(k) < 0) continue;
+                const int d = int(er(k, 3));
+                const double mom[3] = {er(k, 0), er(k, 1), er(k, 2)};
+                const int ci[3] = {d3q19::cx[d], d3q19::cy[d], d3q19::cz[d]};
+                const std::int64_t zz[6] = {ci[0] * ci[0], ci[1] * ci[1], ci[2] * ci[2], ci[0] * ci[1], ci[0] * ci[2], ci[1] * ci[2]};
+                const double fac = er(k, 4);
+                for (int a = 0; a < 3; ++a) {
+                    std::int64_t* sa = s + 9 * a;
+                    const double wa = cw(k / 2, 1 + a); // = links' wgt(l, a): the crossing's weight
+                    for (int kk = 0; kk < 3; ++kk) {
+                        const double tt = wa * mom[kk];
+                        if (!(std::abs(tt) < kMaxTerm)) {
+                            err += 1;
+                            continue;
+                        }
+                        sa[kk] += round_fix(tt * kFix);
                     }
-                    Kokkos::atomic_add(&acc(v, k), std::int64_t(std::llround(t * kFix)));
+                    // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
+                    // over the triangle's vertices: exact for a uniform motion of the vertices). The entries
+                    // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
+                    const double s6 = wa * 6.0 * d3q19::w[d] * fac;
+                    const std::int64_t r6 = round_fix(s6 * kFix);
+                    for (int kk = 0; kk < 6; ++kk) sa[3 + kk] += zz[kk] * r6; // entries 0, +-1
                 }
-                // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
-                // over the triangle's vertices: exact for a uniform motion of the vertices).
-                const double s6 = wa * 6.0 * d3q19::w[d] * (interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0);
-                const double zz[6] = {c[0] * c[0], c[1] * c[1], c[2] * c[2], c[0] * c[1], c[0] * c[2], c[1] * c[2]};
-                for (int k = 0; k < 6; ++k)
-                    if (zz[k] != 0.0) Kokkos::atomic_add(&acc(v, 3 + k), std::int64_t(std::llround(s6 * zz[k] * kFix)));
             }
+            for (int kk = 0; kk < 27; ++kk) ta(t, kk) = s[kk];
         },
         bad);
+    Kokkos::parallel_for(
+        "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv), KOKKOS_LAMBDA(const long v) {
+            std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+            for (long e = none ? 0 : vts(v); !none && e < vts(v + 1); ++e) {
+                const long t = vtl(e) / 3, a = vtl(e) % 3;
+                for (int kk = 0; kk < 9; ++kk) s[kk] += ta(t, 9 * a + kk);
+            }
+            for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];
+        });
+    Kokkos::fence();
     int bad_all = bad;
     MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
     if (bad_all)
@@ -368,7 +420,6 @@ void FluidMembrane::gather()
     // Node coverage beta_x = lambda_max(sum over the node's links of 6 w_q c_q c_q^T): the fraction
     // of a node's velocity the bounce-back replaces by the wall's in one step (links sorted by node).
     const auto node = links_.node;
-    const long nl = links_.n;
     double beta = 0.0;
     Kokkos::parallel_reduce(
         "fluid_membrane::node_coverage", Kokkos::RangePolicy<ExecSpace>(0, nl),
