@@ -74,9 +74,12 @@ TEST(Effects, ACellFreeSceneBuildsNoMembraneAndNoLinkSearch)
         EXPECT_EQ(row.module.find("membrane"), std::string::npos);
     }
     // The Correct phase (the coupler's new wall velocities, docs/architecture.md) holds only the fluid.
-    for (const auto& [phase, mods] : s.sim->scheduler().phase_table())
-        if (phase == Phase::Correct)
-            for (const Module* m : mods) EXPECT_EQ(m->type(), "fluid_lbm");
+    for (const auto& [phase, mods] : s.sim->scheduler().phase_table()) {
+        if (phase != Phase::Correct) continue;
+        for (const Module* m : mods) {
+            EXPECT_EQ(m->type(), "fluid_lbm");
+        }
+    }
     // Control: a scene with a cell builds the membrane.
     SceneRun c(deck("domain: {shape: box, length: 12 um, height: 12 um, width: 12 um, dx: 0.5 um}\n",
                     "  cells: {type: membrane_sl, mesh: {vertices: 162}, cells: {centres: [6, 6, 6]}}\n", 2, ", dt: 1e-8 s"),

@@ -94,7 +94,7 @@ TEST(StabilityFluid, ChannelAtTauNearHalfAndTauThreeKeepsMassAndTheExactSolution
     // H = 8 nodes. 18 e-folds of the slowest mode (exp(-18) = 1.5e-8 of the start-up transient):
     // 7.0e4 steps at tau = 0.505, 59 at tau = 3 (at least 2000 run, so that the run is long).
     const double H = 8.0;
-    for (const Case c : {Case{"bgk", 0.505}, Case{"trt", 0.505}, Case{"bgk", 3.0}, Case{"trt", 3.0}}) {
+    for (const Case& c : {Case{"bgk", 0.505}, Case{"trt", 0.505}, Case{"bgk", 3.0}, Case{"trt", 3.0}}) {
         const long steps = std::max(2000L, steps_to_steady(c.tau, H, 18.0));
         SceneRun s(channel_deck(c.collision, c.tau, 0.5, steps), "hemoscale_stab_channel");
         auto* f = s.module<fluid_lbm::FluidLBM>("fluid");
@@ -123,7 +123,7 @@ TEST(StabilityFluid, TubeAtTauNearHalfAndTauThreeKeepsMassAndStaysBounded)
     // dQ/Q = (16 Lambda - 3)/(3 R^2), is -4 % at tau = 0.505 (measured -7.4 % with the staircase's
     // -2 %): within 10 %; at tau = 3 (Lambda = 6.25) the flow rate is larger (measured +36 %),
     // asserted only finite and above the analytic.
-    for (const Case c : {Case{"bgk", 0.505}, Case{"trt", 0.505}, Case{"bgk", 3.0}, Case{"trt", 3.0}}) {
+    for (const Case& c : {Case{"bgk", 0.505}, Case{"trt", 0.505}, Case{"bgk", 3.0}, Case{"trt", 3.0}}) {
         const double nu = (c.tau - 0.5) / 3.0, k = 2.405 / 5.0;
         const long steps = std::max(2000L, long(std::ceil(14.0 / (nu * k * k))));
         SceneRun s(tube_deck(c.collision, c.tau, steps), "hemoscale_stab_tube");

@@ -135,7 +135,9 @@ TEST(CoupledCell, StressFreeCellInFluidAtRestStaysAtRest)
             } catch (const Error&) {
                 broke = true;
             }
-            if (!broke) EXPECT_GT(totals(r, &x0).max_disp, 1e-3) << "the reference pressure must act when kept";
+            if (!broke) {
+                EXPECT_GT(totals(r, &x0).max_disp, 1e-3) << "the reference pressure must act when kept";
+            }
             continue;
         }
         r.sim->advance(150);
