@@ -10,6 +10,7 @@
 
 #include <mpi.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <vector>
@@ -389,10 +390,21 @@ void FluidMembrane::gather()
     Kokkos::fence();
     int bad_all = bad;
     MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
-    if (bad_all)
+    if (bad_all) {
+        // The lightest vertex against a fluid node's mass (1 in lattice units): measured, light
+        // vertices in a dense fluid (the Reynolds relaxation raises the fluid's density, not the
+        // cells') diverge within ~30 steps (docs/fluid-membrane.md, "Vertex mass and stability").
+        double mmin = 1e300;
+        const auto hm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_->mass);
+        for (long v = 0; v < long(hm.extent(0)); ++v) mmin = std::min(mmin, hm(v));
         throw Error(log::fmt("module '", name(), "' (step ", step_, "): a link's momentum is not finite or above 1 "
-                             "in lattice units: the fluid diverged near a membrane. Lower the shear rate or the "
-                             "membrane's stiffness per step (smaller time.dt or dx), or check the capillary number"));
+                             "in lattice units: the fluid diverged near a membrane. The lightest vertex weighs ",
+                             mmin, " fluid-node masses: below ~0.3 (a cell density far under the fluid's simulated "
+                             "density, e.g. after the Reynolds relaxation) raise the membrane's cell_density by the "
+                             "factor the fluid's density was raised (hemoscale info: fluid.density_simulated). "
+                             "Otherwise lower the shear rate or the membrane's stiffness per step (smaller time.dt "
+                             "or dx), or check the capillary number"));
+    }
     if (dec_.size() > 1) {
         Kokkos::fence();
         MPI_Allreduce(MPI_IN_PLACE, acc.data(), int(acc.span()), MPI_INT64_T, MPI_SUM, dec_.comm());
