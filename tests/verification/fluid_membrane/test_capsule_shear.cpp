@@ -16,6 +16,7 @@
 #include "capsule_shape.hpp"
 #include "tests/support/scene.hpp"
 
+#include "coupling/fluid_membrane/fluid_membrane.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 
@@ -66,6 +67,7 @@ struct CapsuleResult {
     double D = 0.0;      ///< Taylor deformation, mean over the last third of the run
     double omega = 0.0;  ///< rotation rate about z over gamma (Jeffery: -1/2, clockwise for u_x = gamma y)
     double volume_drift = 0.0;
+    double inside_density = 0.0;  ///< mean density of the nodes flagged inside, minus 1, at the end
 };
 
 /// A capsule of capillary number Ca = mu gamma R / G_s in a cubic box of `box` spacings (channel:
@@ -112,6 +114,11 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     out.D /= samples;
     out.omega /= samples;
     out.volume_drift = test::volume_moments(m->mesh(), 0).volume / V0 - 1.0;
+    // The fluid inside the cell (swept nodes keep their populations and change side): its mean
+    // density, from the coupler's inside flags (collective).
+    r.module<fluid_lbm::FluidLBM>("fluid")->update_macroscopic();
+    auto* c = r.module<coupling::FluidMembrane>("coupling");
+    out.inside_density = c->inside_mass()[0] / double(c->inside_nodes()[0]) - 1.0;
     return out;
 }
 
@@ -144,14 +151,19 @@ TEST(CapsuleShear, SmallDeformationMatchesBarthesBieselRallisonAndRotatesAtHalfT
     for (int b = 0; b < 2; ++b) {
         res[b] = run_capsule(boxes[b], kCa, kKd, kSteps);
         std::printf("[ measured ] box %d^3 (2R/H = %.3f): D/Ca = %.4f (BB&R %.4f, %+.2f %%), Omega/gamma = %.4f, "
-                    "volume drift %.2e\n",
+                    "volume drift %.2e, inside density - 1 = %.2e\n",
                     boxes[b], 2 * kRadius / boxes[b], res[b].D / kCa, theory, 100 * (res[b].D / kCa / theory - 1),
-                    res[b].omega, res[b].volume_drift);
+                    res[b].omega, res[b].volume_drift, res[b].inside_density);
         // Jeffery 1922: a torque-free sphere in simple shear rotates at gamma/2. Measured -0.499 and
         // -0.501 (the walls at 2R/H <= 1/3 slow it by < 0.5 %); 2 % is the bound at R >= 8.
         EXPECT_NEAR(res[b].omega, -0.5, 0.01) << "box " << boxes[b];
         // The cell's fluid is its volume: the vertex volume stays put (measured < 1e-4).
         EXPECT_LT(std::abs(res[b].volume_drift), 1e-3);
+        // The mass inside: the bounce-back moves 6 w c.u_w per link pair across the membrane, the
+        // swept nodes carry theirs; for this nearly rigid capsule the inside density stays within
+        // 1e-4 of the outside's (measured ~5e-6 over 700 steps; at tau = 3 the soft capsule's rises
+        // 100 times faster, docs/fluid-membrane.md).
+        EXPECT_LT(std::abs(res[b].inside_density), 1e-4);
     }
     // Walls and periodic images raise D by ~ (R/H)^3 (the leading image correction of a force-free
     // particle between walls, Shapira & Haber 1990): extrapolate the two boxes to H -> infinity.
