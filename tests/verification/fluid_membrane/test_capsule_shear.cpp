@@ -12,6 +12,8 @@
  *  2. The Poisson ratio enters as the theory says: raising the local area modulus from ~0 to
  *     8 mu0 lowers D by the theory's factor (negative control for 1: a model in which the area
  *     modulus did not act, or acted globally only, would give a ratio of 1).
+ *  3. Moderate deformation (G = Ca/3 = 0.0125, D ~ 0.08): against Doddi & Bagchi 2008's
+ *     neo-Hookean capsule, and ALD against IBM (4-point kernel) on the same scene.
  */
 #include "capsule_shape.hpp"
 #include "tests/support/scene.hpp"
@@ -68,11 +70,29 @@ struct CapsuleResult {
     double omega = 0.0;  ///< rotation rate about z over gamma (Jeffery: -1/2, clockwise for u_x = gamma y)
     double volume_drift = 0.0;
     double inside_density = 0.0;  ///< mean density of the nodes flagged inside, minus 1, at the end
+    double angle = 0.0;           ///< inclination of the long axis to the flow (deg), mean over the last third
+    double area_change = 0.0;     ///< membrane area at the end over the start, minus 1
 };
+
+double mesh_area(const SurfaceMesh& m)
+{
+    double A = 0.0;
+    for (long t = 0; t < m.nt; ++t) {
+        double a[3], b[3];
+        for (int k = 0; k < 3; ++k) {
+            a[k] = m.x(m.tri(t, 1), k) - m.x(m.tri(t, 0), k);
+            b[k] = m.x(m.tri(t, 2), k) - m.x(m.tri(t, 0), k);
+        }
+        const double c[3] = {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
+        A += 0.5 * std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+    }
+    return A;
+}
 
 /// A capsule of capillary number Ca = mu gamma R / G_s in a cubic box of `box` spacings (channel:
 /// walls at y = +-box/2), `steps` steps, with `membrane_extra` deck lines for the membrane.
-CapsuleResult run_capsule(int box, double Ca, const std::string& membrane_extra, long steps)
+CapsuleResult run_capsule(int box, double Ca, const std::string& membrane_extra, long steps,
+                          const std::string& method = "ald")
 {
     const double L = box * kDx * 1e6;               // um
     const double Gs = kMu * kGamma * kRadius * kDx / Ca;  // N/m
@@ -92,33 +112,39 @@ modules:
     cells: {centres: [%g, 0, %g]}
     shear_modulus: %.10g uN/m
 %s
-  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: %s}
 output: {snapshots: 0, series: 0, checkpoints: 0}
 )",
-                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str());
+                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str(), method.c_str());
     test_support::SceneRun r(deck, "hemoscale_capsule_shear");
     const double dt = r.sim->units().dt();
     start_in_shear(r, U * dt / kDx);
     auto* m = r.module<membrane_sl::MembraneSL>("cells");
-    const double V0 = test::volume_moments(m->mesh(), 0).volume;
+    const double V0 = test::volume_moments(m->mesh(), 0).volume, A0 = mesh_area(m->mesh());
     CapsuleResult out;
     const long chunk = 10, start_avg = steps - steps / 3;
     int samples = 0;
     for (long s = 0; s < steps; s += chunk) {
         r.sim->advance(chunk);
         if (s + chunk <= start_avg) continue;
-        out.D += test::taylor_deformation(m->mesh(), 0).D;
+        const test::Taylor tay = test::taylor_deformation(m->mesh(), 0);
+        out.D += tay.D;
+        out.angle += tay.angle * 180.0 / M_PI;
         out.omega += test::angular_velocity(m->mesh(), 0)[2] / (kGamma * dt);
         ++samples;
     }
     out.D /= samples;
     out.omega /= samples;
+    out.angle /= samples;
+    out.area_change = mesh_area(m->mesh()) / A0 - 1.0;
     out.volume_drift = test::volume_moments(m->mesh(), 0).volume / V0 - 1.0;
     // The fluid inside the cell (swept nodes keep their populations and change side): its mean
     // density, from the coupler's inside flags (collective).
-    r.module<fluid_lbm::FluidLBM>("fluid")->update_macroscopic();
-    auto* c = r.module<coupling::FluidMembrane>("coupling");
-    out.inside_density = c->inside_mass()[0] / double(c->inside_nodes()[0]) - 1.0;
+    if (method == "ald") {
+        r.module<fluid_lbm::FluidLBM>("fluid")->update_macroscopic();
+        auto* c = r.module<coupling::FluidMembrane>("coupling");
+        out.inside_density = c->inside_mass()[0] / double(c->inside_nodes()[0]) - 1.0;
+    }
     return out;
 }
 
@@ -197,4 +223,42 @@ TEST(CapsuleShear, AreaModulusLowersTheDeformationAsThePoissonRatioPredicts)
     // ratio to first order; the theory's ratio is 0.886, so a model where the area modulus did
     // not act (ratio 1) misses by 13 %, five times the tolerance.
     EXPECT_NEAR(measured / predicted, 1.0, 0.025);
+}
+
+TEST(CapsuleShear, ModerateDeformationMatchesDoddiBagchiAndTheImmersedBoundary)
+{
+    // G = mu gamma R / E_s = Ca/3 = 0.0125 (E_s = 3 G_s, the neo-Hookean convention of the table in
+    // validation-data.md section 7): Doddi & Bagchi 2008, D = 0.083. 2400 steps (gamma t = 0.85),
+    // mean over the last third (measured steady to 0.2 % from gamma t = 0.64 on).
+    // Bending 1e-17 J (bending number k_c/(G_s R^2) = 5e-4, too small to change D): without it the
+    // compressed equator of this bending-free network buckles at the mesh scale under ALD
+    // (docs/fluid-membrane.md, "Soft membranes under ALD"); IBM's kernel hides that.
+    const double Ca = 0.0375;
+    const std::string bend = "    bending_modulus: 1e-17 J\n";
+    const CapsuleResult ald = run_capsule(48, Ca, kKd + bend, 2400);
+    const CapsuleResult ibm = run_capsule(48, Ca, kKd + bend, 2400, "ibm");
+    const CapsuleResult flat = run_capsule(48, Ca, kKd, 2400);
+    for (const auto& [name, c] : {std::pair<const char*, const CapsuleResult&>{"ald", ald}, {"ibm", ibm},
+                                  {"ald, k_c = 2.4e-19 J", flat}})
+        std::printf("[ measured ] G = 0.0125, %s: D = %.4f (Doddi & Bagchi 0.083: %+.1f %%), angle %.2f deg, area %+.3f %%, "
+                    "volume %+.2e\n",
+                    name, c.D, 100 * (c.D / 0.083 - 1), c.angle, 100 * c.area_change, c.volume_drift);
+    // 5 %: this network is not neo-Hookean (nu_s = 1/3 against 1/2 raises the small-deformation
+    // slope by 5 %; the WLC strain-hardens where neo-Hookean softens), and the 48^3 box adds ~2 %
+    // (the small-deformation extrapolation above). Measured D = 0.0830 (0.0 %).
+    EXPECT_NEAR(ald.D / 0.083, 1.0, 0.05);
+    // ALD against IBM on the same scene: the 4-point kernel spreads the surface over 4 dx and widens
+    // the hydrodynamic radius by a few tenths of dx (Krueger, Varnik & Raabe 2011), i.e. by 4-6 % in
+    // Ca at R = 8: IBM deforms more, by less than 8 % (measured 4.6 %); the inclination agrees
+    // within 1.5 deg (measured 0.26 deg).
+    EXPECT_GT(ibm.D, ald.D);
+    EXPECT_LT(ibm.D / ald.D - 1.0, 0.08);
+    EXPECT_NEAR(ibm.angle, ald.angle, 1.5);
+    // The area: second order in D for a smooth shape (IBM and ALD with bending: +0.4 %).
+    EXPECT_LT(std::abs(ald.area_change), 0.01);
+    EXPECT_LT(std::abs(ibm.area_change), 0.01);
+    // Control: with the default (RBC) bending modulus, 200 times weaker against this membrane's
+    // tension, ALD's mesh-scale buckling gains area (measured +1.41 %, D = 0.0885): the area
+    // check above can fail.
+    EXPECT_GT(flat.area_change, 0.01);
 }
