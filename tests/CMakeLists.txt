@@ -113,5 +113,9 @@ foreach(src ${stability_sources})
   # bitwise elsewhere (tests/extra.cmake).
   hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120 THREADS 1)
 endforeach()
+# The cell at the slab boundary under 2 ranks (issue 14 hard cases): the same binary, that case only.
+hemoscale_add_test(test_stability_cells SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_stability_cells.cpp
+                   LABELS stability LIBS hemoscale_all TIMEOUT 120 THREADS 1 RANKS 2
+                   ARGS --gtest_filter=StabilityCells.TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

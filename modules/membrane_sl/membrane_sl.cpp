@@ -240,9 +240,21 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
         for (long i = 0; i < n; ++i) centres.push_back({(i - 0.5 * (n - 1)) * s, 0.0, 0.0});
     }
     std::vector<TriMesh> meshes_m;
-    for (const auto& c : centres) {
+    for (std::size_t ci = 0; ci < centres.size(); ++ci) {
+        const Vec3& c = centres[ci];
         TriMesh m = ref;
         for (auto& q : m.x) q = {q[0] + c[0], q[1] + c[1], q[2] + c[2]};
+        // A cell reaching beyond the wall (a tube or channel narrower than the cell, or a centre too
+        // close to the wall): the link bounce-back skips links into the wall and the contact sees
+        // the outside vertices as crossed, so nothing would push them back; refused before the run.
+        double beyond = 0.0;
+        for (const auto& q : m.x)
+            beyond = std::max(beyond, -domain.wall_distance({q[0] * 1e-6, q[1] * 1e-6, q[2] * 1e-6}));
+        if (beyond > 0.0)
+            p.fail(p.has("cells.centres") ? "cells.centres" : "cells.count",
+                   log::fmt("cell ", ci, " centred at (", c[0], ", ", c[1], ", ", c[2], ") um reaches ", beyond * 1e6,
+                            " um beyond the wall (every vertex must be inside it); move the centre, turn the cell "
+                            "with cells.axis, or widen the tube or channel"));
         meshes_um_.push_back(m);
         for (auto& q : m.x) q = {q[0] * 1e-6, q[1] * 1e-6, q[2] * 1e-6};
         meshes_m.push_back(m);

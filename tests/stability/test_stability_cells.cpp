@@ -1,0 +1,407 @@
+// hemoscale — tests/stability/test_stability_cells.cpp
+// Requirement (issue 14 "Hard cases", issue 17 stability suite): cells coupled to the plasma by the
+// paper's link bounce-back (coupling/fluid_membrane) in hard scenes either run their length with
+// asserted invariants or are refused before the first step with the reason and the bound:
+//   capillary number 2 (an RBC in the 10 um tube with its shear modulus lowered); a cell brushing
+//   the tube wall (gap 0.5 um, with and without Morse cell-wall contact); two capsules colliding
+//   head on in shear between moving walls (Morse cell-cell on); a capsule squeezed against both
+//   walls of a narrow channel by a load; a cell wider than its tube (refused); the capsule across
+//   the slab boundary under 2 ranks.
+// Invariants, sampled along the run: no NaN (vertex positions, the fluid's mass); each cell's area
+// and volume within 3 % and 2 % of its reference; no membrane crossing (no vertex of one cell
+// inside another, by the solid-angle winding number of the other's closed mesh, and no vertex
+// beyond the wall); the minimum cell-wall and cell-cell distances stay positive; the fluid's mass
+// kept; every counted clamp or fallback (the fluid's wall-link fallbacks and clamped fractions)
+// zero. Measured numbers are printed as [ measured ] lines.
+#include "coupling/fluid_membrane/fluid_membrane.hpp"
+#include "modules/contact_morse/contact_morse.hpp"
+#include "modules/fluid_lbm/fluid_lbm.hpp"
+#include "modules/membrane_sl/membrane_sl.hpp"
+#include "tests/support/scene.hpp"
+#include "modules/fluid_lbm/lattice.hpp"
+
+#include "core/error.hpp"
+
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+using namespace hemoscale;
+using hemoscale::test_support::SceneRun;
+
+namespace {
+
+/// What a run kept (maxima and minima over the samples).
+struct Watch {
+    double area = 0.0, volume = 0.0;  ///< largest |A/A0 - 1|, |V/V0 - 1|
+    double area0 = -1.0, volume0 = -1.0;  ///< the same at the first sample (a perturbed start is not 0)
+    double min_wall = 1e300;          ///< smallest vertex-to-wall distance (m), geometric
+    double min_cc_vertex = 1e300;     ///< smallest vertex-to-vertex distance between two cells (m)
+    double min_cc = 1e300, min_cw = 1e300;  ///< contact's signed distances (m), when contact is on
+    long crossed = 0;                 ///< vertices found inside another cell (largest count at a sample)
+    long beyond_wall = 0;             ///< vertices beyond the wall (largest count at a sample)
+    bool finite = true;
+    double mass0 = 0.0, mass = 0.0, mass_drift = 0.0;  ///< fluid mass, its largest relative change
+};
+
+double fluid_mass(SceneRun& s, bool& finite)
+{
+    auto* f = s.module<fluid_lbm::FluidLBM>("fluid");
+    std::vector<std::pair<std::string, double>> v;
+    std::vector<std::string> u;
+    f->diagnostics(v, u);
+    double m = 0.0;
+    for (const auto& [n, x] : v) {
+        finite = finite && std::isfinite(x);
+        if (n == "fluid.mass") m = x;
+    }
+    return m;
+}
+
+/// Solid angle of triangle (a, b, c) seen from the origin (Van Oosterom & Strackee 1983).
+double solid_angle(const Vec3& a, const Vec3& b, const Vec3& c)
+{
+    auto dot = [](const Vec3& p, const Vec3& q) { return p[0] * q[0] + p[1] * q[1] + p[2] * q[2]; };
+    const double la = std::sqrt(dot(a, a)), lb = std::sqrt(dot(b, b)), lc = std::sqrt(dot(c, c));
+    const double det = a[0] * (b[1] * c[2] - b[2] * c[1]) - a[1] * (b[0] * c[2] - b[2] * c[0]) +
+                       a[2] * (b[0] * c[1] - b[1] * c[0]);
+    const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
+    return 2.0 * std::atan2(det, den);
+}
+
+/// Sample the invariants at the current state.
+void sample(SceneRun& s, Watch& w)
+{
+    auto* cells = s.module<membrane_sl::MembraneSL>("cells");
+    const Domain& dom = s.sim->domain();
+    const auto per = dom.periodic();
+    const double L[3] = {dom.nodes()[0] * dom.dx() * 1e6, dom.nodes()[1] * dom.dx() * 1e6,
+                         dom.nodes()[2] * dom.dx() * 1e6}; // um
+    const int nc = cells->cells().ncells;
+    std::vector<membrane_sl::TriMesh> mesh;
+    for (int c = 0; c < nc; ++c) {
+        membrane_sl::TriMesh m = cells->cell_mesh(c);
+        // One piece along the periodic axes: every vertex at the minimum image of vertex 0 (the
+        // cells here are shorter than half the box).
+        for (auto& x : m.x)
+            for (int k = 0; k < 3; ++k)
+                if (per[k]) x[k] -= L[k] * std::round((x[k] - m.x[0][k]) / L[k]);
+        mesh.push_back(m);
+    }
+    long beyond = 0, crossed = 0;
+    for (int c = 0; c < nc; ++c)
+        for (const auto& x : mesh[c].x) {
+            for (double xk : x) w.finite = w.finite && std::isfinite(xk);
+            const double d = dom.wall_distance({x[0] * 1e-6, x[1] * 1e-6, x[2] * 1e-6});
+            w.min_wall = std::min(w.min_wall, d);
+            if (d < 0.0) ++beyond;
+        }
+    for (int a = 0; a < nc; ++a)
+        for (int b = 0; b < nc; ++b) {
+            if (a == b) continue;
+            for (const auto& p0 : mesh[a].x) {
+                Vec3 p = p0;
+                for (int k = 0; k < 3; ++k)
+                    if (per[k]) p[k] -= L[k] * std::round((p[k] - mesh[b].x[0][k]) / L[k]);
+                double omega = 0.0;
+                for (const auto& t : mesh[b].t) {
+                    const Vec3& A = mesh[b].x[t[0]];
+                    const Vec3& B = mesh[b].x[t[1]];
+                    const Vec3& C = mesh[b].x[t[2]];
+                    omega += solid_angle({A[0] - p[0], A[1] - p[1], A[2] - p[2]}, {B[0] - p[0], B[1] - p[1], B[2] - p[2]},
+                                         {C[0] - p[0], C[1] - p[1], C[2] - p[2]});
+                }
+                if (std::abs(omega) > 2.0 * M_PI) ++crossed; // winding number 1 (inside), 0 outside
+                if (a < b)
+                    for (const auto& q : mesh[b].x) {
+                        const double d = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) +
+                                                   (p[2] - q[2]) * (p[2] - q[2]));
+                        w.min_cc_vertex = std::min(w.min_cc_vertex, d * 1e-6);
+                    }
+            }
+        }
+    w.beyond_wall = std::max(w.beyond_wall, beyond);
+    w.crossed = std::max(w.crossed, crossed);
+    const auto [ea, ev] = cells->area_volume_errors();
+    w.finite = w.finite && std::isfinite(ea) && std::isfinite(ev);
+    if (w.area0 < 0.0) {
+        w.area0 = ea;
+        w.volume0 = ev;
+    }
+    w.area = std::max(w.area, ea);
+    w.volume = std::max(w.volume, ev);
+    w.mass = fluid_mass(s, w.finite);
+    if (w.mass0 == 0.0) w.mass0 = w.mass;
+    w.mass_drift = std::max(w.mass_drift, std::abs(w.mass / w.mass0 - 1.0));
+    if (auto* c = s.module<contact_morse::ContactMorse>("contact")) {
+        c->evaluate();
+        const auto& st = c->stats();
+        w.min_cc = std::min(w.min_cc, st.min_cell_cell);
+        w.min_cw = std::min(w.min_cw, st.min_cell_wall);
+    }
+}
+
+/// Run `steps` in `chunks`, sampling before and after each chunk; prints the measured numbers.
+Watch run(SceneRun& s, long steps, int chunks, const std::string& what)
+{
+    Watch w;
+    sample(s, w);
+    for (int k = 0; k < chunks; ++k) {
+        s.sim->advance(steps / chunks);
+        sample(s, w);
+    }
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0)
+    std::printf("[ measured ] %s: %ld steps, area error max %.4f (start %.4f), volume error max %.4f (start %.4f), min vertex-wall %.3f um, "
+                "min vertex-vertex between cells %.3f um, contact min cell-wall %.3f um, cell-cell %.3f um, "
+                "vertices inside another cell %ld, beyond the wall %ld, fluid mass drift %.2e, finite %d\n",
+                what.c_str(), steps, w.area, w.area0, w.volume, w.volume0, w.min_wall * 1e6, w.min_cc_vertex < 1e299 ? w.min_cc_vertex * 1e6 : -1.0,
+                w.min_cw < 1e299 ? w.min_cw * 1e6 : -1.0, w.min_cc < 1e299 ? w.min_cc * 1e6 : -1.0, w.crossed,
+                w.beyond_wall, w.mass_drift, int(w.finite));
+    return w;
+}
+
+/// The invariants every case that runs must keep.
+void expect_invariants(SceneRun& s, const Watch& w)
+{
+    EXPECT_TRUE(w.finite) << "NaN in the vertex positions, the cells' area/volume or the fluid's diagnostics";
+    // Area within 3 % and volume within 2 % of the reference (the constraints' penalties hold them;
+    // the soft RBC in the 10 um tube keeps 1.3 % and 0.3 %, test_rbc_tube).
+    EXPECT_LT(w.area, 0.03);
+    EXPECT_LT(w.volume, 0.02);
+    EXPECT_EQ(w.crossed, 0) << "a vertex of one cell inside another";
+    EXPECT_EQ(w.beyond_wall, 0) << "a vertex beyond the wall";
+    EXPECT_GT(w.min_wall, 0.0);
+    if (w.min_cc < 1e299) {
+        EXPECT_GT(w.min_cc, 0.0);
+    }
+    if (w.min_cw < 1e299) {
+        EXPECT_GT(w.min_cw, 0.0);
+    }
+    // The fluid's mass: half-way links conserve it exactly only where both links of a pair carry
+    // the same wall velocity (docs/fluid-membrane.md, "Fluid side"); a link crossing two sheets (the
+    // folded cup of a parachute, two cells closer than a spacing) or a membrane closer to the wall
+    // than half a spacing does not. Measured drifts: 1.0e-5 (Ca = 2), 8.8e-7 (brushing), 2.1e-4
+    // (the collision, while the cells touch), 6.3e-6 (squeezed). Asserted: below 1e-3, a bound on
+    // that known leak (a diverging fluid changes its mass by order 1), not round-off.
+    EXPECT_LT(w.mass_drift, 1e-3);
+    // Every counted clamp, fallback, reflection or skip any module reports (today the fluid's
+    // wall_link_fallbacks and wall_link_fractions_clamped): zero.
+    const Report rep = s.sim->report();
+    int counters = 0;
+    for (const auto& it : rep.items())
+        for (const char* word : {"clamp", "fallback", "reflection", "skipped"})
+            if (it.name.find(word) != std::string::npos) {
+                ++counters;
+                EXPECT_EQ(it.value, 0.0) << it.module << "." << it.name;
+            }
+    int rank = 0;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    if (rank == 0) std::printf("[ measured ] %d counted clamp/fallback/skip events reported, all asserted 0\n", counters);
+}
+
+std::string refusal(const std::string& text)
+{
+    try {
+        SceneRun s(text, "hemoscale_stab_cells_refused");
+    } catch (const Error& e) {
+        std::printf("[ message ] %s\n", e.what());
+        return e.what();
+    }
+    return "";
+}
+
+/// The 10 um tube of inputs/rbc_tube10.yaml (relaxed Reynolds 0.5, wall shear rate 1000 1/s, the
+/// cell's density raised with the fluid's), shorter in time.
+std::string tube_deck(const std::string& cells, long steps, const std::string& extra = "", double diameter = 10.0)
+{
+    return "scene: {name: stability_cells}\n"
+           "domain: {shape: tube, diameter: " + std::to_string(diameter) + " um, length: 20 um, dx: 0.5 um}\n"
+           "physics: {temperature: 310 K, viscosity: 1.2 cP}\n"
+           "time: {steps: " + std::to_string(steps) + "}\n"
+           "modules:\n"
+           "  fluid: {type: fluid_lbm, collision: bgk, tau: 1.0, reynolds_mode: relaxed, reynolds: 0.5, "
+           "drive: {wall_shear_rate: 1000 1/s}}\n"
+           "  cells: {type: membrane_sl, cell_density: 24000 kg/m^3, " + cells + "}\n"
+           "  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}\n" + extra +
+           "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
+}
+
+
+/// Start a channel's fluid in the steady Couette profile of walls moving at +-U (lattice units):
+/// equilibrium at rho = 1, u_x = 2 U y/H with the half-way walls half a spacing beyond the first
+/// and last fluid rows, so that the cells meet the developed shear at once instead of after
+/// ~H^2/(pi^2 nu) steps (as test_capsule_shear does).
+void start_in_shear(SceneRun& r, double U)
+{
+    auto& lat = r.module<fluid_lbm::FluidLBM>("fluid")->lattice();
+    const auto n = lat.n();
+    long j0 = -1, j1 = -1;
+    for (long j = 0; j < n[1]; ++j)
+        if (!lat.solid(0, j, n[2] / 2)) {
+            if (j0 < 0) j0 = j;
+            j1 = j;
+        }
+    const double H = double(j1 - j0 + 1), yc = 0.5 * double(j0 + j1);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j)
+            for (long i = 0; i < n[0]; ++i) {
+                if (lat.solid(i, j, k)) continue;
+                const double ux = 2.0 * U * (double(j) - yc) / H;
+                double f[fluid_lbm::Q];
+                for (int q = 0; q < fluid_lbm::Q; ++q) {
+                    const double cu = fluid_lbm::cx[q] * ux;
+                    f[q] = d3q19::w[q] * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * ux * ux);
+                }
+                lat.set_populations(i, j, k, f);
+            }
+}
+
+/// A channel of `height` um between walls moving at +-U (m/s), 162-vertex spherical capsules of
+/// radius 2 um at `centres`, contact lines `extra`.
+std::string channel_deck(double length, double height, double width, double U, const std::string& cells,
+                         long steps, const std::string& extra)
+{
+    return "scene: {name: stability_cells}\n"
+           "domain: {shape: channel, length: " + std::to_string(length) + " um, height: " + std::to_string(height) +
+           " um, width: " + std::to_string(width) + " um, dx: 0.5 um}\n"
+           "physics: {temperature: 310 K}\n"
+           "time: {steps: " + std::to_string(steps) + "}\n"
+           "modules:\n"
+           "  fluid: {type: fluid_lbm, walls: {top_velocity: " + std::to_string(U) + " m/s, bottom_velocity: " +
+           std::to_string(-U) + " m/s}}\n"
+           "  cells: {type: membrane_sl, mesh: {shape: sphere, radius: 2 um, vertices: 162}, " + cells + "}\n"
+           "  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}\n" + extra +
+           "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
+}
+
+} // namespace
+
+TEST(StabilityCells, CapillaryNumberTwoInTheTenMicronTube)
+{
+    // inputs/rbc_tube10.yaml at Ca = mu gamma_w a_RBC / G_s = 2: G_s = 1.2e-3 x 1000 x 3.91e-6 / 2
+    // = 2.35 uN/m (the deck's 6.3 uN/m gives 0.74). 1500 steps (1.25 ms, gamma_w t = 1.25): the disc
+    // folds into a deep parachute.
+    SceneRun s(tube_deck("cells: {centres: [10, 0, 0], axis: x}, shear_modulus: 2.35 uN/m", 1500), "hemoscale_stab_ca2");
+    const Watch w = run(s, 1500, 5, "Ca = 2, RBC in the 10 um tube");
+    expect_invariants(s, w);
+}
+
+TEST(StabilityCells, ACellBrushingTheTubeWallWithAndWithoutCellWallContact)
+{
+    // The deck's RBC across the flow, its centre 0.6 um off the axis: its rim 0.5 um from the wall
+    // of the 10 um tube (measured min vertex-wall distance at the start below). 2000 steps
+    // (1.7 ms): the flow carries it along the wall; with contact_morse cell-wall (r0 = 0.25 um) the
+    // pair is active but the gap stays above r0 unless the cell is pushed into the wall.
+    for (bool contact : {false, true}) {
+        SceneRun s(tube_deck("cells: {centres: [10, 0.6, 0], axis: x}", 2000,
+                             contact ? "  contact: {type: contact_morse, membrane: cells}\n" : ""),
+                   "hemoscale_stab_brush");
+        ASSERT_EQ(s.module<contact_morse::ContactMorse>("contact") != nullptr, contact);
+        Watch w0;
+        sample(s, w0);
+        // The start: the gap is ~0.5 um (the rim's outermost vertex).
+        EXPECT_NEAR(w0.min_wall, 0.5e-6, 0.1e-6);
+        const Watch w = run(s, 2000, 5, contact ? "brushing the wall, cell-wall contact on" : "brushing the wall, no contact");
+        expect_invariants(s, w);
+    }
+}
+
+TEST(StabilityCells, TwoCapsulesCollidingHeadOnInShearWithCellCellContact)
+{
+    // Walls at +-0.2 m/s, 12 um apart: gamma = 3.3e4 1/s (lattice wall speed 0.014), Re = gamma
+    // a^2/nu = 0.11, Ca = mu gamma a/G_s = 1.2e-3 x 3.3e4 x 2e-6 / 1600e-6 = 0.05, the area modulus
+    // raised to 20 mN/m (K/G_s ~ 14) so that the capsules hold their area as an RBC does. Radius
+    // 2 um, centres 0.8 um above and below the mid-plane and 5 um apart along x: they approach at
+    // gamma x 1.6 um = 0.053 m/s and meet nearly head on (their y offsets overlap by 2.4 of the
+    // 4 um diameter); 3500 steps take them past the closest approach, with the cell-cell pair
+    // inside its range r0 = 0.25 um.
+    // Measured before: with lattice wall speed 0.043 (gamma 1e5) the capsules' volume grows 4 %
+    // in 2000 steps (the link bounce-back's leak into cells, docs/fluid-membrane.md, grows with the
+    // membrane's lattice velocity): a too-long time step for this membrane, not a refusal.
+    const double U = 0.2;
+    SceneRun s(channel_deck(20, 12, 10, U, "cells: {centres: [7.5, 0.8, 5, 12.5, -0.8, 5]}, shear_modulus: 1600 uN/m, "
+                                           "area_modulus: 20000 uN/m", 3500,
+                            "  contact: {type: contact_morse, membrane: cells}\n"),
+               "hemoscale_stab_collide");
+    start_in_shear(s, U * s.sim->units().dt() / 0.5e-6);
+    const Watch w = run(s, 3500, 20, "two capsules head on, cell-cell contact on");
+    expect_invariants(s, w);
+    // They did meet: the cell-cell pair came inside its range (measured 0.118 um).
+    EXPECT_LT(w.min_cc, 0.25e-6);
+}
+
+TEST(StabilityCells, ACapsuleSqueezedAgainstBothWallsByALoad)
+{
+    // A soft capsule (radius 2 um, G_s = 72 uN/m) in a channel 5 um high (0.5 um gap to each wall),
+    // fluid at rest, pulled toward both walls by the tweezers' load along y (200 pN per side):
+    // cell-wall contact holds it off them. Control: without contact the same load pushes vertices
+    // past the wall (the crossing count below is not a test that cannot fail).
+    double held = 0.0;
+    for (bool contact : {true, false}) {
+        SceneRun s(channel_deck(12, 5, 10, 0.0, "cells: {centres: [6, 0, 5]}, shear_modulus: 72 uN/m, "
+                                                "load: {force: 200 pN, axis: y}", 1500,
+                                contact ? "  contact: {type: contact_morse, membrane: cells}\n" : ""),
+                   "hemoscale_stab_squeeze");
+        const Watch w = run(s, 1500, 10, contact ? "capsule squeezed against both walls, cell-wall contact on"
+                                                 : "capsule squeezed against both walls, no contact (control)");
+        if (contact) {
+            expect_invariants(s, w);
+            // It is pressed: the contact's cell-wall distance fell below its range r0 = 0.25 um
+            // (measured 0.121 um).
+            EXPECT_LT(w.min_cw, 0.25e-6);
+            held = w.min_wall;
+        } else {
+            // Control: without contact the same load presses the membrane onto the wall (measured
+            // 0.007 um against 0.121 um with contact; the fluid's wall links still keep it inside).
+            EXPECT_LT(w.min_wall, 0.25 * held) << "control: the contact is what holds the membrane off the wall";
+            EXPECT_TRUE(w.finite);
+            EXPECT_EQ(w.beyond_wall, 0);
+        }
+    }
+}
+
+TEST(StabilityCells, ACellWiderThanItsTubeIsRefusedBeforeTheFirstStep)
+{
+    // The deck's RBC across the flow (7.8 um across) in a 7 um tube: 0.4 um of its rim lies in the
+    // wall. Refused by membrane_sl at set-up with the cell, how far it reaches and the fixes.
+    const std::string msg = refusal(tube_deck("cells: {centres: [10, 0, 0], axis: x}", 10, "", 7.0));
+    EXPECT_NE(msg.find("key 'modules.cells.cells.centres'"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("cell 0 centred at (10, 0, 0) um reaches 0.4"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("um beyond the wall"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("move the centre, turn the cell with cells.axis, or widen the tube or channel"), std::string::npos)
+        << msg;
+    // The same cell centred 2.6 um off the axis of the 10 um tube (rim 1.5 um into the wall) too.
+    EXPECT_NE(refusal(tube_deck("cells: {centres: [10, 2.6, 0], axis: x}", 10)).find("beyond the wall"), std::string::npos);
+    // Negative control: turned along the flow (cells.axis: y: 2.6 um thick across y, 7.8 um along
+    // x and z) it still does not fit the 7 um tube; in the 10 um tube it is accepted.
+    EXPECT_NE(refusal(tube_deck("cells: {centres: [10, 0, 0], axis: y}", 10, "", 7.0)).find("beyond the wall"),
+              std::string::npos);
+    EXPECT_EQ(refusal(tube_deck("cells: {centres: [10, 0, 0], axis: x}", 10)), "");
+}
+
+TEST(StabilityCells, TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
+{
+    // tests/decks/bitwise_cells.yaml: a perturbed capsule centred at x = 6.1 um of a 12 um channel,
+    // across the boundary of the two ranks' slabs (x = 6 um), in shear with net flow; 400 steps
+    // instead of the deck's 60. Run by ctest on 2 ranks (test_stability_cells_np2) and within the
+    // 1-rank binary; the invariants are the same.
+    std::FILE* f = std::fopen(HEMOSCALE_SOURCE_DIR "/tests/decks/bitwise_cells.yaml", "r");
+    ASSERT_NE(f, nullptr);
+    std::string text;
+    char buf[4096];
+    for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
+    std::fclose(f);
+    SceneRun s(text, "hemoscale_stab_ranks");
+    int ranks = 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+    const Watch w = run(s, 400, 8, "capsule across the slab boundary, " + std::to_string(ranks) + " rank(s)");
+    expect_invariants(s, w);
+}
