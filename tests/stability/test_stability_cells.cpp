@@ -300,6 +300,7 @@ TEST(StabilityCells, ACellBrushingTheTubeWallWithAndWithoutCellWallContact)
     // of the 10 um tube (measured min vertex-wall distance at the start below). 2000 steps
     // (1.7 ms): the flow carries it along the wall; with contact_morse cell-wall (r0 = 0.25 um) the
     // pair is active but the gap stays above r0 unless the cell is pushed into the wall.
+    double gap_without = -1.0;
     for (bool contact : {false, true}) {
         SceneRun s(tube_deck("cells: {centres: [10, 0.6, 0], axis: x}", 2000,
                              contact ? "  contact: {type: contact_morse, membrane: cells}\n" : ""),
@@ -311,6 +312,15 @@ TEST(StabilityCells, ACellBrushingTheTubeWallWithAndWithoutCellWallContact)
         EXPECT_NEAR(w0.min_wall, 0.5e-6, 0.1e-6);
         const Watch w = run(s, 2000, 5, contact ? "brushing the wall, cell-wall contact on" : "brushing the wall, no contact");
         expect_invariants(s, w);
+        // The flow's lift keeps the rim off the wall (measured 0.491 um at the closest): the
+        // cell-wall pair stays outside its range r0 = 0.25 um, so with contact on the run is the
+        // same to round-off.
+        if (contact) {
+            EXPECT_GT(w.min_cw, 0.25e-6);
+            EXPECT_NEAR(w.min_wall, gap_without, 1e-12);
+        } else {
+            gap_without = w.min_wall;
+        }
     }
 }
 
