@@ -288,7 +288,9 @@ TEST(StabilityCells, CapillaryNumberTwoInTheTenMicronTube)
 {
     // inputs/rbc_tube10.yaml at Ca = mu gamma_w a_RBC / G_s = 2: G_s = 1.2e-3 x 1000 x 3.91e-6 / 2
     // = 2.35 uN/m (the deck's 6.3 uN/m gives 0.74). 1500 steps (1.25 ms, gamma_w t = 1.25): the disc
-    // folds into a deep parachute.
+    // folds into a deep parachute. Measured: area +1.37 %, volume +0.14 %, closest vertex 1.08 um
+    // from the wall, fluid mass -1.0e-5 (3000 steps by hand with the driver: area 1.48 %, volume
+    // 0.33 %, still bounded).
     SceneRun s(tube_deck("cells: {centres: [10, 0, 0], axis: x}, shear_modulus: 2.35 uN/m", 1500), "hemoscale_stab_ca2");
     const Watch w = run(s, 1500, 5, "Ca = 2, RBC in the 10 um tube");
     expect_invariants(s, w);
@@ -314,7 +316,7 @@ TEST(StabilityCells, ACellBrushingTheTubeWallWithAndWithoutCellWallContact)
         expect_invariants(s, w);
         // The flow's lift keeps the rim off the wall (measured 0.491 um at the closest): the
         // cell-wall pair stays outside its range r0 = 0.25 um, so with contact on the run is the
-        // same to round-off.
+        // same to round-off. Measured: area 1.59 %, volume 0.19 % in both.
         if (contact) {
             EXPECT_GT(w.min_cw, 0.25e-6);
             EXPECT_NEAR(w.min_wall, gap_without, 1e-12);
@@ -332,7 +334,11 @@ TEST(StabilityCells, TwoCapsulesCollidingHeadOnInShearWithCellCellContact)
     // 2 um, centres 0.8 um above and below the mid-plane and 5 um apart along x: they approach at
     // gamma x 1.6 um = 0.053 m/s and meet nearly head on (their y offsets overlap by 2.4 of the
     // 4 um diameter); 3500 steps take them past the closest approach, with the cell-cell pair
-    // inside its range r0 = 0.25 um.
+    // inside its range r0 = 0.25 um. Measured: area 1.62 %, volume 1.31 % (a single capsule in the
+    // same shear: 0.29 % over the same strain, 0.08 % at half the wall speed: the leak into cells
+    // scales with the lattice velocity), closest contact distance 0.118 um, no vertex inside the
+    // other capsule; the fluid's mass falls by up to 2.1e-4 while they are closer than a spacing
+    // (links crossing both membranes) and recovers to -2.8e-5 as they part.
     // Measured before: with lattice wall speed 0.043 (gamma 1e5) the capsules' volume grows 4 %
     // in 2000 steps (the link bounce-back's leak into cells, docs/fluid-membrane.md, grows with the
     // membrane's lattice velocity): a too-long time step for this membrane, not a refusal.
@@ -352,8 +358,10 @@ TEST(StabilityCells, ACapsuleSqueezedAgainstBothWallsByALoad)
 {
     // A soft capsule (radius 2 um, G_s = 72 uN/m) in a channel 5 um high (0.5 um gap to each wall),
     // fluid at rest, pulled toward both walls by the tweezers' load along y (200 pN per side):
-    // cell-wall contact holds it off them. Control: without contact the same load pushes vertices
-    // past the wall (the crossing count below is not a test that cannot fail).
+    // cell-wall contact holds it off them. Control: without contact the same load presses the membrane
+    // far closer to the wall. Measured with contact: area 2.37 %, volume 0.48 %, closest vertex
+    // 0.121 um from the wall (inside the contact's range, and beyond the last fluid row at
+    // 0.25 um), fluid mass -6.3e-6 (a jump while the membrane crossed that row, then constant).
     double held = 0.0;
     for (bool contact : {true, false}) {
         SceneRun s(channel_deck(12, 5, 10, 0.0, "cells: {centres: [6, 0, 5]}, shear_modulus: 72 uN/m, "
@@ -402,7 +410,8 @@ TEST(StabilityCells, TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
     // tests/decks/bitwise_cells.yaml: a perturbed capsule centred at x = 6.1 um of a 12 um channel,
     // across the boundary of the two ranks' slabs (x = 6 um), in shear with net flow; 400 steps
     // instead of the deck's 60. Run by ctest on 2 ranks (test_stability_cells_np2) and within the
-    // 1-rank binary; the invariants are the same.
+    // 1-rank binary; the invariants are the same. Measured (both): the perturbed start's errors
+    // (area 0.46 %, volume 1.56 %) do not grow; fluid mass 4.9e-6.
     std::FILE* f = std::fopen(HEMOSCALE_SOURCE_DIR "/tests/decks/bitwise_cells.yaml", "r");
     ASSERT_NE(f, nullptr);
     std::string text;
