@@ -138,6 +138,7 @@ struct TimeEntry {
     std::array<long, 3> global{0, 0, 0};
     GridGeometry geometry;
     std::vector<FieldInfo> fields;
+    std::vector<std::string> extra; ///< add_grid(): other files' grids of this time, for the scene
 };
 
 const char* attribute_type(int ncomp)
@@ -185,6 +186,40 @@ std::string xdmf_grid(const TimeEntry& t, int indent)
     return s.str();
 }
 
+/// A grid given to add_grid(), for a spatial collection: its own <Time> dropped (the collection
+/// carries the time), every line indented by `indent` spaces more.
+std::string nested_grid(const std::string& xml, int indent)
+{
+    std::istringstream in(xml);
+    std::ostringstream s;
+    const std::string pad(static_cast<size_t>(indent), ' ');
+    for (std::string line; std::getline(in, line);) {
+        const auto first = line.find_first_not_of(' ');
+        if (first == std::string::npos) continue;
+        if (line.compare(first, 6, "<Time ") == 0) continue;
+        s << pad << line << "\n";
+    }
+    return s.str();
+}
+
+/// The scene of one time: a spatial collection of the writer's grid (if any) and the added grids.
+std::string scene_grid(const std::string& name, const std::string& prefix, const TimeEntry& t, int indent)
+{
+    const std::string i0(static_cast<size_t>(indent), ' ');
+    std::ostringstream s;
+    s << i0 << "<Grid Name=\"" << xml_escape(step_name(name, t.step)) << "\" GridType=\"Collection\" "
+      << "CollectionType=\"Spatial\">\n";
+    s << i0 << "  <Time Value=\"" << num(t.time) << "\"/>\n";
+    if (t.has_grid) { // named by the prefix, as the modules' grids are: one block name over time
+        TimeEntry named = t;
+        named.grid_name = prefix;
+        s << nested_grid(xdmf_grid(named, 0), indent + 2);
+    }
+    for (const auto& g : t.extra) s << nested_grid(g, indent - 2); // module grids come indented by 4
+    s << i0 << "</Grid>\n";
+    return s.str();
+}
+
 const char* xdmf_head = "<?xml version=\"1.0\" ?>\n"
                         "<!DOCTYPE Xdmf SYSTEM \"Xdmf.dtd\" []>\n"
                         "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"3.0\">\n"
@@ -201,7 +236,7 @@ const char* xdmf_tail = "  </Domain>\n"
 struct OutputWriter::Impl {
     MPI_Comm comm = MPI_COMM_NULL;
     int rank = 0, size = 1;
-    std::string dir, prefix, series;
+    std::string dir, prefix, series, scene; ///< scene: name of the scene XDMF, empty for none
     std::map<std::string, std::variant<double, std::string>> run_attributes;
     std::vector<TimeEntry> times; ///< completed output times with a grid, by step
     bool open = false;
@@ -410,6 +445,19 @@ void OutputWriter::attribute(const std::string& name, const std::string& value)
 
 void OutputWriter::Impl::write_xdmf()
 {
+    if (!scene.empty()) {
+        // The scene: per time a spatial collection of the fluid's grid and the modules' grids.
+        // Written first, so a time in the fields' series is in the scene too.
+        const fs::path one = fs::path(dir) / (step_name(scene, current.step) + ".xmf");
+        write_text_atomic(one, std::string(xdmf_head) + scene_grid(scene, prefix, current, 4) + xdmf_tail, "XDMF file");
+        std::ostringstream s;
+        s << xdmf_head;
+        s << "    <Grid Name=\"" << xml_escape(scene) << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+        for (const auto& t : times) s << scene_grid(scene, prefix, t, 6);
+        s << "    </Grid>\n" << xdmf_tail;
+        write_text_atomic(fs::path(dir) / (scene + ".xmf"), s.str(), "XDMF scene");
+    }
+    if (!current.has_grid) return; // module grids only: in the scene, no fields file
     // The per-time file.
     const fs::path one = fs::path(dir) / (current.grid_name + ".xmf");
     write_text_atomic(one, std::string(xdmf_head) + xdmf_grid(current, 4) + xdmf_tail, "XDMF file");
@@ -417,7 +465,8 @@ void OutputWriter::Impl::write_xdmf()
     std::ostringstream s;
     s << xdmf_head;
     s << "    <Grid Name=\"" << xml_escape(prefix) << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-    for (const auto& t : times) s << xdmf_grid(t, 6);
+    for (const auto& t : times)
+        if (t.has_grid) s << xdmf_grid(t, 6);
     s << "    </Grid>\n" << xdmf_tail;
     write_text_atomic(series, s.str(), "XDMF series");
 }
@@ -431,16 +480,21 @@ void OutputWriter::end()
     m.file.reset();
     collective_check(m.comm, err);
 
-    if (!m.current.has_grid) return; // attributes only: nothing for ParaView
-    // Same step again replaces its entry; keep the series ordered by step.
-    m.times.erase(std::remove_if(m.times.begin(), m.times.end(),
-                                 [&](const TimeEntry& t) { return t.step == m.current.step; }),
-                  m.times.end());
-    auto pos = std::upper_bound(m.times.begin(), m.times.end(), m.current.step,
-                                [](long step, const TimeEntry& t) { return step < t.step; });
-    m.times.insert(pos, m.current);
+    // Attributes only: nothing for ParaView (a scene lists a time that has a module's grid). The
+    // added grids are rank 0's, so only rank 0 knows whether such a time is listed; every rank
+    // reaches the collective check.
+    const bool listed = m.current.has_grid || (!m.scene.empty() && !m.current.extra.empty());
+    if (listed) {
+        // Same step again replaces its entry; keep the series ordered by step.
+        m.times.erase(std::remove_if(m.times.begin(), m.times.end(),
+                                     [&](const TimeEntry& t) { return t.step == m.current.step; }),
+                      m.times.end());
+        auto pos = std::upper_bound(m.times.begin(), m.times.end(), m.current.step,
+                                    [](long step, const TimeEntry& t) { return step < t.step; });
+        m.times.insert(pos, m.current);
+    }
     err.clear();
-    if (m.rank == 0) err = attempt([&] { m.write_xdmf(); });
+    if (m.rank == 0 && listed) err = attempt([&] { m.write_xdmf(); });
     collective_check(m.comm, err);
 }
 
@@ -456,6 +510,29 @@ void OutputWriter::set_run_attribute(const std::string& name, double value)
     const std::string err = check_name(name, "OutputWriter: run attribute");
     if (!err.empty()) throw Error(err);
     impl_->run_attributes[name] = value;
+}
+
+void OutputWriter::write_scene(const std::string& name)
+{
+    std::string err = check_name(name, "OutputWriter: scene name");
+    if (err.empty() && name == impl_->prefix)
+        err = "OutputWriter: the scene name '" + name + "' is the writer's prefix; its files would collide";
+    if (!err.empty()) throw Error(err);
+    impl_->scene = name;
+}
+
+void OutputWriter::add_grid(const std::string& grid_xml)
+{
+    auto& m = *impl_;
+    if (!m.open) throw Error(m.not_open("add_grid"));
+    if (grid_xml.find("<Grid") == std::string::npos)
+        throw Error("OutputWriter " + m.prefix + ": add_grid() was given no <Grid> element");
+    m.current.extra.push_back(grid_xml);
+}
+
+std::string OutputWriter::scene_path() const
+{
+    return impl_->scene.empty() ? std::string() : (fs::path(impl_->dir) / (impl_->scene + ".xmf")).string();
 }
 
 const std::string& OutputWriter::dir() const { return impl_->dir; }

@@ -62,12 +62,23 @@ public:
     /// Close the file; write its XDMF and rewrite the temporal collection. Collective.
     void end();
 
+    /// Also write the scene XDMF `<dir>/<name>.xmf` (a temporal collection; every time a spatial
+    /// collection of this writer's grid and the grids given to add_grid()) and `<name>_<step>.xmf`
+    /// per time, so that one file opens the fluid, the cells and the particles together.
+    void write_scene(const std::string& name);
+    /// The XDMF `<Grid>` of another file of the current output time (a module's cells or particles,
+    /// its HDF5 path relative to dir()), listed beside this writer's grid in the scene XDMF. Not
+    /// collective: rank 0 writes the XDMF, so the grids rank 0 was given are listed. Between
+    /// begin() and end().
+    void add_grid(const std::string& grid_xml);
+
     /// Attributes written into every output file (the resolved deck, derived numbers).
     void set_run_attribute(const std::string& name, const std::string& value);
     void set_run_attribute(const std::string& name, double value);
 
     const std::string& dir() const;
     const std::string& series_path() const; ///< the temporal XDMF collection
+    std::string scene_path() const;          ///< the scene XDMF, empty unless write_scene() was called
     std::string current_file() const;        ///< HDF5 file of the current/last output time
 
 private:

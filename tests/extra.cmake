@@ -186,3 +186,32 @@ add_test(NAME restart_cells_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells "${mpi_launch}")
 set_tests_properties(restart_cells_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+
+# The scene XDMF (issue 14, docs/output.md "The scene"): scene.xmf holds, per time, the fluid grid
+# with the cells (and the particles), every dataset any XDMF of the run references exists with the
+# stated dimensions (tools/check_output.py), the cells' vertices (um) sit at the deck's centre inside
+# the fluid grid (um); negative controls: a broken reference, dimension and file are reported, and
+# vertices in metres fail the overlap check. bitwise_cells: fluid + coupled cells; output_files:
+# fluid + particles + cells.
+add_test(NAME scene_xdmf_cells
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_scene_xdmf.py $<TARGET_FILE:hemoscale>
+                 ${PROJECT_SOURCE_DIR}/tools/check_output.py ${deck_bitwise_cells} ${CMAKE_CURRENT_BINARY_DIR}/out/scene_cells
+                 fields,cells 6.1,0.1,6.2 -- --steps 4 --set output.snapshots=2)
+set_tests_properties(scene_xdmf_cells PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+add_test(NAME scene_xdmf_particles_cells
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_scene_xdmf.py $<TARGET_FILE:hemoscale>
+                 ${PROJECT_SOURCE_DIR}/tools/check_output.py ${CMAKE_CURRENT_SOURCE_DIR}/decks/output_files.yaml
+                 ${CMAKE_CURRENT_BINARY_DIR}/out/scene_particles fields,particles,cells 5,0,0)
+set_tests_properties(scene_xdmf_particles_cells PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+
+# `hemoscale bench cells` runs (smallest: the 20 um tube with 162-vertex cells, 2 steps, 1 repeat),
+# exits 0 and prints its per-phase table; a bad scene and a bad vertex count are refused, exit
+# non-zero, with the known scenes or the bound.
+add_test(NAME bench_cells_smoke
+         COMMAND sh -c "out=$($0 bench cells hct20 162 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells failed'; exit 1; }; echo \"$out\"; for row in 'phase (coupled run)' 'link search + inside flags (spread)' 'membrane forces ' 'integrate (eqn:sl2)' 'coupled step (sum of phases)' 'M vertex evaluations/s'; do echo \"$out\" | grep -qF \"$row\" || { echo \"no row '$row'\"; exit 1; }; done"
+                 $<TARGET_FILE:hemoscale>)
+set_tests_properties(bench_cells_smoke PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+add_test(NAME bench_cells_bad_options
+         COMMAND sh -c "for a in 'nosuch|unknown scene .nosuch. (known: both, hct20, tube25)' 'hct20 5|vertices .5. must be a whole number from 12 to 100000'; do args=\${a%%|*}; want=\${a#*|}; if out=$($0 bench cells $args --threads 1 2>&1); then echo \"bench cells $args exited 0\"; exit 1; fi; echo \"$out\" | grep -q \"$want\" || { echo \"bench cells $args: '$out' lacks '$want'\"; exit 1; }; done; echo refused"
+                 $<TARGET_FILE:hemoscale>)
+set_tests_properties(bench_cells_bad_options PROPERTIES TIMEOUT 60 LABELS "unit" ENVIRONMENT "${test_env}")

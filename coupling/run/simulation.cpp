@@ -152,6 +152,15 @@ Simulation::Simulation(Deck& deck, const Registry& registry, MPI_Comm comm, RunO
                                 "(physics: {viscosity: ...}) and remove it here");
         schemas_.push_back(std::make_unique<ParameterSchema>(entry.schema())); // Parameters keep a pointer
         const Parameters p = deck.validate(path, *schemas_.back(), {"type"});
+        // What the capillary number needs beyond the modules' reports (report_dimensionless).
+        if (type == "membrane_sl" && p.string("mesh.source") == "generated" && p.string("mesh.shape") == "sphere")
+            sphere_radius_[mname] = p.real("mesh.radius");
+        if (type == "fluid_lbm" && !fluid_seen_) {
+            fluid_seen_ = true;
+            wall_top_ = p.real("walls.top_velocity");
+            wall_bottom_ = p.real("walls.bottom_velocity");
+            fluid_driven_ = p.given("drive.wall_shear_rate") || p.given("drive.pressure_gradient");
+        }
         scheduler_.add(entry.factory(mname, p, domain_, physics_));
     }
     deck.check_consumed(sections());
@@ -240,6 +249,7 @@ void Simulation::setup()
     if (ec) throw Error("cannot create the output folder '" + out_dir_ + "': " + ec.message());
     if (log::rank() == 0) deck_.write_resolved(out_dir_ + "/resolved.yaml");
     writer_ = std::make_unique<OutputWriter>(comm_, out_dir_, "fields");
+    writer_->write_scene("scene"); // scene.xmf: the fluid, cells and particles of each time together
     writer_->set_run_attribute("deck", deck_.resolved_yaml());
     writer_->set_run_attribute("scene", name_);
     const Report rep = report();
@@ -438,8 +448,8 @@ long Simulation::run()
     log::info(log::fmt("done: ", step_ - start, " steps in ", el, " s (",
                        (step_ - start) * work / std::max(el, 1e-9) * 1e-6, " MLUPS)"));
     log::info(scheduler_.timing_table(step_ - start));
-    log::info("results in " + out_dir_ + ": fields.xmf (open in ParaView), fields_*.h5, series.csv, resolved.yaml, "
-              "checkpoint_*.h5 (continue with --restart)");
+    log::info("results in " + out_dir_ + ": scene.xmf (open in ParaView: the fluid with the cells and particles), "
+              "fields_*.h5, series.csv, resolved.yaml, checkpoint_*.h5 (continue with --restart)");
     return step_ - start;
 }
 
@@ -474,8 +484,12 @@ Report Simulation::report() const
 void Simulation::report_dimensionless(Report& r) const
 {
     // The paper's numbers (its physical-problem section), read from what the modules reported:
-    // mu and gamma_w from the first fluid, G_s from the first membrane (else the paper's), d_p
-    // from the first particles. Left out without a driven fluid (no gamma_w).
+    // mu from the first fluid, G_s from the first membrane (else the paper's), d_p from the first
+    // particles. The shear rate: a pressure-driven tube or channel's wall shear rate gamma_w; a
+    // channel sheared by moving walls (no drive), the Couette rate (U_top - U_bottom)/H. The length:
+    // the paper's a_RBC = 2.9 um ("the effective hydrodynamic radius of RBC", its Setup section)
+    // for red blood cells; a spherical capsule's radius for a sphere mesh. Left out without a
+    // shear rate.
     const Module *fluid = nullptr, *cells = nullptr, *particles = nullptr;
     for (const auto& m : scheduler_.modules()) {
         if (!fluid && m->type() == "fluid_lbm") fluid = m.get();
@@ -485,28 +499,44 @@ void Simulation::report_dimensionless(Report& r) const
     if (!fluid) return;
     const auto* mu = r.find(fluid->name(), "viscosity");
     const auto* gw = r.find(fluid->name(), "wall_shear_rate");
-    if (!mu || !gw || !(gw->value > 0)) return;
+    const bool couette = !fluid_driven_ && (wall_top_ != 0.0 || wall_bottom_ != 0.0) &&
+                         domain_.shape() == Shape::Channel && domain_.channel_height() > 0;
+    const double gamma = couette ? std::abs(wall_top_ - wall_bottom_) / domain_.channel_height() : gw ? gw->value : 0.0;
+    if (!mu || !(gamma > 0)) return;
     const auto* gs = cells ? r.find(cells->name(), "shear_modulus") : nullptr;
     DimensionlessInput in;
     in.viscosity = mu->value;
-    in.wall_shear_rate = gw->value;
+    in.wall_shear_rate = gamma;
     in.shear_modulus = gs ? gs->value : in.shear_modulus;
+    const auto sphere = cells ? sphere_radius_.find(cells->name()) : sphere_radius_.end();
+    if (sphere != sphere_radius_.end()) in.a_rbc = sphere->second;
     in.kT = physics_.kT();
     if (domain_.shape() != Shape::Box) in.vessel = domain_.width();
     if (particles)
         if (const auto* dp = r.find(particles->name(), "diameter")) in.particle = dp->value;
     const Dimensionless d = dimensionless_numbers(in);
     const std::string g = "dimensionless";
-    r.add(g, "a_RBC", in.a_rbc, "m", "the paper's effective hydrodynamic radius of an RBC");
+    const bool capsule = sphere != sphere_radius_.end();
+    r.add(g, "a_RBC", in.a_rbc, "m",
+          capsule ? "radius of the spherical capsules of '" + cells->name() + "' (mesh.radius)"
+                  : "the paper's effective hydrodynamic radius of an RBC");
     r.add(g, "G", in.shear_modulus, "N/m", gs ? "shear modulus of membrane '" + cells->name() + "'"
                                               : "the paper's shear modulus (no cells in the scene)");
-    r.add(g, "Ca", d.ca, "", "mu gamma_w a_RBC / G");
+    r.add(g, "shear_rate", gamma, "1/s",
+          couette ? "(U_top - U_bottom)/H of the moving walls" : "wall shear rate gamma_w of the drive");
+    r.add(g, "Ca", d.ca, "", "mu gamma a_RBC / G");
     if (in.particle > 0) {
         r.add(g, "Pe", d.pe, "", "3 pi mu gamma_w d_p a_RBC^2 / kT");
         r.add(g, "dp_star", d.dp_star, "", "d_p / a_RBC");
     }
     if (in.vessel > 0) r.add(g, "dv_star", d.dv_star, "", "a_RBC / d_v");
     r.text(g, "G_source", gs ? "membrane " + cells->name() : "paper (no cells)");
+    r.text(g, "a_source", capsule ? "sphere radius of membrane " + cells->name() : "paper (a_RBC = 2.9 um)");
+    r.text(g, "shear_rate_source",
+           couette ? "Couette, moving walls (U_top - U_bottom)/H"
+                   : (wall_top_ != 0.0 || wall_bottom_ != 0.0
+                          ? "the drive's wall shear rate (the moving walls' Couette part not counted)"
+                          : "the drive's wall shear rate"));
 }
 
 Dimensionless dimensionless_numbers(const DimensionlessInput& in)

@@ -13,6 +13,7 @@
 
 #include <mpi.h>
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -117,6 +118,12 @@ private:
     int keep_checkpoints_ = 3, interrupted_ = 0;
     bool write_fields_ = true;
     double duration_ = 0.0;
+    /// For the capillary number (report_dimensionless), read from the deck: the radius (m) of the
+    /// membrane modules whose mesh is a generated sphere, by module name; the first fluid's moving
+    /// walls (m/s) and whether it has a pressure drive.
+    std::map<std::string, double> sphere_radius_;
+    double wall_top_ = 0.0, wall_bottom_ = 0.0;
+    bool fluid_seen_ = false, fluid_driven_ = false;
 };
 
 } // namespace hemoscale

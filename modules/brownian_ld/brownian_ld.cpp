@@ -693,6 +693,7 @@ void BrownianLD::write_output(OutputWriter& out, const StepInfo& step)
         }
     }
     write_particle_output(out.dir(), name(), step.step, step.time, x, id, u, written_, written_times_);
+    out.add_grid(written_.back()); // beside the fluid in the scene XDMF (docs/output.md)
 }
 
 void BrownianLD::write_checkpoint(CheckpointWriter& w)

@@ -806,6 +806,7 @@ void MembraneSL::write_output(OutputWriter& out, const StepInfo& step)
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     if (rank != 0) return; // serial output from rank 0 until cells are distributed
     write_mesh_output(out.dir(), name(), step.step, step.time, cells_, x_, v_, f_, written_, written_times_);
+    out.add_grid(written_.back()); // beside the fluid in the scene XDMF (docs/output.md)
 }
 
 void MembraneSL::report(Report& r) const

@@ -6,11 +6,14 @@
 #include "core/deck.hpp"
 #include "core/module.hpp"
 #include "coupling/run/simulation.hpp"
+#include "drivers/register_all.hpp"
 #include "tests/support/scene.hpp"
 
 #include <gtest/gtest.h>
 
+#include <sstream>
 #include <string>
+#include <vector>
 
 using namespace hemoscale;
 
@@ -100,4 +103,69 @@ TEST(Dimensionless, FormulaAgainstHandValues)
     EXPECT_NEAR(d.ca, 0.552381, 1e-5);        // as above
     EXPECT_NEAR(d.dv_star, 2.9 / 40.0, 1e-12); // the paper's 40 um case: 0.0725 ("0.073")
     EXPECT_NEAR(d.pe, 2222.30, 0.23);
+}
+
+namespace {
+
+/// The number `hemoscale info` prints on its line "  dimensionless Ca <value> ...", or -1.
+double printed(const std::string& info, const std::string& name)
+{
+    std::istringstream in(info);
+    for (std::string line; std::getline(in, line);) {
+        std::istringstream w(line);
+        std::string group, key;
+        double v = 0;
+        if (w >> group >> key >> v && group == "dimensionless" && key == name) return v;
+    }
+    ADD_FAILURE() << "info prints no dimensionless " << name << ":\n" << info;
+    return -1.0;
+}
+
+/// `hemoscale info` of inputs/capsule_shear.yaml with `sets` applied (as --set), or of `text`.
+std::string info_of(const std::vector<std::string>& sets, const std::string& text = "")
+{
+    Registry reg;
+    register_all(reg);
+    Deck deck = text.empty() ? Deck::load(std::string(HEMOSCALE_SOURCE_DIR) + "/inputs/capsule_shear.yaml")
+                             : Deck::from_string(text, "rbc_shear.yaml");
+    for (const auto& s : sets) deck.set(s);
+    RunOptions o;
+    o.progress = false;
+    Simulation sim(deck, reg, MPI_COMM_WORLD, o);
+    return sim.info(false);
+}
+
+} // namespace
+
+TEST(Dimensionless, CapsuleInShearBetweenMovingWalls)
+{
+    // Requirement (issue 14): for a channel sheared by moving walls the shear rate is
+    // (U_top - U_bottom)/H and, for a spherical capsule, a is its radius. By hand from
+    // inputs/capsule_shear.yaml: mu = 1.2e-3 Pa s (physics default 1.2 cP), U = +-0.08 m/s,
+    // H = 16 um: gamma = 0.16 / 16e-6 = 1e4 1/s; a = mesh.radius = 3 um; G_s = 720 uN/m:
+    // Ca = 1.2e-3 * 1e4 * 3e-6 / 720e-6 = 0.05. Tolerance 1e-5 relative: info prints 6 digits.
+    const double mu = 1.2e-3, gamma = (0.08 - (-0.08)) / 16e-6, a = 3e-6, gs = 720e-6;
+    const std::string info = info_of({});
+    EXPECT_NEAR(printed(info, "Ca"), mu * gamma * a / gs, 0.05 * 1e-5) << info;
+    EXPECT_NEAR(printed(info, "shear_rate"), gamma, gamma * 1e-5);
+    EXPECT_NEAR(printed(info, "a_RBC"), a, a * 1e-5);
+    EXPECT_NE(info.find("shear_rate_source: Couette, moving walls (U_top - U_bottom)/H"), std::string::npos) << info;
+    EXPECT_NE(info.find("a_source: sphere radius of membrane cells"), std::string::npos) << info;
+
+    // Negative controls. One wall still (U_top = 0.08, U_bottom = 0): gamma = 5e3 1/s, Ca = 0.025,
+    // which the larger wall speed over the half height (2U/H = 1e4) would not give.
+    EXPECT_NEAR(printed(info_of({"modules.fluid.walls.bottom_velocity=0 m/s"}), "Ca"), mu * 5e3 * a / gs, 0.025 * 1e-5);
+    // Red blood cells instead of the sphere: the paper's a_RBC = 2.9 um, Ca = 0.0483333.
+    const std::string rbc = info_of(
+        {}, "scene: {name: rbc_shear}\n"
+            "domain: {shape: channel, length: 16 um, height: 16 um, width: 16 um, dx: 0.5 um}\n"
+            "time: {steps: 10}\n"
+            "modules:\n"
+            "  fluid: {type: fluid_lbm, walls: {top_velocity: 0.08 m/s, bottom_velocity: -0.08 m/s}}\n"
+            "  cells: {type: membrane_sl, cells: {centres: [8, 0, 8]}, shear_modulus: 720 uN/m}\n"
+            "output: {snapshots: 0, series: 0, checkpoints: 0}\n");
+    EXPECT_NEAR(printed(rbc, "Ca"), mu * gamma * 2.9e-6 / gs, 0.0483333 * 1e-5) << rbc;
+    EXPECT_NE(rbc.find("a_source: paper (a_RBC = 2.9 um)"), std::string::npos) << rbc;
+    // A larger sphere, radius 4 um: Ca = 0.0666667 (a is the deck's radius, not a constant).
+    EXPECT_NEAR(printed(info_of({"modules.cells.mesh.radius=4 um"}), "Ca"), mu * gamma * 4e-6 / gs, 0.0666667 * 1e-5);
 }
