@@ -204,6 +204,11 @@ add_test(NAME scene_xdmf_particles_cells
                  ${CMAKE_CURRENT_BINARY_DIR}/out/scene_particles fields,particles,cells 5,0,0)
 set_tests_properties(scene_xdmf_particles_cells PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
 
+# The scene XDMF of OutputWriter on two ranks (the module grids are rank 0's; every rank ends a time).
+if(TARGET test_output_scene)
+  hemoscale_add_test(test_output_scene SOURCES unit/core/test_output_scene.cpp LABELS unit RANKS 2 THREADS 1 TIMEOUT 60)
+endif()
+
 # `hemoscale bench cells` runs (smallest: the 20 um tube with 162-vertex cells, 2 steps, 1 repeat),
 # exits 0 and prints its per-phase table; a bad scene and a bad vertex count are refused, exit
 # non-zero, with the known scenes or the bound.
