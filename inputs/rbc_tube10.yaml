@@ -2,8 +2,8 @@
 # plasma by the paper's link bounce-back (issue 14; docs/fluid-membrane.md, "A cell in a 10 um
 # tube"). The disc starts across the flow (cells.axis: x) on the tube's axis and folds into a
 # parachute; it travels faster than the mean flow. Wall shear rate 1000 1/s (the paper's), so
-# Ca = mu gamma_w a_RBC / G_s = 1.2e-3 x 1000 x 3.9e-6 / 6.3e-6 = 0.74 (a_RBC: the Evans-Fung
-# radius 3.91 um).
+# Ca = mu gamma_w a_RBC / G_s = 1.2e-3 x 1000 x 2.9e-6 / 6.3e-6 = 0.55 (the paper's a_RBC = 2.9 um,
+# its effective hydrodynamic radius; `hemoscale info` prints it).
 # Time step: the Reynolds number relaxed to 0.5 (the tube scenes' choice, docs/fluid.md) raises the
 # simulated density to 24000 kg/m^3; the cell's density is raised with it so that the vertex mass
 # keeps its ratio to the fluid's (the paper's M is a fictitious inertia: docs/fluid-membrane.md,

@@ -8,7 +8,7 @@
  *  1. the centre of the disc moves ahead of its rim (the cup of a parachute opens backwards);
  *  2. the cell is faster than the mean flow, slower than the centreline (2 U_mean in Poiseuille);
  *  3. area and volume within 2 % and 1 % (the constraints hold while the cell folds).
- *  Control for 1: the same cell 20 times stiffer (shear and bending; Ca = 0.037 instead of 0.74)
+ *  Control for 1: the same cell 20 times stiffer (shear and bending; Ca = 0.028 instead of 0.55)
  *  folds about half as far (measured 0.98 against 1.87 um): the fold is set by the viscous
  *  stresses against the membrane's elasticity (in this tight tube even the stiff cell bends
  *  under the pressure drop across it, so the control is a ratio, not a flat disc).
