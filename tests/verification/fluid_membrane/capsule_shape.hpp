@@ -119,3 +119,44 @@ inline std::array<double, 3> angular_velocity(const SurfaceMesh& m, int c)
 }
 
 } // namespace hemoscale::test
+
+namespace hemoscale::test {
+
+/// Mesh-scale roughness of cell `c` (lattice units): the rms over its vertices of the radial part
+/// of (x_v - mean of its neighbours), less its mean. A smooth shape gives a near-constant value
+/// (edge^2 / 2R on a sphere); buckling at the mesh scale makes it grow.
+inline double mesh_roughness(const SurfaceMesh& m, int c)
+{
+    const long v0 = m.vert_off[c], v1 = m.vert_off[c + 1];
+    std::vector<std::vector<long>> nb(v1 - v0);
+    for (long t = m.tri_off[c]; t < m.tri_off[c + 1]; ++t)
+        for (int k = 0; k < 3; ++k) {
+            const long a = m.tri(t, k), b = m.tri(t, (k + 1) % 3);
+            nb[a - v0].push_back(b);
+            nb[b - v0].push_back(a);
+        }
+    double g[3] = {0, 0, 0};
+    for (long v = v0; v < v1; ++v)
+        for (int k = 0; k < 3; ++k) g[k] += m.x(v, k) / double(v1 - v0);
+    std::vector<double> h(v1 - v0);
+    double mean = 0.0;
+    for (long v = v0; v < v1; ++v) {
+        double cm[3] = {0, 0, 0}, r[3], rn = 0.0;
+        for (long u : nb[v - v0])
+            for (int k = 0; k < 3; ++k) cm[k] += m.x(u, k) / double(nb[v - v0].size());
+        for (int k = 0; k < 3; ++k) {
+            r[k] = m.x(v, k) - g[k];
+            rn += r[k] * r[k];
+        }
+        rn = std::sqrt(rn);
+        double d = 0.0;
+        for (int k = 0; k < 3; ++k) d += (m.x(v, k) - cm[k]) * r[k] / rn;
+        h[v - v0] = d;
+        mean += d / double(v1 - v0);
+    }
+    double rms = 0.0;
+    for (double d : h) rms += (d - mean) * (d - mean) / double(h.size());
+    return std::sqrt(rms);
+}
+
+} // namespace hemoscale::test

@@ -26,6 +26,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 using namespace hemoscale;
@@ -92,7 +93,7 @@ double mesh_area(const SurfaceMesh& m)
 /// A capsule of capillary number Ca = mu gamma R / G_s in a cubic box of `box` spacings (channel:
 /// walls at y = +-box/2), `steps` steps, with `membrane_extra` deck lines for the membrane.
 CapsuleResult run_capsule(int box, double Ca, const std::string& membrane_extra, long steps,
-                          const std::string& method = "ald")
+                          const std::string& method = "ald", bool print_series = false, int vertices = 642)
 {
     const double L = box * kDx * 1e6;               // um
     const double Gs = kMu * kGamma * kRadius * kDx / Ca;  // N/m
@@ -108,14 +109,14 @@ modules:
     walls: {top_velocity: %.10g m/s, bottom_velocity: %.10g m/s}
   cells:
     type: membrane_sl
-    mesh: {shape: sphere, radius: %g um, vertices: 642}
+    mesh: {shape: sphere, radius: %g um, vertices: %d}
     cells: {centres: [%g, 0, %g]}
     shear_modulus: %.10g uN/m
 %s
   coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: %s}
 output: {snapshots: 0, series: 0, checkpoints: 0}
 )",
-                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str(), method.c_str());
+                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, vertices, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str(), method.c_str());
     test_support::SceneRun r(deck, "hemoscale_capsule_shear");
     const double dt = r.sim->units().dt();
     start_in_shear(r, U * dt / kDx);
@@ -126,6 +127,14 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     int samples = 0;
     for (long s = 0; s < steps; s += chunk) {
         r.sim->advance(chunk);
+        if (print_series && (s + chunk) % (steps / 20) == 0) {
+            const test::Taylor tay = test::taylor_deformation(m->mesh(), 0);
+            std::printf("[ series ] gamma t %.3f  D %.5f  angle %.2f deg  Omega/gamma %.4f  area %+.3f %%  volume %+.2e  "
+                        "roughness %.4f dx\n",
+                        (s + chunk) * kGamma * dt, tay.D, tay.angle * 180.0 / M_PI,
+                        test::angular_velocity(m->mesh(), 0)[2] / (kGamma * dt), 100 * (mesh_area(m->mesh()) / A0 - 1.0),
+                        test::volume_moments(m->mesh(), 0).volume / V0 - 1.0, test::mesh_roughness(m->mesh(), 0));
+        }
         if (s + chunk <= start_avg) continue;
         const test::Taylor tay = test::taylor_deformation(m->mesh(), 0);
         out.D += tay.D;
@@ -261,4 +270,29 @@ TEST(CapsuleShear, ModerateDeformationMatchesDoddiBagchiAndTheImmersedBoundary)
     // tension, ALD's mesh-scale buckling gains area (measured +1.41 %, D = 0.0885): the area
     // check above can fail.
     EXPECT_GT(flat.area_change, 0.01);
+}
+
+namespace {
+double env_or(const char* k, double d)
+{
+    const char* s = std::getenv(k);
+    return s ? std::atof(s) : d;
+}
+} // namespace
+
+// Opt-in scan behind the D(G) tables of docs/fluid-membrane.md ("Soft membranes under ALD"), not a
+// test (no assertion; minutes per point):
+//   CA=0.0375 BOX=48 STEPS=3000 METHOD=ibm KC=1e-17 NV=642 tests/test_capsule_shear \
+//     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_Scan'
+TEST(CapsuleShear, DISABLED_Scan)
+{
+    const double Ca = env_or("CA", 0.0375);
+    const int box = int(env_or("BOX", 48));
+    const long steps = long(env_or("STEPS", 3000));
+    const char* method = std::getenv("METHOD");
+    char extra[256];
+    std::snprintf(extra, sizeof extra, "    bending_modulus: %g J\n", env_or("KC", 2.4e-19));
+    const CapsuleResult c = run_capsule(box, Ca, kKd + extra, steps, method ? method : "ald", true, int(env_or("NV", 642)));
+    std::printf("[ measured ] Ca %g (G %g), box %d, %s: D %.4f (mean of the last third), angle %.2f deg, area %+.3f %%\n", Ca,
+                Ca / 3, box, method ? method : "ald", c.D, c.angle, 100 * c.area_change);
 }
