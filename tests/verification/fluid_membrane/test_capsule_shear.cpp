@@ -282,7 +282,7 @@ double env_or(const char* k, double d)
 
 // Opt-in scan behind the D(G) tables of docs/fluid-membrane.md ("Soft membranes under ALD"), not a
 // test (no assertion; minutes per point):
-//   CA=0.0375 BOX=48 STEPS=3000 METHOD=ibm KC=1e-17 NV=642 tests/test_capsule_shear \
+//   CA=0.0375 BOX=48 STEPS=3000 METHOD=ibm KC=1e-17 NV=642 tests/test_capsule_shear (one line)
 //     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_Scan'
 TEST(CapsuleShear, DISABLED_Scan)
 {
