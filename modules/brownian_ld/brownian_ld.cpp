@@ -5,6 +5,7 @@
 
 #include "core/checkpoint.hpp"
 #include "core/error.hpp"
+#include "core/geometry.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
 #include "core/registry.hpp"
@@ -95,6 +96,17 @@ ParameterSchema BrownianLD::schema()
         .max(1.0, true, "a fraction of the vessel");
     s.real_list("placement.point", 3, "Position (um, domain coordinates: tube axis at y = z = 0) for region: point.");
     s.string("placement.file", "CSV of x, y, z in um (one particle a line; a non-numeric first line is a header).");
+    s.string("placement.avoid", "Membrane instance (membrane_sl) whose cells the uniform seeding keeps out of: a draw "
+                                "inside a cell or nearer its surface than d_p/2 + placement.cell_gap is drawn again "
+                                "(the paper's Setup: particles and RBCs mixed, particles only among the cells).");
+    s.quantity("placement.cell_gap", dim::length, "um",
+               "With placement.avoid: clearance between a seeded particle's surface and a cell's membrane.")
+        .default_value("0.25 um")
+        .min(0.0, true, "a gap cannot be negative");
+    s.integer("placement.attempts", "With placement.avoid: draws per particle before the seeding is refused.")
+        .default_value("1000")
+        .min(1, true, "at least one draw")
+        .max(1000000, true, "too many");
     s.real_list("external_force", 3, "Constant external force on every particle, pN (part of C_p).")
         .default_value("[0, 0, 0]");
     s.quantity("trap.stiffness", dim::tension, "N/m",
@@ -146,6 +158,10 @@ BrownianLD::BrownianLD(const std::string& name, const Parameters& p, const Domai
                    log::fmt("particles seeded out to ", frac, " of the vessel would overlap the wall (d_p/2 = ", a,
                             " m, wall at ", half, " m); use at most ", (half - a) / half));
     }
+    if (p.given("placement.avoid") && region != "uniform")
+        p.fail("placement.avoid", "placement.avoid keeps uniformly seeded particles out of cells; it needs "
+                                  "placement.region: uniform (region '" + region + "' places them itself)");
+    if (p.given("placement.avoid")) avoid_ = p.string("placement.avoid");
     if (region == "file") {
         std::ifstream in(p.string("placement.file"));
         if (!in) p.fail("placement.file", "cannot open '" + p.string("placement.file") + "'");
@@ -203,6 +219,12 @@ void BrownianLD::resolve_correction()
     resolved_ = true;
 }
 
+std::vector<FieldDecl> BrownianLD::needs() const
+{
+    if (avoid_.empty()) return {};
+    return {{avoid_ + ".mesh", "cells the uniform seeding keeps out of (placement.avoid)"}};
+}
+
 std::vector<FieldDecl> BrownianLD::provides() const
 {
     return {{name() + ".points", "Langevin particles (PointSet, lattice units): positions, conservative forces, fluid velocity at them"}};
@@ -239,6 +261,19 @@ void BrownianLD::setup(Context& ctx)
 
 void BrownianLD::connect(Context& ctx)
 {
+    // Seeding among cells: the membrane's mesh is published in its set-up, which may come after
+    // ours (set-up runs by name), so the particles are placed again here, keeping out of the cells.
+    // Draw 0 of each particle is the draw of the plain seeding, so a particle far from every cell
+    // keeps its position. A restart overwrites the positions afterwards.
+    if (!avoid_.empty()) {
+        avoid_mesh_ = ctx.fields().get<SurfaceMesh*>(avoid_ + ".mesh");
+        if (avoid_mesh_->distributed)
+            params_.fail("placement.avoid", "the cells of '" + avoid_ + "' are distributed over ranks; seeding among "
+                                            "them needs every cell on every rank (not supported yet)");
+        seed();
+        compute_forces();
+        avoid_mesh_ = nullptr;
+    }
     // Contact forces on these particles (core/entity_forces.hpp), in name order.
     for (const auto& n : ctx.fields().matching("particle_force")) {
         const EntityForces* e = ctx.fields().get<EntityForces*>(n);
@@ -294,7 +329,9 @@ void BrownianLD::seed()
             x(i, 2) = p2;
         });
     } else {
-        // Uniform in the region, one Philox draw per particle keyed by its id (step 0, purpose Seed).
+        // Uniform in the region, one Philox draw per particle keyed by its id (step 0, purpose Seed);
+        // with placement.avoid, draw a = 1, 2, ... (keyed by a in the step slot) until one is out of
+        // every cell by d_p/2 + cell_gap: each particle its own keys, so the same on any thread or rank.
         const std::uint64_t seed = seed_;
         const int shape = int(domain_.shape());
         const double frac = params_.real("placement.radius_fraction");
@@ -302,22 +339,94 @@ void BrownianLD::seed()
                                                       : 0.5 * frac * domain_.channel_height() / dx;
         const double yc = -o[1] / dx, zc = -o[2] / dx;
         const double lx = double(nn[0]), ly = double(nn[1]), lz = double(nn[2]);
+        // Cells to keep out of: a bounding sphere per cell (centroid, largest vertex distance) for
+        // the quick rejection, then the winding number (core/geometry.hpp) and the nearest triangle.
+        const SurfaceMesh* m = avoid_mesh_;
+        const long nc = m ? m->ncells : 0;
+        Kokkos::View<double* [4]> sph("brownian_ld::seed_cells", nc);
+        Kokkos::View<int*> toff("brownian_ld::seed_tri_off", nc + 1);
+        const Vec3View mx = m ? m->x : Vec3View();
+        const TriView mt = m ? m->tri : TriView();
+        for (long c = 0; c < nc; ++c) {
+            double cen[3] = {0, 0, 0}, r2 = 0;
+            const int v0 = m->vert_off[c], v1 = m->vert_off[c + 1];
+            for (int v = v0; v < v1; ++v)
+                for (int d = 0; d < 3; ++d) cen[d] += mx(v, d) / double(v1 - v0);
+            for (int v = v0; v < v1; ++v) {
+                double q = 0;
+                for (int d = 0; d < 3; ++d) q += (mx(v, d) - cen[d]) * (mx(v, d) - cen[d]);
+                r2 = std::max(r2, q);
+            }
+            for (int d = 0; d < 3; ++d) sph(c, d) = cen[d];
+            sph(c, 3) = std::sqrt(r2);
+            toff(c) = m->tri_off[c];
+        }
+        if (m) toff(nc) = m->tri_off[nc];
+        const double clear = (0.5 * dp_ + (m ? params_.real("placement.cell_gap") : 0.0)) / dx;
+        const int attempts = m ? int(params_.integer("placement.attempts")) : 1;
+        const bool perx = domain_.periodic()[0];
+        Kokkos::View<int*> used("brownian_ld::seed_attempts", N);
         Kokkos::parallel_for("brownian_ld::seed_uniform", Kokkos::RangePolicy<>(0, N), KOKKOS_LAMBDA(const long i) {
-            double r[4];
-            uniforms4(seed, std::uint64_t(i), 0, 0, Purpose::Seed, r);
-            x(i, 0) = r[0] * lx;
-            if (shape == int(Shape::Tube)) {
-                const double rho = rmax * std::sqrt(r[1]), th = two_pi * r[2];
-                x(i, 1) = yc + rho * std::cos(th);
-                x(i, 2) = zc + rho * std::sin(th);
-            } else if (shape == int(Shape::Channel)) {
-                x(i, 1) = yc + rmax * (2.0 * r[1] - 1.0);
-                x(i, 2) = r[2] * lz;
-            } else {
-                x(i, 1) = r[1] * ly;
-                x(i, 2) = r[2] * lz;
+            used(i) = -1;
+            for (int a = 0; a < attempts; ++a) {
+                double r[4];
+                uniforms4(seed, std::uint64_t(i), std::uint64_t(a), 0, Purpose::Seed, r);
+                double p[3];
+                p[0] = r[0] * lx;
+                if (shape == int(Shape::Tube)) {
+                    const double rho = rmax * std::sqrt(r[1]), th = two_pi * r[2];
+                    p[1] = yc + rho * std::cos(th);
+                    p[2] = zc + rho * std::sin(th);
+                } else if (shape == int(Shape::Channel)) {
+                    p[1] = yc + rmax * (2.0 * r[1] - 1.0);
+                    p[2] = r[2] * lz;
+                } else {
+                    p[1] = r[1] * ly;
+                    p[2] = r[2] * lz;
+                }
+                bool ok = true;
+                for (long c = 0; c < nc && ok; ++c) {
+                    double d[3] = {sph(c, 0) - p[0], sph(c, 1) - p[1], sph(c, 2) - p[2]};
+                    if (perx) d[0] -= lx * std::nearbyint(d[0] / lx);
+                    const double reach = sph(c, 3) + clear;
+                    if (geometry::dot(d, d) > reach * reach) continue;
+                    const double shift = sph(c, 0) - d[0]; // p's periodic image nearest the cell
+                    double omega = 0.0, dmin = 1e300;
+                    for (int t = toff(c); t < toff(c + 1); ++t) {
+                        double A[3], B[3], C[3];
+                        for (int k = 0; k < 3; ++k) {
+                            const double pk = k == 0 ? shift : p[k];
+                            A[k] = mx(mt(t, 0), k) - pk;
+                            B[k] = mx(mt(t, 1), k) - pk;
+                            C[k] = mx(mt(t, 2), k) - pk;
+                        }
+                        omega += geometry::solid_angle(A, B, C);
+                        dmin = std::fmin(dmin, geometry::origin_triangle_distance(A, B, C));
+                    }
+                    ok = omega < two_pi && dmin >= clear; // winding number omega/4pi < 1/2, clear of the membrane
+                }
+                if (ok) {
+                    for (int k = 0; k < 3; ++k) x(i, k) = p[k];
+                    used(i) = a;
+                    return;
+                }
             }
         });
+        Kokkos::fence();
+        long failed = 0;
+        seed_redraws_ = seed_moved_ = 0;
+        for (long i = 0; i < N; ++i) {
+            if (used(i) < 0) ++failed;
+            else seed_redraws_ += used(i);
+            if (used(i) > 0) ++seed_moved_;
+        }
+        if (failed > 0)
+            params_.fail("placement.avoid",
+                         log::fmt(failed, " of ", N, " particles found no place out of the cells of '", avoid_, "' in ",
+                                  attempts, " draws each (placement.attempts): the seeding region 2r/d_v <= ", frac,
+                                  " is nearly filled by cells at this clearance (d_p/2 + cell_gap = ", clear * dx,
+                                  " m); raise placement.radius_fraction, lower placement.cell_gap, or raise "
+                                  "placement.attempts"));
     }
     Kokkos::fence();
     // Checks of placed particles (file and point may put them anywhere); the same on every rank.
@@ -609,6 +718,10 @@ void BrownianLD::report(Report& r) const
     r.text(m, "hydrodynamic_correction", c.description);
     r.text(m, "integrator", integrator_ == Integrator::Inertial ? "inertial" : "overdamped");
     r.text(m, "wall", "reflection at d_p/2 from the wall (a backstop; contact_morse keeps particles off the wall)");
+    if (!avoid_.empty())
+        r.text(m, "seeding", log::fmt("uniform out of the cells of '", avoid_, "' by d_p/2 + ",
+                                      params_.real("placement.cell_gap"), " m: ", seed_moved_,
+                                      " particles drawn again (", seed_redraws_, " draws fell in or near a cell)"));
 }
 
 void BrownianLD::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)

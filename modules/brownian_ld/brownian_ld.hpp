@@ -48,6 +48,7 @@ public:
     BrownianLD(const std::string& name, const Parameters& p, const Domain& domain, const Physics& physics);
 
     std::string type() const override { return "brownian_ld"; }
+    std::vector<FieldDecl> needs() const override;
     std::vector<FieldDecl> provides() const override;
     std::vector<Phase> phases() const override { return {Phase::Forces, Phase::Integrate}; }
     std::vector<Access> access() const override;
@@ -142,6 +143,9 @@ private:
     Vec3View dmv_;                          ///< m_p (v_new - v_old) of the last step (inertial)
     Kokkos::View<std::int64_t* [3]> img_;   ///< periodic images crossed (unwrapped = x + img * n)
     Vec3View x0_;                           ///< unwrapped initial positions, m from the origin
+    std::string avoid_;                     ///< placement.avoid: membrane instance kept out of ("" none)
+    const SurfaceMesh* avoid_mesh_ = nullptr; ///< its mesh, during the seeding in connect()
+    long seed_redraws_ = 0, seed_moved_ = 0; ///< draws rejected in or near a cell, particles redrawn (report)
     std::vector<double> x0_file_;           ///< positions read from placement.file (m), until seeding
     SlabDecomposition dec_;
     long n_global_ = 0, migrations_ = 0;

@@ -2,6 +2,7 @@
 #include "surface.hpp"
 
 #include "core/error.hpp"
+#include "core/geometry.hpp"
 #include "core/log.hpp"
 
 #include <algorithm>
@@ -218,11 +219,7 @@ double Surface::winding_number(const double p[3], int c) const
             B[k] = A[k] + q_.x(q_.tri(t, 1), k) - q_.x(q_.tri(t, 0), k);
             C[k] = A[k] + q_.x(q_.tri(t, 2), k) - q_.x(q_.tri(t, 0), k);
         }
-        const double la = std::sqrt(dot3(A, A)), lb = std::sqrt(dot3(B, B)), lc = std::sqrt(dot3(C, C));
-        const double bc[3] = {B[1] * C[2] - B[2] * C[1], B[2] * C[0] - B[0] * C[2], B[0] * C[1] - B[1] * C[0]};
-        const double num = dot3(A, bc);
-        const double den = la * lb * lc + dot3(A, B) * lc + dot3(A, C) * lb + dot3(B, C) * la;
-        w += 2.0 * std::atan2(num, den);
+        w += geometry::solid_angle(A, B, C);
     }
     return w / (4.0 * 3.14159265358979323846);
 }

@@ -1,7 +1,9 @@
 // hemoscale — modules/membrane_sl/packing.cpp
 #include "packing.hpp"
+#include "mesh_vec.hpp"
 
 #include "core/error.hpp"
+#include "core/geometry.hpp"
 #include "core/h5_support.hpp"
 #include "core/log.hpp"
 #include "core/philox.hpp"
@@ -17,15 +19,7 @@ using namespace hemoscale::h5support;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
-Vec3 sub(const Vec3& a, const Vec3& b) { return {a[0] - b[0], a[1] - b[1], a[2] - b[2]}; }
-double dot(const Vec3& a, const Vec3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-Vec3 cross(const Vec3& a, const Vec3& b)
-{
-    return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
-}
-double norm(const Vec3& a) { return std::sqrt(dot(a, a)); }
+using namespace mesh_vec;
 
 struct Box {
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -133,46 +127,15 @@ double winding_number(const TriMesh& m, const Vec3& p)
     double omega = 0.0;
     for (const auto& t : m.t) {
         const Vec3 a = sub(m.x[t[0]], p), b = sub(m.x[t[1]], p), c = sub(m.x[t[2]], p);
-        const double la = norm(a), lb = norm(b), lc = norm(c);
-        const double num = dot(a, cross(b, c));
-        const double den = la * lb * lc + dot(a, b) * lc + dot(a, c) * lb + dot(b, c) * la;
-        omega += 2.0 * std::atan2(num, den);
+        omega += geometry::solid_angle(a.data(), b.data(), c.data());
     }
     return omega / (4.0 * kPi);
 }
 
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c)
 {
-    // Closest point by the Voronoi regions of the triangle (Ericson, Real-Time Collision Detection 5.1.5).
-    const Vec3 ab = sub(b, a), ac = sub(c, a), ap = sub(p, a);
-    const double d1 = dot(ab, ap), d2 = dot(ac, ap);
-    if (d1 <= 0 && d2 <= 0) return norm(ap);
-    const Vec3 bp = sub(p, b);
-    const double d3 = dot(ab, bp), d4 = dot(ac, bp);
-    if (d3 >= 0 && d4 <= d3) return norm(bp);
-    const double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-        const double v = d1 / (d1 - d3);
-        return norm(sub(ap, {v * ab[0], v * ab[1], v * ab[2]}));
-    }
-    const Vec3 cp = sub(p, c);
-    const double d5 = dot(ab, cp), d6 = dot(ac, cp);
-    if (d6 >= 0 && d5 <= d6) return norm(cp);
-    const double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-        const double w = d2 / (d2 - d6);
-        return norm(sub(ap, {w * ac[0], w * ac[1], w * ac[2]}));
-    }
-    const double va = d3 * d6 - d5 * d4;
-    if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-        const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-        const Vec3 bc = sub(c, b);
-        return norm(sub(bp, {w * bc[0], w * bc[1], w * bc[2]}));
-    }
-    const double den = 1.0 / (va + vb + vc);
-    const double v = vb * den, w = vc * den;
-    const Vec3 q{a[0] + ab[0] * v + ac[0] * w, a[1] + ab[1] * v + ac[1] * w, a[2] + ab[2] * v + ac[2] * w};
-    return norm(sub(p, q));
+    const Vec3 A = sub(a, p), B = sub(b, p), C = sub(c, p);
+    return geometry::origin_triangle_distance(A.data(), B.data(), C.data());
 }
 
 PackingReport packing_report(const std::vector<TriMesh>& meshes, const TubeGeometry& tube, double near)
