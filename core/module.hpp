@@ -124,6 +124,10 @@ public:
     virtual double memory_bytes() const { return 0.0; }
     /// Work units done per step (fluid: node updates), for MLUPS in the progress line.
     virtual double work_per_step() const { return 0.0; }
+    /// Rough wall time (s) of this module's share of one step on 2 threads of the reference machine
+    /// (per-vertex costs of `hemoscale bench cells`, docs/performance.md), for `info`'s estimate;
+    /// 0: the module is counted by work_per_step() at the nominal fluid rate.
+    virtual double nominal_step_seconds() const { return 0.0; }
     /// A hash of the module's full state (bit patterns), for bitwise reproducibility checks across
     /// thread counts, ranks and restarts. 0 = the module has no state worth hashing.
     virtual std::uint64_t state_hash() { return 0; }

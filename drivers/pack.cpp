@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/units.hpp"
 #include "coupling/run/simulation.hpp"
 
 #include <algorithm>
@@ -27,21 +28,46 @@ std::vector<std::string> random_membranes(const Deck& deck)
 void make_pack_deck(Deck& deck, const std::string& membrane, const std::string& out_dir)
 {
     const std::string mp = "modules." + membrane;
-    bool contact = false;
+    std::string contact;
     for (const auto& m : deck.keys("modules")) {
         const std::string path = "modules." + m, type = deck.scalar(path + ".type");
         if (m == membrane) continue;
-        if (type == "contact_morse" && deck.scalar(path + ".membrane") == membrane) {
+        if (type == "contact_morse" && deck.scalar(path + ".membrane") == membrane && contact.empty()) {
             deck.erase(path + ".particles"); // cell-cell and cell-wall pairs only
-            contact = true;
+            contact = path;
             continue;
         }
         deck.erase(path); // the fluid, couplers, particles, analyses, other membranes
     }
     // Without a contact module in the study the pack stage still needs one (the default pairs).
-    if (!contact) {
-        deck.set("modules.pack_contact.type=contact_morse");
-        deck.set("modules.pack_contact.membrane=" + membrane);
+    if (contact.empty()) {
+        contact = "modules.pack_contact";
+        deck.set(contact + ".type=contact_morse");
+        deck.set(contact + ".membrane=" + membrane);
+    }
+    // The wall margin: vertices nearer the wall than a lattice spacing would cut links from the
+    // last fluid nodes into the wall, which the link search leaves to the wall treatment
+    // (coupling.wall_links_skipped). The pack stage's cell-wall range is raised to cells.wall_gap
+    // (default 1.5 dx: a link from a fluid node into the wall lies within sqrt(2) dx of it); the run
+    // itself keeps the deck's contact.
+    {
+        const auto parse = [&](const std::string& key, const std::string& text) {
+            try {
+                return parse_quantity(text, dim::length, "um");
+            } catch (const std::exception& e) {
+                throw Error("pack: " + key + " '" + text + "': " + e.what());
+            }
+        };
+        const std::string dxt = deck.scalar("domain.dx");
+        const std::string gt = deck.scalar("modules." + membrane + ".cells.wall_gap");
+        const double gap = !gt.empty() ? parse(membrane + ".cells.wall_gap", gt)
+                                       : (!dxt.empty() ? 1.5 * parse("domain.dx", dxt) : 0.0);
+        const std::string rt = deck.scalar(contact + ".cell_wall.r0");
+        const double r0 = !rt.empty() ? parse("cell_wall.r0", rt) : 0.0;
+        if (gap > r0) {
+            deck.erase(contact + ".cell_wall.r0");
+            deck.set(contact + ".cell_wall.r0=" + format_quantity(gap, "um"));
+        }
     }
     // The vertex drag stands in for the fluid: cells.packing_drag, on the default vertex mass (a
     // study's cell_density raised for a relaxed Reynolds number would only slow the packing).

@@ -59,6 +59,9 @@ public:
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     std::uint64_t state_hash() override;
+    /// Link search, inside flags, gather and correction: ~1.6 us per vertex and step on 2 threads
+    /// (the 20-cell tube of docs/scenes.md).
+    double nominal_step_seconds() const override { return mesh_ ? 1.6e-6 * double(mesh_->nv) : 0.0; }
 
     Method method() const { return method_; }
     const LinkSet& links() const { return links_; }

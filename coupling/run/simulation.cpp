@@ -555,16 +555,19 @@ std::string Simulation::info(bool json) const
 {
     const Report r = report();
     const auto n = domain_.nodes();
-    double mem = 0.0, work = 0.0;
+    double mem = 0.0, work = 0.0, per_step = 0.0;
     for (const auto& m : scheduler_.modules()) {
         mem += m->memory_bytes();
-        work += m->work_per_step();
+        const double s = m->nominal_step_seconds();
+        if (s > 0) per_step += s;
+        else work += m->work_per_step();
     }
     int ranks = 1;
     MPI_Comm_size(comm_, &ranks);
-    // Wall-time estimate from a nominal fluid throughput; `hemoscale bench fluid` measures it here.
+    // Wall-time estimate from a nominal fluid throughput (`hemoscale bench fluid` measures it here)
+    // and the modules' own per-step costs on 2 threads (cells: `hemoscale bench cells`).
     const double nominal_mlups = 40.0 * std::min(Environment::threads(), 2);
-    const double est = work > 0 ? total_steps_ * work / (nominal_mlups * 1e6) : 0.0;
+    const double est = total_steps_ * (work / (nominal_mlups * 1e6) + per_step * 2.0 / std::min(Environment::threads(), 2));
     std::ostringstream o;
     o.precision(6);
     if (json) {
@@ -608,8 +611,11 @@ std::string Simulation::info(bool json) const
     std::snprintf(line, sizeof line, "memory: %.1f MiB\n", mem / (1 << 20));
     o << line;
     std::snprintf(line, sizeof line,
-                  "estimated wall time: %s for %ld steps (at a nominal %.0f MLUPS; measure with `hemoscale bench fluid`)\n",
-                  fmt_time(est).c_str(), total_steps_, nominal_mlups);
+                  "estimated wall time: %s for %ld steps (fluid at a nominal %.0f MLUPS%s; measure with `hemoscale "
+                  "bench fluid`%s)\n",
+                  fmt_time(est).c_str(), total_steps_, nominal_mlups,
+                  per_step > 0 ? log::fmt(", cells at ", per_step * 1e3, " ms per step on 2 threads").c_str() : "",
+                  per_step > 0 ? " and `hemoscale bench cells`" : "");
     o << line;
     o << "Kokkos " << Environment::kokkos_version() << ", backend " << Environment::backend() << ", "
       << Environment::threads() << " threads; MPI ranks: " << ranks << "\n";

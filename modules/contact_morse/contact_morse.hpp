@@ -57,6 +57,9 @@ public:
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     double work_per_step() const override { return 0.0; }
+    /// ~1.06 us per membrane vertex and step on 2 threads (the 20-cell tube of docs/scenes.md); the
+    /// particles' share is small beside it.
+    double nominal_step_seconds() const override { return sm_ ? 1.06e-6 * double(sm_->nv) : 0.0; }
 
     // For tests and benchmarks.
     /// Evaluate all active pairs at the current positions (also what Forces runs).

@@ -128,6 +128,11 @@ ParameterSchema MembraneSL::schema()
                                                       "shrunken cells' bounding spheres and from the wall.")
         .default_value("0.3 um")
         .min(0.0, true, "cannot be negative");
+    s.quantity("cells.wall_gap", dim::length, "um",
+               "cells.placement: random: the pack stage keeps the cells' vertices this far from the wall (its "
+               "cell-wall contact range r0 raised to this), so that no lattice link from the fluid into the wall "
+               "crosses a membrane when the coupled run starts (such a link lies within sqrt(2) dx of the wall). Default: 1.5 domain.dx.")
+        .min(0.0, false, "a gap must be positive");
     s.integer("cells.insert_attempts", "cells.placement: random: trial positions per cell before the insertion "
                                        "gives up (with the bound and the fixes).")
         .default_value("100000")
