@@ -121,6 +121,10 @@ struct LatticeFields {
     /// TRT Lambda = (1/w+ - 1/2)(1/w- - 1/2) of the collision (BGK: (tau - 1/2)^2): with the
     /// viscosity it fixes the steady Stokes response, e.g. a point force's self-mobility.
     double lambda = 0.0;
+    /// The uniform body force density driving the flow (lattice force density, dx^3 = 1): the
+    /// pressure gradient G of drive.wall_shear_rate / drive.pressure_gradient, for the apparent
+    /// viscosity of an analysis.
+    std::array<double, 3> body_force{0.0, 0.0, 0.0};
     long step = -1;   ///< step the fields belong to (-1: not yet computed)
 };
 

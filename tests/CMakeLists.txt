@@ -125,3 +125,7 @@ hemoscale_add_test(test_stability_cells SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stab
                    ARGS --gtest_filter=StabilityCells.TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)
+
+# The tube statistics (issue 16, docs/analysis.md): geometry on synthetic meshes (ms), two 3000-step
+# plasma-only Poiseuille runs (~10 s) and a 200-step run with four cells in the 20 um tube (~25 s).
+set_tests_properties(test_tube_stats PROPERTIES TIMEOUT 240)

@@ -9,6 +9,9 @@ writes next to the file:
   <stem>_fraction.png       n(r)/N of every radial layer over time (the paper's Fig. evl a)
   <stem>_drr.png            D_rr(r)/D_B over the window (block-average error bars) and the bulk
                             <D_rr>(t)/D_B per time origin
+  <stem>_tube.png           (runs with cells or a fluid: `membrane:` / `fluid:` of the module) the
+                            local hematocrit phi(r) and the local shear rate gamma(r) over the window
+                            (the paper's Fig. ht2 a, b), with the tube statistics in the titles
 --bessel A --wall RE (fractions of R: seeded core radius and reflecting-wall radius) overlays the
 analytic release from the core, c/cbar = 1 + sum A_n J0(j_n r/Re) exp(-j_n^2 D t/Re^2)
 (docs/analysis.md), with J0, J1 from their integral representation (numpy only).
@@ -145,7 +148,49 @@ def main():
     fig.tight_layout()
     fig.savefig(stem + "_drr.png", dpi=120)
     plt.close(fig)
-    print(f"plots: {stem}_concentration.png, {stem}_fraction.png, {stem}_drr.png")
+    tube = plot_tube(a.h5, stem)
+    print(f"plots: {stem}_concentration.png, {stem}_fraction.png, {stem}_drr.png" + (f", {tube}" if tube else ""))
+
+
+def plot_tube(h5, stem):
+    """phi(r) and gamma(r) panels when the file holds the tube statistics (finite values)."""
+    with h5py.File(h5, "r") as f:
+        if "phi_average" not in f and "shear_rate_average" not in f:
+            return None
+        R = float(f.attrs["tube_radius"])
+        rm = f["r_mid"][()] / R
+        phi, phi_e = f["phi_average"][()], f["phi_average_error"][()]
+        gam, gam_e = f["shear_rate_average"][()], f["shear_rate_average_error"][()]
+        at = {k: float(f.attrs[k]) for k in ("phi_tube", "hematocrit_discharge_average", "apparent_viscosity",
+                                             "cfl_thickness_average", "margination_ratio") if k in f.attrs}
+    panels = [(phi, phi_e, "phi(r) (local hematocrit)"), (gam, gam_e, "gamma(r) (1/s)")]
+    panels = [p for p in panels if np.isfinite(p[0]).any()]
+    if not panels:
+        return None
+    fig, axes = plt.subplots(1, len(panels), figsize=(5 * len(panels), 4.2), squeeze=False)
+    for ax, (v, e, lab) in zip(axes[0], panels):
+        ok = np.isfinite(v)
+        ax.errorbar(rm[ok], v[ok], yerr=np.nan_to_num(e[ok]), fmt="o-", capsize=2)
+        ax.set_xlabel("2r/d_v")
+        ax.set_ylabel(lab)
+    t1 = []
+    if np.isfinite(at.get("phi_tube", np.nan)):
+        t1.append(f"phi_tube = {at['phi_tube']:.4f}")
+    if np.isfinite(at.get("cfl_thickness_average", np.nan)):
+        t1.append(f"delta_CFL = {at['cfl_thickness_average'] * 1e6:.3g} um")
+    if np.isfinite(at.get("margination_ratio", np.nan)):
+        t1.append(f"C_n^CFL/<C_n>^core = {at['margination_ratio']:.3g}")
+    axes[0][0].set_title(", ".join(t1), fontsize=8)
+    t2 = []
+    if np.isfinite(at.get("apparent_viscosity", np.nan)):
+        t2.append(f"mu_app/mu = {at['apparent_viscosity']:.4g}")
+    if np.isfinite(at.get("hematocrit_discharge_average", np.nan)):
+        t2.append(f"H_D = {at['hematocrit_discharge_average']:.4f}")
+    axes[0][-1].set_title(", ".join(t2), fontsize=8)
+    fig.tight_layout()
+    fig.savefig(stem + "_tube.png", dpi=120)
+    plt.close(fig)
+    return stem + "_tube.png"
 
 
 if __name__ == "__main__":

@@ -233,6 +233,7 @@ void FluidLBM::setup(Context& ctx)
     fields_.rho = ScalarView("fluid_lbm::rho", nodes);
     fields_.u = Vec3View("fluid_lbm::u", nodes);
     fields_.lambda = (1.0 / collision_.omega_plus - 0.5) * (1.0 / collision_.omega_minus - 0.5);
+    fields_.body_force = body_force_;
     ctx.fields().publish(name() + ".lattice", &fields_, name());
 }
 
@@ -333,6 +334,7 @@ void FluidLBM::run(Phase phase, const StepInfo&)
         // Solid rows hold the zeros of the allocation (no pass writes them): no clearing needed.
         lattice_->macroscopic(body_force_, node_force_, fields_.rho, u_flat, false);
         macro_step_ = lattice_->steps();
+        fields_.step = macro_step_; // current at every node
         ++dense_refreshes_;
         return;
     }

@@ -6,6 +6,7 @@
 
 #include "core/decomposition.hpp"
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
 #include "core/registry.hpp"
@@ -13,6 +14,7 @@
 
 #include <Kokkos_Core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -85,6 +87,26 @@ ParameterSchema RadialAnalysis::schema()
         .min(0.0, false, "a tolerance is positive")
         .max(1.0, true, "a change of more than the whole mean is no plateau");
     s.boolean("plot", "Run tools/plot_radial.py at the end when python3 with matplotlib is present.").default_value("true");
+    // Tube statistics of a run with cells (issue 16; docs/analysis.md, "Tube statistics").
+    s.string("membrane", "Membrane module instance (its `<name>.mesh`, closed outward cells): local hematocrit phi(r), "
+                         "tube and discharge hematocrit, cell-free layer delta_CFL and the margination ratio. "
+                         "Without it: none of these.");
+    s.string("fluid", "Fluid module instance (its `<name>.lattice`): axial velocity u(r), local shear rate, flow rate "
+                      "and apparent viscosity (and, with `membrane`, the discharge hematocrit).");
+    s.integer("phi_lines", "Lines parallel to the axis per bin width along y and z for phi(r) (spacing R/(bins "
+                           "phi_lines)); the inside length of each is exact for the triangulated cells.")
+        .default_value("4")
+        .min(1, true)
+        .max(1000, true, "at least one line per bin width; at most 1000");
+    s.quantity("cfl_slice", dim::length, "um", "Axial slice width of the cell-free-layer edge (the tube is cut into "
+                                               "round(L/cfl_slice) equal slices).")
+        .default_value("1 um")
+        .min(0.0, false, "must be positive");
+    s.integer("cfl_sectors", "Angular sectors of the cell-free-layer edge.").default_value("12").min(1, true)
+        .max(3600, true, "at least one sector, at most 3600");
+    s.quantity("plasma_viscosity", dim::dynamic_viscosity, "cP",
+               "The viscosity the apparent viscosity is relative to. Default: physics.viscosity (the plasma's).")
+        .min(0.0, false, "must be positive");
     return s;
 }
 
@@ -103,6 +125,12 @@ RadialAnalysis::RadialAnalysis(const std::string& name, const Parameters& p, con
     tolerance_ = p.real("equilibrium_tolerance");
     drr_tolerance_ = p.real("equilibrium_drr_tolerance");
     if (p.given("interval_steps")) every_ = p.integer("interval_steps");
+    if (p.given("membrane")) membrane_ = p.string("membrane");
+    if (p.given("fluid")) fluid_ = p.string("fluid");
+    phi_lines_ = int(p.integer("phi_lines"));
+    cfl_sectors_ = int(p.integer("cfl_sectors"));
+    cfl_slices_ = std::max(1, int(std::lround(domain.length() / p.real("cfl_slice"))));
+    if (p.given("plasma_viscosity")) plasma_viscosity_ = p.real("plasma_viscosity");
 }
 
 RadialConfig RadialAnalysis::settings() const
@@ -122,7 +150,24 @@ RadialConfig RadialAnalysis::settings() const
 
 std::vector<FieldDecl> RadialAnalysis::needs() const
 {
-    return {{particles_ + ".points", "particles whose radial statistics are measured"}};
+    std::vector<FieldDecl> n{{particles_ + ".points", "particles whose radial statistics are measured"}};
+    if (!membrane_.empty()) n.push_back({membrane_ + ".mesh", "cells whose hematocrit and cell-free layer are measured"});
+    if (!fluid_.empty()) n.push_back({fluid_ + ".lattice", "fluid velocity for u(r), the shear rate and the flow rate"});
+    return n;
+}
+
+std::vector<FieldDecl> RadialAnalysis::provides() const
+{
+    if (fluid_.empty()) return {};
+    // The fluid refreshes u every step only at listed nodes: every fluid node on the step before a
+    // sample, none otherwise (so the analysis costs the fluid nothing between samples).
+    return {{name() + ".velocity_nodes", "every fluid node on the step before a sample (u(r), flow rate)"}};
+}
+
+std::vector<Phase> RadialAnalysis::phases() const
+{
+    if (fluid_.empty()) return {Phase::Forces};
+    return {Phase::Forces, Phase::Spread};
 }
 
 void RadialAnalysis::time_step_known(double dt)
@@ -143,12 +188,21 @@ void RadialAnalysis::setup(Context& ctx)
 {
     comm_ = ctx.comm();
     MPI_Comm_rank(comm_, &rank_);
+    if (!fluid_.empty()) ctx.fields().publish<NodeList*>(name() + ".velocity_nodes", &velocity_nodes_, name());
 }
 
 std::vector<Access> RadialAnalysis::access() const
 {
     // Samples the positions at the start of a step, which the particles move in Integrate.
-    return {Access::reads_lagged(Phase::Forces, particles_ + ".points:x")};
+    std::vector<Access> a{Access::reads_lagged(Phase::Forces, particles_ + ".points:x")};
+    // The cells move in Integrate and the fluid's fields are refreshed in Fluid: a sample at the
+    // start of step s sees both after s steps.
+    if (!membrane_.empty()) a.push_back(Access::reads_lagged(Phase::Forces, membrane_ + ".mesh:x"));
+    if (!fluid_.empty()) {
+        a.push_back(Access::reads_lagged(Phase::Forces, fluid_ + ".lattice"));
+        a.push_back(Access::writes(Phase::Spread, name() + ".velocity_nodes"));
+    }
+    return a;
 }
 
 void RadialAnalysis::connect(Context& ctx)
@@ -161,6 +215,131 @@ void RadialAnalysis::connect(Context& ctx)
     c.count = pf_->n_global;
     c.diffusivity = diffusivity_;
     acc_ = std::make_unique<RadialAccumulator>(c);
+    if (membrane_.empty() && fluid_.empty()) return;
+
+    TubeConfig t;
+    t.radius = c.radius;
+    t.length = c.length;
+    t.bins = bins_;
+    t.blocks = blocks_;
+    t.lag = lag_;
+    t.average_from = average_from_;
+    t.viscosity = plasma_viscosity_ > 0 ? plasma_viscosity_ : ctx.physics().viscosity;
+    t.mesh = !membrane_.empty();
+    t.fluid = !fluid_.empty();
+    vel_unit_ = ctx.units().to_si(1.0, dim::velocity);
+    if (t.mesh) {
+        mesh_ = ctx.fields().get<SurfaceMesh*>(membrane_ + ".mesh");
+        if (mesh_->distributed)
+            throw Error("module '" + name() + "': the cells of '" + membrane_ +
+                        "' are distributed over the ranks; the tube statistics need every cell on every rank "
+                        "(replicated cells) for now: run the membrane replicated or drop `membrane:` here");
+        if (mesh_->ncells < 1)
+            throw Error("module '" + name() + "': membrane '" + membrane_ + "' has no cells; drop `membrane:` here");
+        lines_ = std::make_unique<HematocritLines>(c.radius, bins_, phi_lines_);
+    }
+    if (t.fluid) {
+        lattice_ = ctx.fields().get<LatticeFields*>(fluid_ + ".lattice");
+        t.pressure_gradient = ctx.units().to_si(lattice_->body_force[0], dim::pressure_gradient);
+        const LatticeLayout& lay = lattice_->layout;
+        const double dr = c.radius / bins_;
+        node_bin_.assign(lay.nodes(), -1);
+        std::vector<long> mine(bins_, 0), fluid;
+        for (long k = 0; k < lay.n[2]; ++k)
+            for (long j = 0; j < lay.n[1]; ++j)
+                for (long i = 0; i < lay.n[0]; ++i) {
+                    const long n = lay.index(i, j, k);
+                    if (lay.solid(n)) continue;
+                    const auto p = domain_.position(lay.x_offset + i, j, k);
+                    const int b = std::min(bins_ - 1, int(std::sqrt(p[1] * p[1] + p[2] * p[2]) / dr));
+                    node_bin_[n] = b;
+                    ++mine[b];
+                    fluid.push_back(n);
+                }
+        std::sort(fluid.begin(), fluid.end());
+        fluid_nodes_ = Kokkos::View<long*>("radial_analysis::fluid_nodes", fluid.size());
+        auto h = Kokkos::create_mirror_view(fluid_nodes_);
+        for (std::size_t q = 0; q < fluid.size(); ++q) h(q) = fluid[q];
+        Kokkos::deep_copy(fluid_nodes_, h);
+        bin_nodes_.assign(bins_, 0);
+        MPI_Allreduce(mine.data(), bin_nodes_.data(), bins_, MPI_LONG, MPI_SUM, comm_); // integers: exact
+        for (int b = 0; b < bins_; ++b)
+            if (bin_nodes_[b] == 0)
+                throw Error(log::fmt("module '", name(), "': radial bin ", b, " holds no fluid node (", bins_,
+                                     " bins of ", dr, " m at dx = ", domain_.dx(), " m); use fewer bins"));
+        velocity_nodes_.nodes = fluid_nodes_;
+        velocity_nodes_.n = 0;
+    }
+    t.particles = true;
+    tube_ = std::make_unique<TubeAccumulator>(t);
+}
+
+void RadialAnalysis::sample_fluid(const StepInfo& step, TubeSample& s)
+{
+    const LatticeFields& lf = *lattice_;
+    if (lf.step != step.step)
+        throw Error(log::fmt("module '", name(), "': the fluid's velocity field belongs to step ", lf.step,
+                             ", the sample to step ", step.step, " (the fluid did not refresh it at the listed nodes)"));
+    const LatticeLayout& lay = lf.layout;
+    const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), lf.u);
+    // Per owned plane and bin, the sum of u_x in a fixed (k, j) order; rank 0 gathers the planes by
+    // global index and sums them in plane order: the same bits for any rank or thread count.
+    const int nb = bins_;
+    std::vector<double> rows;
+    rows.reserve(std::size_t(lay.n[0]) * (nb + 1));
+    for (long i = 0; i < lay.n[0]; ++i) {
+        std::vector<double> sum(nb, 0.0);
+        for (long k = 0; k < lay.n[2]; ++k)
+            for (long j = 0; j < lay.n[1]; ++j) {
+                const long n = lay.index(i, j, k);
+                if (node_bin_[n] >= 0) sum[node_bin_[n]] += u(n, 0);
+            }
+        rows.push_back(double(lay.x_offset + i));
+        rows.insert(rows.end(), sum.begin(), sum.end());
+    }
+    const std::vector<double> all = gather_by_id(comm_, rows, nb + 1, false);
+    if (rank_ != 0) return;
+    std::vector<double> tot(nb, 0.0);
+    for (std::size_t r = 0; r + nb < all.size(); r += nb + 1)
+        for (int b = 0; b < nb; ++b) tot[b] += all[r + 1 + b];
+    s.u.resize(nb);
+    double q = 0.0;
+    for (int b = 0; b < nb; ++b) {
+        s.u[b] = tot[b] / double(bin_nodes_[b]) * vel_unit_;
+        q += tot[b];
+    }
+    // Q = sum over the fluid nodes of u_x dx^3 / L: the mean volume flux through a cross-section.
+    const double dx = domain_.dx();
+    s.flow_rate = q * vel_unit_ * dx * dx * dx / domain_.length();
+}
+
+void RadialAnalysis::sample_mesh(TubeSample& s)
+{
+    const SurfaceMesh& m = *mesh_;
+    const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.x);
+    const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.v);
+    const auto tri = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), m.tri);
+    HostMesh h;
+    const auto o = domain_.origin();
+    const double dx = domain_.dx();
+    h.x.resize(3 * m.nv);
+    h.v.resize(3 * m.nv);
+    for (long i = 0; i < m.nv; ++i)
+        for (int d = 0; d < 3; ++d) {
+            h.x[3 * i + d] = o[d] + x(i, d) * dx; // unwrapped, as the membrane publishes them
+            h.v[3 * i + d] = v.extent(0) ? v(i, d) * vel_unit_ : 0.0;
+        }
+    h.tri.resize(3 * m.nt);
+    for (long t = 0; t < m.nt; ++t)
+        for (int d = 0; d < 3; ++d) h.tri[3 * t + d] = tri(t, d);
+    h.vert_off = m.vert_off;
+    h.tri_off = m.tri_off;
+    const MeshSample ms = mesh_sample(h, *lines_, domain_.tube_radius(), domain_.length(), cfl_slices_, cfl_sectors_);
+    s.phi = ms.phi;
+    s.phi_lumen = ms.phi_lumen;
+    s.hematocrit_tube = ms.hematocrit_tube;
+    s.cell_flux = ms.cell_flux;
+    s.cfl = ms.cfl;
 }
 
 void RadialAnalysis::sample(const StepInfo& step)
@@ -204,11 +383,25 @@ void RadialAnalysis::sample(const StepInfo& step)
         }
     }
     std::string err;
+    TubeSample ts;
+    if (tube_) {
+        try {
+            if (!fluid_.empty()) sample_fluid(step, ts); // collective
+        } catch (const Error& e) {
+            err = e.what();
+        }
+    }
     if (rank_ == 0) {
         try {
             acc_->add(step.time, yz);
+            if (tube_ && err.empty()) {
+                if (mesh_) sample_mesh(ts);
+                ts.particle_r.resize(N);
+                for (long i = 0; i < N; ++i) ts.particle_r[i] = std::hypot(yz[2 * i], yz[2 * i + 1]);
+                tube_->add(step.time, ts);
+            }
         } catch (const Error& e) {
-            err = e.what();
+            if (err.empty()) err = e.what();
         }
     }
     // Every rank stops with the same error.
@@ -224,11 +417,27 @@ void RadialAnalysis::sample(const StepInfo& step)
 
 void RadialAnalysis::run(Phase phase, const StepInfo& step)
 {
+    if (phase == Phase::Spread && step.substep == 0 && !fluid_.empty()) {
+        // The fluid refreshes u after this step's Fluid phase, which the sample of step + 1 reads.
+        const long want = (step.step + 1) % every_ == 0 ? long(fluid_nodes_.extent(0)) : 0;
+        if (velocity_nodes_.n != want) {
+            velocity_nodes_.n = want;
+            ++velocity_nodes_.version;
+        }
+        return;
+    }
     if (phase != Phase::Forces || step.substep != 0) return;
     if (step.step % every_ == 0 && step.step != last_sampled_) sample(step);
 }
 
-std::uint64_t RadialAnalysis::state_hash() { return rank_ == 0 ? acc_->hash() : 0; }
+std::uint64_t RadialAnalysis::state_hash()
+{
+    if (rank_ != 0) return 0;
+    if (!tube_) return acc_->hash(); // particle-only: the hash as before the tube statistics
+    Fnv1a h(acc_->hash());
+    h.add(tube_->hash());
+    return h.value();
+}
 
 void RadialAnalysis::report(Report& r) const
 {
@@ -250,7 +459,12 @@ std::vector<std::string> RadialAnalysis::write(const std::string& dir) const
         evidence_ = apply_equilibrium(*acc_).evidence;
         note += "; " + evidence_;
     }
-    return write_results(dir, name() + "_analysis", acc_->results(), note);
+    auto files = write_results(dir, name() + "_analysis", acc_->results(), note);
+    if (tube_) {
+        tube_->set_average_from(acc_->config().average_from); // the same (equilibrium) window
+        write_tube_results(files[0], tube_->results());
+    }
+    return files;
 }
 
 void RadialAnalysis::write_output(OutputWriter& out, const StepInfo& /*step*/)
@@ -268,10 +482,39 @@ void RadialAnalysis::finish(const StepInfo& step, const std::string& out_dir)
                                " steps; results in ", files[0], ", ", files[2], " (averages), ", files[1],
                                " (profiles over time), ", files[3]);
     if (detect_) msg += "\n  " + evidence_;
+    if (tube_) msg += tube_summary(tube_->results());
     if (acc_->samples() < lag_ + 1)
         msg += log::fmt("\n  (fewer than lag + 1 = ", lag_ + 1, " samples: no radial MSD; run longer or sample more often)");
     log::info(msg);
     log::info(plot_ ? plot_or_hint(files[0]) : "plot with: /usr/bin/python3 " + std::string(HEMOSCALE_PLOT_RADIAL) + " " + files[0]);
+}
+
+std::string RadialAnalysis::tube_summary(const TubeResults& t) const
+{
+    auto pm = [](double v, double e, double scale, const char* unit) {
+        return log::fmt(v * scale, " +- ", e * scale, " ", unit);
+    };
+    std::string m = log::fmt("\n  tube statistics over ", t.window_samples, " samples (block errors, ", blocks_, " blocks):");
+    if (t.config.mesh) {
+        m += "\n    tube hematocrit H_T = " + pm(t.ht, t.ht_err, 1.0, "(enclosed cell volumes)") +
+             "; phi over the lumen = " + pm(t.phi_tube, t.phi_tube_err, 1.0, "(x-line integrals)");
+        m += "\n    cell-free layer delta_CFL = " + pm(t.cfl_avg, t.cfl_err, 1e6, "um (from cell vertices)");
+        m += "\n    margination ratio C_n^CFL/<C_n>^non-CFL = " + pm(t.margination, t.margination_err, 1.0, "");
+        m += log::fmt(" (", t.cfl_particles, " CFL and ", t.core_particles, " core particle-samples)");
+        if (std::isfinite(t.drr_core))
+            m += "\n    bulk <D_rr>: core " + pm(t.drr_core, t.drr_core_err, 1.0, "m^2/s") + ", CFL " +
+                 pm(t.drr_cfl, t.drr_cfl_err, 1.0, "m^2/s");
+    }
+    if (t.config.fluid) {
+        m += "\n    flow rate Q = " + pm(t.q, t.q_err, 1.0, "m^3/s") + log::fmt(" (Poiseuille at G = ", t.config.pressure_gradient,
+                                                                            " Pa/m: ", t.q_poiseuille, " m^3/s)");
+        m += "\n    apparent viscosity mu_app/mu = " + pm(t.mu_app, t.mu_app_err, 1.0, "") +
+             log::fmt(" (mu = ", t.config.viscosity, " Pa s)");
+        m += log::fmt("\n    shear rate at the wall bin ", t.gamma_avg.back(), " +- ", t.gamma_err.back(), " 1/s");
+    }
+    if (t.config.mesh && t.config.fluid)
+        m += "\n    discharge hematocrit H_D = " + pm(t.hd, t.hd_err, 1.0, "") + "; H_T/H_D = " + pm(t.ht_hd, t.ht_hd_err, 1.0, "");
+    return m;
 }
 
 std::string plot_or_hint(const std::string& h5)

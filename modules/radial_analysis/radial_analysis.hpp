@@ -13,8 +13,10 @@
 /// there, otherwise the command is printed.
 #pragma once
 #include "radial_stats.hpp"
+#include "tube_stats.hpp"
 
 #include "core/context.hpp"
+#include "core/lattice_map.hpp"
 #include "core/module.hpp"
 
 #include <memory>
@@ -28,6 +30,8 @@ void register_radial_analysis(Registry& r);
 
 namespace hemoscale {
 struct PointSet;
+struct SurfaceMesh;
+struct LatticeFields;
 }
 
 namespace hemoscale::radial {
@@ -39,7 +43,8 @@ public:
 
     std::string type() const override { return "radial_analysis"; }
     std::vector<FieldDecl> needs() const override;
-    std::vector<Phase> phases() const override { return {Phase::Forces}; }
+    std::vector<FieldDecl> provides() const override;
+    std::vector<Phase> phases() const override;
     void time_step_known(double dt) override;
     std::vector<Access> access() const override;
     void setup(Context& ctx) override;
@@ -58,11 +63,18 @@ public:
     const std::string& particles() const { return particles_; }
     /// Rank 0 holds the samples (other ranks: an empty accumulator).
     const RadialAccumulator& accumulator() const { return *acc_; }
+    /// The tube statistics (rank 0; null without `membrane` and `fluid`).
+    const TubeAccumulator* tube() const { return tube_.get(); }
     /// Write the result files into `dir` (rank 0); returns their paths.
     std::vector<std::string> write(const std::string& dir) const;
 
 private:
     void sample(const StepInfo& step);
+    /// The fluid part of a sample: u_x bin means (m/s) and Q (m^3/s) on rank 0 (collective).
+    void sample_fluid(const StepInfo& step, TubeSample& s);
+    /// The cells' part of a sample (rank 0): phi(r), H_T, the cells' volume flux, delta_CFL.
+    void sample_mesh(TubeSample& s);
+    std::string tube_summary(const TubeResults& t) const;
 
     Parameters params_;
     const Domain domain_;
@@ -77,6 +89,18 @@ private:
     bool plot_ = true;
     const PointSet* pf_ = nullptr;
     std::unique_ptr<RadialAccumulator> acc_;
+    // Tube statistics with cells (`membrane`) and/or the fluid (`fluid`); docs/analysis.md.
+    std::string membrane_, fluid_;
+    int phi_lines_ = 4, cfl_sectors_ = 12, cfl_slices_ = 1;
+    double plasma_viscosity_ = 0.0, pressure_gradient_ = 0.0, vel_unit_ = 0.0;
+    const SurfaceMesh* mesh_ = nullptr;
+    const LatticeFields* lattice_ = nullptr;
+    NodeList velocity_nodes_;           ///< all fluid nodes on the step before a sample, else none
+    Kokkos::View<long*> fluid_nodes_;   ///< compact indices of this rank's fluid nodes (sorted)
+    std::vector<int> node_bin_;         ///< radial bin per compact node (-1: solid)
+    std::vector<long> bin_nodes_;       ///< fluid nodes per bin over all ranks
+    std::unique_ptr<HematocritLines> lines_;
+    std::unique_ptr<TubeAccumulator> tube_;
     MPI_Comm comm_ = MPI_COMM_WORLD;
     int rank_ = 0;
     long last_sampled_ = -1;

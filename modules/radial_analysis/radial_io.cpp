@@ -95,6 +95,12 @@ void write_h5(const std::string& path, const RadialResults& r, const std::string
     file.close("cannot close '" + path + "'");
 }
 
+void attr_pair(hid_t f, const std::string& name, double v, double e, const std::string& path)
+{
+    h5support::write_attribute(f, name, v, path);
+    h5support::write_attribute(f, name + "_error", e, path);
+}
+
 std::ofstream open_csv(const std::string& path)
 {
     std::ofstream f(path);
@@ -159,6 +165,47 @@ std::vector<std::string> write_results(const std::string& dir, const std::string
         }
     }
     return {h5, prof, avg, ser};
+}
+
+void write_tube_results(const std::string& path, const TubeResults& t)
+{
+    h5support::h5_init();
+    H5Id file(check_id(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT), "cannot open '" + path + "'"), H5Fclose);
+    const hid_t f = file.get(), D = H5T_NATIVE_DOUBLE;
+    const int nb = t.config.bins;
+    const hsize_t S = t.time.size(), B = hsize_t(nb);
+    auto filled = [&](const std::vector<double>& v, std::size_t n) {
+        return v.size() == n ? v : std::vector<double>(n, std::nan(""));
+    };
+    dataset(f, "tube_time", D, t.time, S, 1, "s", path);
+    dataset(f, "phi", D, filled(t.phi, S * B), S, B, "local hematocrit: volume fraction of the annulus inside cells", path);
+    dataset(f, "phi_average", D, t.phi_avg, B, 1, "phi(r) over the window", path);
+    dataset(f, "phi_average_error", D, t.phi_err, B, 1, "block-average standard error", path);
+    dataset(f, "phi_lumen", D, filled(t.phi_lumen, S), S, 1, "phi over every lumen line", path);
+    dataset(f, "u_axial", D, filled(t.u, S * B), S, B, "m/s, mean u_x over the fluid nodes of the bin", path);
+    dataset(f, "u_axial_average", D, t.u_avg, B, 1, "m/s, over the window", path);
+    dataset(f, "u_axial_average_error", D, t.u_err, B, 1, "m/s, block-average standard error", path);
+    dataset(f, "shear_rate_average", D, t.gamma_avg, B, 1, "1/s, -d<u_x>/dr at the bin centres", path);
+    dataset(f, "shear_rate_average_error", D, t.gamma_err, B, 1, "1/s, block-average standard error", path);
+    dataset(f, "flow_rate", D, filled(t.flow_rate, S), S, 1, "m^3/s", path);
+    dataset(f, "hematocrit_tube", D, filled(t.hematocrit_tube, S), S, 1, "sum of cell volumes / (pi R^2 L)", path);
+    dataset(f, "hematocrit_discharge", D, t.hematocrit_discharge, S, 1, "sum V_c U_c / (L Q)", path);
+    dataset(f, "cfl_thickness", D, filled(t.cfl, S), S, 1, "m, R - mean outer vertex radius of the cell core", path);
+    h5support::write_attribute(f, "tube_window_samples", std::int64_t(t.window_samples), path);
+    h5support::write_attribute(f, "plasma_viscosity", t.config.viscosity, path);
+    h5support::write_attribute(f, "pressure_gradient", t.config.pressure_gradient, path);
+    attr_pair(f, "phi_tube", t.phi_tube, t.phi_tube_err, path);
+    attr_pair(f, "hematocrit_tube_average", t.ht, t.ht_err, path);
+    attr_pair(f, "hematocrit_discharge_average", t.hd, t.hd_err, path);
+    attr_pair(f, "hematocrit_ratio", t.ht_hd, t.ht_hd_err, path);
+    attr_pair(f, "flow_rate_average", t.q, t.q_err, path);
+    h5support::write_attribute(f, "flow_rate_poiseuille", t.q_poiseuille, path);
+    attr_pair(f, "apparent_viscosity", t.mu_app, t.mu_app_err, path);
+    attr_pair(f, "cfl_thickness_average", t.cfl_avg, t.cfl_err, path);
+    attr_pair(f, "margination_ratio", t.margination, t.margination_err, path);
+    attr_pair(f, "drr_core", t.drr_core, t.drr_core_err, path);
+    attr_pair(f, "drr_cfl", t.drr_cfl, t.drr_cfl_err, path);
+    file.close("cannot close '" + path + "'");
 }
 
 std::vector<std::string> snapshot_files(const std::string& dir, const std::string& prefix)

@@ -17,6 +17,7 @@
 /// `nan` (CSV).
 #pragma once
 #include "radial_stats.hpp"
+#include "tube_stats.hpp"
 
 #include <cstdint>
 #include <string>
@@ -27,6 +28,16 @@ namespace hemoscale::radial {
 /// Writes the three CSV files and the HDF5 file; returns their paths (HDF5 first).
 std::vector<std::string> write_results(const std::string& dir, const std::string& stem, const RadialResults& r,
                                        const std::string& note = "");
+
+/// Adds the tube statistics (tube_stats.hpp) to the result file `h5` written by write_results:
+/// datasets `phi` [samples][bins], `phi_average(_error)`, `u_axial_average(_error)`,
+/// `shear_rate_average(_error)` [bins], series `tube_time`, `phi_lumen`, `flow_rate`,
+/// `hematocrit_tube`, `hematocrit_discharge`, `cfl_thickness` [samples], `u_axial` [samples][bins];
+/// attributes `phi_tube`, `hematocrit_tube_average`, `hematocrit_discharge_average`,
+/// `hematocrit_ratio` (H_T/H_D), `flow_rate_average`, `flow_rate_poiseuille`, `apparent_viscosity`,
+/// `cfl_thickness_average`, `margination_ratio`, `drr_core`, `drr_cfl` (each with `_error`).
+/// Unavailable parts (no cells, no fluid) are NaN.
+void write_tube_results(const std::string& h5, const TubeResults& t);
 
 /// One particle snapshot written by brownian_ld::write_particle_output.
 struct Snapshot {
