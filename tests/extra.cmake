@@ -76,6 +76,16 @@ add_test(NAME radial_tube_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscal
          ${CMAKE_CURRENT_BINARY_DIR}/out/radial_tube_r "" "--threads 1" "${mpi_launch}" "--threads 1"
          particles.rank_changes)
 set_tests_properties(radial_tube_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# The tube statistics with cells and the fluid (issue 16): the same samples (state hash of `radial`)
+# for 1 vs 2 threads and 1 vs 2 ranks (the fluid's planes gathered by global index).
+set(deck ${CMAKE_CURRENT_SOURCE_DIR}/decks/tube_stats_cells.yaml)
+add_test(NAME tube_stats_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
+         ${CMAKE_CURRENT_BINARY_DIR}/out/tube_stats_t "" "--threads 1" "" "--threads 2")
+set_tests_properties(tube_stats_threads_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+add_test(NAME tube_stats_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
+         ${CMAKE_CURRENT_BINARY_DIR}/out/tube_stats_r "" "--threads 1" "${mpi_launch}" "--threads 1"
+         particles.rank_changes)
+set_tests_properties(tube_stats_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # Particles split over 2 ranks gathered by id: the same samples as replicated ones.
 if(TARGET test_radial_module)
   hemoscale_add_test(test_radial_module SOURCES unit/radial_analysis/test_radial_module.cpp LABELS unit RANKS 2 THREADS 1)
