@@ -86,6 +86,12 @@ add_test(NAME tube_stats_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale
          ${CMAKE_CURRENT_BINARY_DIR}/out/tube_stats_r "" "--threads 1" "${mpi_launch}" "--threads 1"
          particles.rank_changes)
 set_tests_properties(tube_stats_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# The radial analysis checkpoints its samples: continued runs (1 and 2 ranks, odd and even steps)
+# end with the uninterrupted run's state hash of `radial` (~50 s).
+add_test(NAME restart_tube_stats_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_tube_stats.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_tube_stats "${mpi_launch}")
+set_tests_properties(restart_tube_stats_bitwise PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # Particles split over 2 ranks gathered by id: the same samples as replicated ones.
 if(TARGET test_radial_module)
   hemoscale_add_test(test_radial_module SOURCES unit/radial_analysis/test_radial_module.cpp LABELS unit RANKS 2 THREADS 1)

@@ -4,6 +4,7 @@
 
 #include "radial_io.hpp"
 
+#include "core/checkpoint.hpp"
 #include "core/decomposition.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
@@ -437,6 +438,56 @@ std::uint64_t RadialAnalysis::state_hash()
     Fnv1a h(acc_->hash());
     h.add(tube_->hash());
     return h.value();
+}
+
+namespace {
+// One accumulator's named arrays into a checkpoint group: rank 0 holds them (others write an
+// empty block); each array's length is an attribute so the reader can size it first.
+void write_state(CheckpointWriter& w, const std::string& group, const std::string& prefix,
+                 const RadialAccumulator::State& s, int rank, MPI_Comm comm)
+{
+    for (const auto& e : s) {
+        double n = double(e.second.size());
+        MPI_Bcast(&n, 1, MPI_DOUBLE, 0, comm);
+        w.attribute(group, prefix + e.first + "_size", n);
+        if (n > 0) w.slab(group, prefix + e.first, e.second.data(), {long(n)}, {0}, {rank == 0 ? long(n) : 0});
+    }
+}
+RadialAccumulator::State read_state(const CheckpointReader& r, const std::string& group, const std::string& prefix,
+                                    const RadialAccumulator::State& names, int rank)
+{
+    RadialAccumulator::State s;
+    for (const auto& e : names) {
+        if (!r.has(group, prefix + e.first + "_size"))
+            throw Error("module '" + group + "': the checkpoint '" + r.path() + "' holds no accumulated samples '" +
+                        prefix + e.first + "' (written by a run without them); restart without this module's new keys");
+        const long n = long(r.attribute_real(group, prefix + e.first + "_size"));
+        std::vector<double> v(rank == 0 ? n : 0);
+        if (n > 0) r.slab(group, prefix + e.first, v.data(), {n}, {0}, {rank == 0 ? n : 0});
+        s.push_back({e.first, std::move(v)});
+    }
+    return s;
+}
+} // namespace
+
+void RadialAnalysis::write_checkpoint(CheckpointWriter& w)
+{
+    const RadialAccumulator::State empty_radial = RadialAccumulator(acc_->config()).state();
+    write_state(w, name(), "radial_", rank_ == 0 ? acc_->state() : empty_radial, rank_, comm_);
+    if (tube_) write_state(w, name(), "tube_", rank_ == 0 ? tube_->state() : TubeAccumulator(tube_->config()).state(), rank_, comm_);
+    w.attribute(name(), "last_sampled", double(last_sampled_));
+}
+
+void RadialAnalysis::read_checkpoint(const CheckpointReader& r)
+{
+    if (!r.has(name(), "last_sampled")) return; // a checkpoint of a run before the analysis kept its samples
+    const auto s = read_state(r, name(), "radial_", acc_->state(), rank_);
+    if (rank_ == 0) acc_->restore(s);
+    if (tube_) {
+        const auto t = read_state(r, name(), "tube_", tube_->state(), rank_);
+        if (rank_ == 0) tube_->restore(t);
+    }
+    last_sampled_ = long(r.attribute_real(name(), "last_sampled"));
 }
 
 void RadialAnalysis::report(Report& r) const

@@ -55,6 +55,10 @@ public:
     void finish(const StepInfo& step, const std::string& out_dir) override;
     /// Hash of the accumulated sample counts and squared-displacement sums (rank 0's; others 0).
     std::uint64_t state_hash() override;
+    /// The accumulated samples (rank 0's, by name; docs/analysis.md): a restarted run gives the
+    /// results of the uninterrupted one.
+    void write_checkpoint(CheckpointWriter& w) override;
+    void read_checkpoint(const CheckpointReader& r) override;
 
     long interval_steps() const { return every_; }
     /// The analysis settings of the deck (for `hemoscale analyze` on saved output); count,

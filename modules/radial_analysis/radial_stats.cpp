@@ -224,6 +224,43 @@ std::uint64_t RadialAccumulator::hash() const
     return h.value();
 }
 
+namespace {
+template <class T> std::vector<double> as_doubles(const std::vector<T>& v) { return std::vector<double>(v.begin(), v.end()); }
+const std::vector<double>& find_state(const RadialAccumulator::State& s, const std::string& name)
+{
+    for (const auto& e : s)
+        if (e.first == name) return e.second;
+    throw Error("radial analysis: the checkpoint holds no '" + name + "' of the accumulated samples");
+}
+} // namespace
+
+RadialAccumulator::State RadialAccumulator::state() const
+{
+    std::vector<double> ring;
+    for (const auto& r : ring_) ring.insert(ring.end(), r.begin(), r.end());
+    return {{"time", time_},          {"count", as_doubles(count_)}, {"ring", ring},
+            {"origin_time", origin_time_}, {"msd_sum", msd_sum_},   {"bulk", bulk_},
+            {"msd_count", as_doubles(msd_count_)}};
+}
+
+void RadialAccumulator::restore(const State& s)
+{
+    time_ = find_state(s, "time");
+    const auto& c = find_state(s, "count");
+    count_.assign(c.begin(), c.end());
+    origin_time_ = find_state(s, "origin_time");
+    msd_sum_ = find_state(s, "msd_sum");
+    bulk_ = find_state(s, "bulk");
+    const auto& m = find_state(s, "msd_count");
+    msd_count_.assign(m.begin(), m.end());
+    const auto& ring = find_state(s, "ring");
+    const std::size_t n = std::size_t(c_.count);
+    if (ring.size() % n != 0 || count_.size() != time_.size() * std::size_t(c_.bins))
+        throw Error("radial analysis: the checkpoint's accumulated samples do not fit this deck (particle count or bins changed)");
+    ring_.clear();
+    for (std::size_t r = 0; r < ring.size() / n; ++r) ring_.emplace_back(ring.begin() + r * n, ring.begin() + (r + 1) * n);
+}
+
 std::vector<double> bessel_j1_zeros(int n)
 {
     std::vector<double> z;

@@ -96,6 +96,11 @@ public:
     RadialResults results() const;
     /// FNV-1a over the bit patterns of every accumulated number (reproducibility checks).
     std::uint64_t hash() const;
+    /// Everything accumulated, as named arrays of doubles (counts are exact below 2^53), for a
+    /// checkpoint; restore() takes the same back (a restarted run continues bitwise).
+    using State = std::vector<std::pair<std::string, std::vector<double>>>;
+    State state() const;
+    void restore(const State& s);
 
 private:
     RadialConfig c_;

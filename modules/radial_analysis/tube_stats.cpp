@@ -408,6 +408,63 @@ TubeResults TubeAccumulator::results() const
     return o;
 }
 
+TubeAccumulator::State TubeAccumulator::state() const
+{
+    std::vector<double> ring;
+    std::vector<double> rows;
+    for (const auto& r : ring_r_) {
+        ring.insert(ring.end(), r.begin(), r.end());
+        rows.push_back(double(r.size()));
+    }
+    return {{"time", time_},         {"phi", phi_},         {"phi_lumen", phi_lumen_},
+            {"ht", ht_},             {"flux", flux_},       {"cfl", cfl_},
+            {"u", u_},               {"q", q_},             {"dens_cfl", dens_cfl_},
+            {"dens_core", dens_core_}, {"n_cfl", std::vector<double>(n_cfl_.begin(), n_cfl_.end())},
+            {"n_core", std::vector<double>(n_core_.begin(), n_core_.end())},
+            {"ring_r", ring},        {"ring_rows", rows},   {"ring_rc", ring_rc_},
+            {"origin_time", origin_time_}, {"msd_core", msd_core_}, {"msd_cfl", msd_cfl_},
+            {"cnt_core", cnt_core_}, {"cnt_cfl", cnt_cfl_}};
+}
+
+void TubeAccumulator::restore(const State& s)
+{
+    auto get = [&s](const char* name) -> const std::vector<double>& {
+        for (const auto& e : s)
+            if (e.first == name) return e.second;
+        throw Error(std::string("tube statistics: the checkpoint holds no '") + name + "' of the accumulated samples");
+    };
+    time_ = get("time");
+    phi_ = get("phi");
+    phi_lumen_ = get("phi_lumen");
+    ht_ = get("ht");
+    flux_ = get("flux");
+    cfl_ = get("cfl");
+    u_ = get("u");
+    q_ = get("q");
+    dens_cfl_ = get("dens_cfl");
+    dens_core_ = get("dens_core");
+    n_cfl_.assign(get("n_cfl").begin(), get("n_cfl").end());
+    n_core_.assign(get("n_core").begin(), get("n_core").end());
+    ring_rc_ = get("ring_rc");
+    origin_time_ = get("origin_time");
+    msd_core_ = get("msd_core");
+    msd_cfl_ = get("msd_cfl");
+    cnt_core_ = get("cnt_core");
+    cnt_cfl_ = get("cnt_cfl");
+    ring_r_.clear();
+    const auto& ring = get("ring_r");
+    std::size_t at = 0;
+    for (double rows : get("ring_rows")) {
+        const std::size_t n = std::size_t(rows);
+        if (at + n > ring.size()) throw Error("tube statistics: the checkpoint's particle radii are truncated");
+        ring_r_.emplace_back(ring.begin() + at, ring.begin() + at + n);
+        at += n;
+    }
+    if (phi_.size() != (c_.mesh ? time_.size() * std::size_t(c_.bins) : 0) ||
+        u_.size() != (c_.fluid ? time_.size() * std::size_t(c_.bins) : 0))
+        throw Error("tube statistics: the checkpoint's samples do not fit this deck (bins, membrane or fluid changed)");
+}
+
 std::uint64_t TubeAccumulator::hash() const
 {
     Fnv1a h;

@@ -135,6 +135,10 @@ public:
     const TubeConfig& config() const { return c_; }
     TubeResults results() const;
     std::uint64_t hash() const;
+    /// Checkpoint state, as RadialAccumulator::state().
+    using State = std::vector<std::pair<std::string, std::vector<double>>>;
+    State state() const;
+    void restore(const State& s);
 
 private:
     TubeConfig c_;
