@@ -18,8 +18,8 @@
 /// | type | name | owner | typical consumers |
 /// |---|---|---|---|
 /// | PointSet | `<particles>.points` | brownian_ld | particle_fluid, contact_morse, radial_analysis |
-/// | SurfaceMesh | `<membrane>.mesh` | membrane_sl | contact_morse, fluid-membrane couplers |
-/// | LatticeFields | `<fluid>.lattice` | fluid_lbm | couplers |
+/// | SurfaceMesh | `<membrane>.mesh` | membrane_sl | contact_morse, fluid-membrane couplers, radial_analysis |
+/// | LatticeFields | `<fluid>.lattice` | fluid_lbm | couplers, radial_analysis (u on sampling steps) |
 /// | NodeForce | `<coupler>.node_force` | a coupler | fluid_lbm (every `*.node_force`) |
 /// | LinkSet | `<coupler>.links` | a fluid-membrane coupler | fluid_lbm (every `*.links`) |
 /// | NodeViscosity | `<coupler>.viscosity` | a fluid-membrane coupler | fluid_lbm (at most one) |

@@ -578,7 +578,9 @@ std::string plot_or_hint(const std::string& h5)
         return "no python3 with matplotlib and h5py here; plot elsewhere with: " + cmd;
     if (std::system((cmd + " > /dev/null").c_str()) != 0) return "the plot script failed; run it by hand: " + cmd;
     const std::string png = std::filesystem::path(h5).replace_extension("").string();
-    return "plots: " + png + "_concentration.png, " + png + "_fraction.png, " + png + "_drr.png";
+    std::string msg = "plots: " + png + "_concentration.png, " + png + "_fraction.png, " + png + "_drr.png";
+    if (std::filesystem::exists(png + "_tube.png")) msg += ", " + png + "_tube.png (phi(r), gamma(r))";
+    return msg;
 }
 
 } // namespace hemoscale::radial

@@ -304,7 +304,7 @@ TEST(TubeStats, DischargeHematocritOfRigidlyTranslatedCells)
 // end (unwrapped x beyond L) falls into the right slices; empty slice x sectors are left out.
 TEST(TubeStats, CellFreeLayerOfSyntheticVertexSets)
 {
-    const double Rt = 10e-6, Lt = 20e-6, re = 7e-6;
+    const double Lt = 20e-6, re = 7e-6;
     HostMesh m;
     unsigned s = 12345;
     auto rnd = [&s]() {
@@ -535,4 +535,34 @@ TEST(TubeStats, ShortRunWithCellsWritesEveryDataset)
     const double cfl = h5_attr(h5, "cfl_thickness_average");
     EXPECT_GT(cfl, 0.0);
     EXPECT_LT(cfl, 10e-6);
+}
+
+// Bulk D_rr of the core and the CFL regions from synthetic radial steps: R = 10 um, delta_CFL =
+// 2 um; core particles step by +-d per sample, CFL particles by +-2 d, so with Dt = one interval
+// D_core = d^2/(2 Dt) and D_CFL = 4 d^2/(2 Dt) exactly; a particle's region is the one at the origin.
+TEST(TubeStats, RegionDiffusivitiesOfKnownSteps)
+{
+    TubeConfig c;
+    c.radius = 10e-6;
+    c.length = 20e-6;
+    c.bins = 2;
+    c.blocks = 2;
+    c.mesh = true;
+    TubeAccumulator acc(c);
+    const double d = 0.1e-6, dt = 1e-3;
+    for (int s = 0; s < 9; ++s) {
+        TubeSample t;
+        t.phi = {0.1, 0.1};
+        t.hematocrit_tube = 0.1;
+        t.cfl = 2e-6;
+        const double sg = s % 2 ? 1.0 : -1.0;
+        for (int i = 0; i < 20; ++i) t.particle_r.push_back(2e-6 + 0.2e-6 * i + sg * d);   // 2..5.8 um: core
+        for (int i = 0; i < 10; ++i) t.particle_r.push_back(8.5e-6 + 0.1e-6 * i + sg * 2 * d); // CFL
+        acc.add(dt * s, t);
+    }
+    const TubeResults r = acc.results();
+    // Steps alternate +-: |dr| = 2 d and 4 d per interval.
+    EXPECT_NEAR(r.drr_core, 4 * d * d / (2 * dt), 1e-9 * d * d / dt);
+    EXPECT_NEAR(r.drr_cfl, 16 * d * d / (2 * dt), 1e-9 * d * d / dt);
+    EXPECT_GT(r.drr_cfl / r.drr_core, 3.99); // negative control: the regions are not pooled
 }
