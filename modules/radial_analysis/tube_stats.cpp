@@ -169,6 +169,10 @@ double cfl_core_edge(const HostMesh& m, double length, int slices, int sectors, 
 MeshSample mesh_sample(const HostMesh& m, const HematocritLines& lines, double R, double L, int slices, int sectors)
 {
     MeshSample s;
+    for (std::size_t i = 0; i < m.x.size(); ++i)
+        if (!std::isfinite(m.x[i]))
+            throw Error(log::fmt("tube statistics: vertex ", i / 3, " of the cells has a position that is not finite (the "
+                                 "membrane diverged)"));
     s.phi = lines.phi(m, L, &s.phi_lumen);
     double vol = 0.0, flux = 0.0;
     for (int c = 0; c < m.ncells(); ++c) {
