@@ -7,6 +7,7 @@
 #include "../../support/scene.hpp"
 
 #include "core/h5_support.hpp"
+#include "core/philox.hpp"
 #include "modules/membrane_sl/mesh.hpp"
 #include "modules/radial_analysis/radial_analysis.hpp"
 #include "modules/radial_analysis/tube_stats.hpp"
@@ -565,4 +566,44 @@ TEST(TubeStats, RegionDiffusivitiesOfKnownSteps)
     EXPECT_NEAR(r.drr_core, 4 * d * d / (2 * dt), 1e-9 * d * d / dt);
     EXPECT_NEAR(r.drr_cfl, 16 * d * d / (2 * dt), 1e-9 * d * d / dt);
     EXPECT_GT(r.drr_cfl / r.drr_core, 3.99); // negative control: the regions are not pooled
+}
+
+// Margination ratio of particles placed uniformly over the cross-section (no margination): 1
+// within the block error, on three seeds (10 blocks: (est - 1)/err is Student-t with 9 degrees of
+// freedom, |t| < 4 fails with probability 3e-3 per seed; 20 samples of 2000 independent particles,
+// R = 10 um, delta_CFL = 2 um: ~720 CFL and 1280 core particles a sample, sigma ~ 1.1 % of the
+// ratio over the 20; measured z = 2.4, 0.7, 0.3). Negative control:
+// particles uniform in r (density ~ 1/r, core-heavy) give (0.2/36)/(0.8/64) = 0.444 against 1.
+TEST(TubeStats, MarginationRatioOfUniformParticlesIsOne)
+{
+    const double Rt = 10e-6;
+    for (std::uint64_t seed : {3u, 4u, 5u})
+        for (bool area_uniform : {true, false}) {
+            TubeConfig c;
+            c.radius = Rt;
+            c.length = 20e-6;
+            c.bins = 2;
+            c.blocks = 10;
+            c.mesh = true;
+            TubeAccumulator acc(c);
+            for (int s = 0; s < 20; ++s) {
+                TubeSample t;
+                t.phi = {0.1, 0.1};
+                t.hematocrit_tube = 0.1;
+                t.cfl = 2e-6;
+                for (int i = 0; i < 2000; i += 2) {
+                    double u[4];
+                    uniforms4(seed, std::uint64_t(i), std::uint64_t(s), 0, Purpose::Placement, u);
+                    for (int k = 0; k < 2; ++k)
+                        t.particle_r.push_back(area_uniform ? Rt * std::sqrt(u[k]) : Rt * u[k]);
+                }
+                acc.add(1e-3 * s, t);
+            }
+            const TubeResults r = acc.results();
+            const double want = area_uniform ? 1.0 : (0.2 / 36) / (0.8 / 64);
+            std::printf("seed %llu %s: margination %.4f +- %.4f (expected %.4f)\n", (unsigned long long)seed,
+                        area_uniform ? "uniform over the area" : "uniform in r", r.margination, r.margination_err, want);
+            EXPECT_LT(std::abs(r.margination - want) / r.margination_err, 4.0);
+            if (!area_uniform) EXPECT_GT(std::abs(r.margination - 1.0) / r.margination_err, 10.0);
+        }
 }
