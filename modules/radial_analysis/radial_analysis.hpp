@@ -11,6 +11,13 @@
 /// lagged read of the positions). Results (radial_stats.hpp, radial_io.hpp) are written on every output time and
 /// at the end of the run; then tools/plot_radial.py draws them when python3 with matplotlib is
 /// there, otherwise the command is printed.
+///
+/// With `membrane:` (its `<membrane>.mesh`, SurfaceMesh*, replicated) and/or `fluid:` (its
+/// `<fluid>.lattice`, LatticeFields*) the same samples also give the tube statistics of
+/// tube_stats.hpp (phi(r), u(r), gamma(r), Q, mu_app/mu, H_T, H_D, delta_CFL, the margination
+/// ratio). The fluid's u is read at the Forces phase of a sampling step, refreshed at every fluid
+/// node after the step before: the module publishes `<name>.velocity_nodes` listing every fluid
+/// node on that step and none otherwise. The accumulated samples are checkpointed.
 #pragma once
 #include "radial_stats.hpp"
 #include "tube_stats.hpp"
