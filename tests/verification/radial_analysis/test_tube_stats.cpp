@@ -604,6 +604,8 @@ TEST(TubeStats, MarginationRatioOfUniformParticlesIsOne)
             std::printf("seed %llu %s: margination %.4f +- %.4f (expected %.4f)\n", (unsigned long long)seed,
                         area_uniform ? "uniform over the area" : "uniform in r", r.margination, r.margination_err, want);
             EXPECT_LT(std::abs(r.margination - want) / r.margination_err, 4.0);
-            if (!area_uniform) EXPECT_GT(std::abs(r.margination - 1.0) / r.margination_err, 10.0);
+            if (!area_uniform) {
+                EXPECT_GT(std::abs(r.margination - 1.0) / r.margination_err, 10.0);
+            }
         }
 }
