@@ -86,6 +86,11 @@ add_test(NAME tube_stats_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale
          ${CMAKE_CURRENT_BINARY_DIR}/out/tube_stats_r "" "--threads 1" "${mpi_launch}" "--threads 1"
          particles.rank_changes)
 set_tests_properties(tube_stats_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# A coupled cell across the periodic end: 1 rank (both sides of the wrap on one slab) against 2.
+add_test(NAME cells_periodic_end_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale>
+         ${CMAKE_CURRENT_SOURCE_DIR}/decks/cells_periodic_end.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/cells_periodic_end_r
+         "" "--threads 1" "${mpi_launch}" "--threads 1")
+set_tests_properties(cells_periodic_end_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # The radial analysis checkpoints its samples: continued runs (1 and 2 ranks, odd and even steps)
 # end with the uninterrupted run's state hash of `radial` (~50 s).
 add_test(NAME restart_tube_stats_bitwise

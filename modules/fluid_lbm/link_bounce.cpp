@@ -262,6 +262,10 @@ void AALattice::correct_surface_links()
             for (int k = 0; k < 3; ++k) uw(l, k) = un(l, k);
         });
     Kokkos::fence();
+    // Owned slots changed after a fill (the Interpolate phase's moments fill the ghosts): the next
+    // fill must run, or a destination whose reader pulls it from a periodic image's ghost (one rank
+    // across x, any rank count across y/z) reads the uncorrected value.
+    ghosts_at_ = -1;
     if (interp) {
         const long n0 = n_[0], n1 = n_[1];
         for (long l = 0; l < n;) {

@@ -1,8 +1,7 @@
 # The tube statistics of radial_analysis with cells and the fluid (issue 16; docs/analysis.md):
 # one 162-vertex spherical cell off the axis across the slab boundary of two ranks in a 10 um
-# tube, link bounce-back, 100 particles; 60 steps sampled every 10. (Placed at x = 7 um, across the
-# periodic end, the fluid's and the cells' own state hashes differ between 1 and 2 ranks, with or
-# without this analysis: a coupler/membrane issue noted in docs/analysis.md, not the analysis's.) The state hash of `radial` covers the
+# tube, link bounce-back, 100 particles; 60 steps sampled every 10. (A cell across the periodic end
+# is checked by tests/decks/cells_periodic_end.yaml.) The state hash of `radial` covers the
 # samples of phi(r), u(r), Q, H_T, the cells' flux, delta_CFL and the margination counts: bitwise
 # the same for 1 and 2 threads and for 1 and 2 ranks (tests/extra.cmake).
 scene: {name: tube_stats_cells}
