@@ -94,6 +94,35 @@ std::vector<Module*> Scheduler::check() const
     return order;
 }
 
+std::vector<Module*> Scheduler::connect_order(const std::vector<Module*>& by_name) const
+{
+    // A module may still change what it publishes in its connect (brownian_ld seeds among the
+    // cells there, once the membrane has published them), so a module connects after the providers
+    // of the fields it needs: the first module by name whose needs' providers have all connected
+    // goes next; where needs form a cycle (a fluid and its couplers) the first remaining by name.
+    std::map<const Module*, std::set<const Module*>> deps;
+    for (Module* m : by_name)
+        for (const auto& need : m->needs())
+            for (Module* p : by_name)
+                if (p != m)
+                    for (const auto& f : p->provides())
+                        if (matches(need.name, f.name)) deps[m].insert(p);
+    std::vector<Module*> out, left = by_name;
+    std::set<const Module*> done;
+    while (!left.empty()) {
+        auto ready = std::find_if(left.begin(), left.end(), [&](const Module* m) {
+            for (const Module* d : deps[m])
+                if (!done.count(d)) return false;
+            return true;
+        });
+        if (ready == left.end()) ready = left.begin(); // a cycle: name order
+        out.push_back(*ready);
+        done.insert(*ready);
+        left.erase(ready);
+    }
+    return out;
+}
+
 Scheduler::Plan Scheduler::plan() const
 {
     const int np = static_cast<int>(Phase::Count);
@@ -229,7 +258,7 @@ void Scheduler::setup(Context& ctx)
         for (const auto& n : m->needs()) needed.insert(n.name);
     ctx.set_needed(std::move(needed));
     for (Module* m : order) m->setup(ctx);   // publish
-    for (Module* m : order) m->connect(ctx); // look up
+    for (Module* m : connect_order(order)) m->connect(ctx); // look up
     by_phase_ = plan().by_phase;
     setup_done_ = true;
 }

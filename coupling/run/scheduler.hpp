@@ -31,8 +31,10 @@ public:
     /// Error naming the modules and fields of the cycle or the undeclared lag). Returns the set-up
     /// order: by module name, whatever the deck order.
     std::vector<Module*> check() const;
-    /// check(), then setup() of every module, then connect() of every module, in that order.
+    /// check(), then setup() of every module (by name), then connect() of every module, each after
+    /// the providers of the fields it needs where the needs allow (connect_order).
     void setup(Context& ctx);
+    std::vector<Module*> connect_order(const std::vector<Module*>& by_name) const;
     /// The schedule as text: each phase and the modules in it in their derived order (with what
     /// orders them), sub-steps, and the declared lags.
     std::string schedule() const;

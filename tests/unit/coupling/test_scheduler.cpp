@@ -1,6 +1,7 @@
 // hemoscale — tests/unit/coupling/test_scheduler.cpp
 // Requirement: the scheduler runs phases in the fixed order forces, spread, fluid, interpolate,
-// integrate (sub-stepped); calls setup() (publish) of every module before any connect() (look up);
+// integrate (sub-stepped); calls setup() (publish) of every module before any connect() (look up),
+// connecting a module after the providers of what it needs (cycles by name);
 // orders the modules within a phase by their declared accesses (writers before readers, ties by
 // type then name), whatever the insertion (deck) order; refuses an undeclared cycle or lag, accepts
 // a declared one; and refuses a missing provider.
@@ -128,11 +129,35 @@ TEST(Scheduler, PublishesEverythingBeforeAnyLookUp)
                                      std::vector<FieldDecl>{{"fluid.velocity", "velocity"}}));
     Fixture f;
     s.setup(f.ctx);
-    const std::vector<std::string> expected{"setup consumer", "setup fluid", "connect consumer", "connect fluid"};
+    // Set-up by name; the consumer connects after the provider of what it needs (a provider may
+    // still change what it publishes in its connect: brownian_ld seeds among cells there).
+    const std::vector<std::string> expected{"setup consumer", "setup fluid", "connect fluid", "connect consumer"};
     EXPECT_EQ(log, expected);
     // Providers learn what is consumed, so they compute nothing for nobody.
     EXPECT_TRUE(f.ctx.is_needed("fluid.velocity"));
     EXPECT_FALSE(f.ctx.is_needed("fluid.density"));
+}
+
+TEST(Scheduler, ConnectsProvidersFirstAndBreaksCyclesByName)
+{
+    std::vector<std::string> log;
+    Scheduler s;
+    using V = std::vector<FieldDecl>;
+    const std::vector<Phase> ph{Phase::Forces};
+    // a_contact needs z_particles.points, which needs b_cells.mesh: connect b, z, a (the first
+    // ready by name each time). A fluid and its coupler need each other: with nothing else ready
+    // the cycle falls back to name order (c_coupler before d_fluid).
+    s.add(std::make_unique<Recorder>("a_contact", ph, &log, V{}, V{{"z_particles.points", ""}}));
+    s.add(std::make_unique<Recorder>("z_particles", ph, &log, V{{"z_particles.points", ""}}, V{{"b_cells.mesh", ""}}));
+    s.add(std::make_unique<Recorder>("b_cells", ph, &log, V{{"b_cells.mesh", ""}}));
+    s.add(std::make_unique<Recorder>("d_fluid", ph, &log, V{{"d_fluid.lattice", ""}}, V{{"*.links", "", true}}));
+    s.add(std::make_unique<Recorder>("c_coupler", ph, &log, V{{"c_coupler.links", ""}}, V{{"d_fluid.lattice", ""}}));
+    Fixture f;
+    s.setup(f.ctx);
+    std::vector<std::string> connects;
+    for (const auto& l : log)
+        if (l.rfind("connect ", 0) == 0) connects.push_back(l.substr(8));
+    EXPECT_EQ(connects, (std::vector<std::string>{"b_cells", "z_particles", "a_contact", "c_coupler", "d_fluid"}));
 }
 
 TEST(Scheduler, OrdersWritersBeforeReadersWithinAPhase)

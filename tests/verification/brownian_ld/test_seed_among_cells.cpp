@@ -187,6 +187,27 @@ TEST(SeedAmongCells, NoParticleInsideOrNearACellAndDrawsKeptWhereFree)
     }
 }
 
+TEST(SeedAmongCells, ContactAcceptsTheSeededParticles)
+{
+    // contact_morse refuses particles that start inside cells, in its connect; the particles
+    // connect first (they need the cells' mesh, the contact needs their points), so it sees the
+    // seeding among the cells. Negative control: the plain seeding is refused.
+    Registry reg;
+    register_all(reg);
+    const std::string contact = "  contact: {type: contact_morse, membrane: cells, particles: particles}\n";
+    Deck good = Deck::from_string(deck(true, 1) + contact, "good.yaml");
+    Simulation sim(good, reg, MPI_COMM_WORLD);
+    EXPECT_NO_THROW(sim.setup_modules());
+    Deck bad = Deck::from_string(deck(false, 1) + contact, "bad.yaml");
+    try {
+        Simulation s2(bad, reg, MPI_COMM_WORLD);
+        s2.setup_modules();
+        ADD_FAILURE() << "particles inside cells accepted by the contact";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("start inside cells"), std::string::npos) << e.what();
+    }
+}
+
 TEST(SeedAmongCells, RefusesWhatItCannotDo)
 {
     Registry reg;
