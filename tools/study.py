@@ -631,6 +631,15 @@ def cmd_figures(a, studies, base):
                 row["bulk_drr_over_DB"] = row["bulk_drr"] / db if (row["bulk_drr"] is not None and db) else None
                 row["bulk_drr_over_DB_error"] = row["bulk_drr_error"] / db if (row["bulk_drr_error"] is not None and db) else None
             rows.append(row)
+        by_name = {r["case"]: r for r in rows}
+        for c in st["cases"]:
+            twin = by_name.get(c["name"])
+            base_row = by_name.get(c["resid_of"]) if c["resid_of"] else None
+            if twin is None or base_row is None or twin.get("bulk_drr_over_DB") is None:
+                continue
+            base_row["resid_drr_over_DB"] = twin["bulk_drr_over_DB"]
+            if base_row.get("bulk_drr_over_DB") is not None:
+                base_row["thermal_part_over_DB"] = base_row["bulk_drr_over_DB"] - twin["bulk_drr_over_DB"]
         if not res:
             sys.stderr.write("study.py: study '%s': no case in '%s' has radial-analysis results yet (run it first: "
                              "study.py run %s)\n" % (sname, a.out, sname))
@@ -699,7 +708,7 @@ def draw_study(plt, np, sname, st, res, figdir):
         if st["log_x"]:
             ax.set_xscale("log")
         ax.set_xlabel(xl)
-        ax.set_ylabel(r"$C_n^{CFL}/\langle C_n\rangle^{non\text{-}CFL}$")
+        ax.set_ylabel(r"$C_n^{CFL}/\langle C_n\rangle^{non-CFL}$")
         ax.set_title("%s study: margination ratio" % sname)
         ax.grid(alpha=0.3)
         path = os.path.join(figdir, "%s_margination.png" % sname)
@@ -740,6 +749,23 @@ def draw_study(plt, np, sname, st, res, figdir):
         fig.savefig(path, dpi=120)
         plt.close(fig)
         made.append(path)
+        if rs:
+            # The paper's Fig. size2 d, right axis: <D_rr^RBC>/D_B, to set beside the margination ratio.
+            fig, ax = plt.subplots(figsize=(5.5, 4))
+            ax.errorbar([t[0] for t in rs], [t[4] / t[1] for t in rs], yerr=[t[5] / t[1] for t in rs], marker="s",
+                        capsize=2)
+            if st["log_x"]:
+                ax.set_xscale("log")
+            ax.set_yscale("log")
+            ax.set_xlabel(xl)
+            ax.set_ylabel(r"$\langle D_{rr}^{RBC}\rangle/D_B$")
+            ax.set_title("%s study: RBC-enhanced diffusivity over Brownian" % sname)
+            ax.grid(alpha=0.3)
+            path = os.path.join(figdir, "%s_resid_ratio.png" % sname)
+            fig.tight_layout()
+            fig.savefig(path, dpi=120)
+            plt.close(fig)
+            made.append(path)
     return made
 
 
@@ -747,6 +773,7 @@ COLUMNS = [("case", "case"), ("x", "x"), ("state", "state"), ("steps", "steps"),
            ("wall_s", "wall time (s)"), ("stepping_s", "stepping time (s)"),
            ("node_updates_per_s", "node updates/s"), ("vertex_updates_per_s", "vertex updates/s"),
            ("bulk_drr_over_DB", "<D_rr>/D_B"), ("bulk_drr_over_DB_error", "error"),
+           ("resid_drr_over_DB", "<D_rr^RBC>/D_B (RESID twin)"), ("thermal_part_over_DB", "(<D_rr> - <D_rr^RBC>)/D_B"),
            ("margination_ratio", "C_n^CFL/<C_n>^non-CFL"), ("margination_ratio_error", "error"),
            ("cfl_thickness_average", "delta_CFL (m)"), ("apparent_viscosity", "apparent viscosity / plasma"),
            ("hematocrit_discharge_average", "discharge hematocrit")]

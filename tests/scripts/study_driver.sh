@@ -69,6 +69,25 @@ done
 [ "$(wc -l < "$out/O/figures/tiny_summary.csv")" = 4 ] || failx "summary.csv: expected a header and 3 rows"
 grep -q '^study_b,8,done,300,150,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_b row (300 steps, analysis from 150)"
 
+# 3b. The datasets of the radial analysis's cell and fluid keys (phi(r), shear rate(r), margination
+# ratio; issue 16, another helper): added to copies of the results, they give their panels and columns.
+cp -r "$out/O" "$out/F"; rm -rf "$out/F/figures"
+$py - "$out/F" <<'PY'
+import glob, sys, h5py, numpy as np
+for p in glob.glob(sys.argv[1] + "/*/radial_analysis.h5"):
+    with h5py.File(p, "a") as f:
+        nb = len(f["r_mid"])
+        f["phi_average"] = np.linspace(0.3, 0.0, nb); f["phi_average_error"] = np.full(nb, 0.01)
+        f["shear_rate_average"] = np.linspace(0.0, 2000.0, nb); f["shear_rate_average_error"] = np.full(nb, 50.0)
+        f.attrs["margination_ratio"] = 1.25; f.attrs["margination_ratio_error"] = 0.1
+PY
+S figures tiny --out "$out/F"
+for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png tiny_resid_ratio.png; do
+  [ -s "$out/F/figures/$f" ] || failx "figures with the cell datasets: $f missing"
+done
+[ ! -e "$out/O/figures/tiny_hematocrit.png" ] || failx "a hematocrit panel without phi_average"
+grep -q '^study_a,.*,1.25,0.1,' "$out/F/figures/tiny_summary.csv" || failx "summary.csv lacks the margination ratio"
+
 # 4. Negative controls.
 sed 's/count: 400/count: -4/' "$decks/study_a.yaml" > "$out/bad.yaml"
 cat > "$out/bad_table.json" <<JSON
