@@ -157,11 +157,27 @@ def check_folder(folder, ident):
             return ("'%s' is not empty and holds no %s: not a case folder of this driver; move it away or use "
                     "another --out" % (folder, CASE_FILE))
         return None
+    if old.get("refused") and not old.get("attempts"):
+        return None   # only a refused deck so far, nothing ran: the folder is free
     for k, what in (("case", "case"), ("deck_sha256", "deck (its content)"), ("set", "--set overrides")):
         if old.get(k) != ident[k]:
             return ("case folder '%s' was made with another %s (%s: %r, now %r); move it away, use another --out, "
                     "or run with the same deck and --set values" % (folder, what, k, old.get(k), ident[k]))
     return None
+
+
+def running_pid(folder):
+    """The pid of a hemoscale run still working in this folder (recorded at its start), else None."""
+    ident = read_json(os.path.join(folder, CASE_FILE)) or {}
+    pid = ident.get("pid")
+    if not pid or ident.get("last_rc") is not None:
+        return None
+    try:
+        with open("/proc/%d/cmdline" % pid, "rb") as f:
+            cmd = f.read().split(b"\0")
+    except OSError:
+        return None
+    return pid if any(b"hemoscale" in x for x in cmd) and folder.encode() in b" ".join(cmd) else None
 
 
 def checkpoint_step(path):
@@ -205,7 +221,8 @@ def case_state(folder, target=None):
     if done and (want is None or done.get("steps", -1) >= want):
         return "done", done
     step, ck = newest_checkpoint(folder)
-    d = {"checkpoint": ck, "step": step, "target_steps": want, "last_rc": ident.get("last_rc")}
+    d = {"checkpoint": ck, "step": step, "target_steps": want, "last_rc": ident.get("last_rc"),
+         "refused": ident.get("refused")}
     if ident.get("last_rc") not in (None, 0) and ident.get("last_rc") < 128:
         return "failed", d
     return "partial", d
@@ -339,6 +356,10 @@ def cmd_run(a, studies, base):
         why = check_folder(folder, ident)
         if why:
             fail("case '%s': %s" % (c["name"], why))
+        pid = running_pid(folder)
+        if pid:
+            fail("case '%s' is still running in '%s' (hemoscale pid %d, from an earlier driver); wait for it or "
+                 "stop it (kill -TERM %d writes a checkpoint) and run again" % (c["name"], folder, pid, pid))
         sets = ident["set"]
         if a.steps is not None:
             target, err = a.steps, None
@@ -349,6 +370,9 @@ def cmd_run(a, studies, base):
             os.makedirs(folder, exist_ok=True)
             with open(log, "a") as f:
                 f.write("=== study.py %s: hemoscale info refused the deck\n%s\n" % (now(), err))
+            if not os.path.exists(os.path.join(folder, CASE_FILE)):
+                ident.update({"last_rc": 1, "refused": err.splitlines()[-1] if err else "refused"})
+                write_json(os.path.join(folder, CASE_FILE), ident)
             failed.append((c["name"], "hemoscale info %s: %s" % (deck, err.splitlines()[-1] if err else ""), log))
             continue
         state, d = case_state(folder, target)
@@ -421,6 +445,8 @@ def cmd_run(a, studies, base):
                 j.proc = subprocess.Popen(j.cmd, stdout=logf, stderr=subprocess.STDOUT, env=env,
                                           start_new_session=True)
                 logf.close()
+                ident["pid"] = j.proc.pid
+                write_json(os.path.join(j.folder, CASE_FILE), ident)
                 what = "restart from step %d" % j.restart_step if j.restart_step is not None else "start"
                 print("%-26s %s -> %s (log %s)" % (j.case["name"], what, j.target, j.log))
                 running.append(j)
@@ -532,7 +558,9 @@ def cmd_status(a, studies, base):
             detail = "%d steps, stepping %s over %d attempt(s)" % (d.get("steps", 0), fmt_time(d.get("stepping_s")),
                                                                     d.get("attempts", 0))
         elif state in ("partial", "failed"):
-            if d.get("step") is None:
+            if d.get("refused"):
+                detail = "deck refused by hemoscale info: %s" % d["refused"]
+            elif d.get("step") is None:
                 detail = "started, no checkpoint yet (starts over), target %s steps" % d.get("target_steps")
             else:
                 detail = "checkpoint at step %s of %s (resumes from it)" % (d.get("step"), d.get("target_steps"))
