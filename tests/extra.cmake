@@ -254,3 +254,6 @@ add_test(NAME study_driver_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/study_driver.sh $<TARGET_FILE:hemoscale>
                  ${PROJECT_SOURCE_DIR}/tools/study.py ${CMAKE_CURRENT_SOURCE_DIR}/decks ${CMAKE_CURRENT_BINARY_DIR}/out/study_driver)
 set_tests_properties(study_driver_resume PROPERTIES TIMEOUT 150 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# inputs/paper/ is what tools/paper_decks.py writes (one deck per case of the paper's studies).
+add_test(NAME paper_decks_are_current COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/paper_decks.py --check)
+set_tests_properties(paper_decks_are_current PROPERTIES TIMEOUT 30 LABELS "unit")

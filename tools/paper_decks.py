@@ -15,6 +15,7 @@ The phi = 0.2, d_v = 20 um, 100 nm case is one deck shared by the three studies:
 import argparse
 import math
 import os
+import sys
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(HERE)
@@ -165,14 +166,30 @@ def deck(name, dv, phi, dp, n, studies):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default=os.path.join(ROOT, "inputs", "paper"))
+    ap.add_argument("--check", action="store_true", help="exit 1 when a deck in --out differs from what this script writes")
     a = ap.parse_args()
+    if a.check:
+        want = {c[0] + ".yaml": deck(*c) for c in cases()}
+        have = sorted(f for f in os.listdir(a.out) if f.endswith(".yaml")) if os.path.isdir(a.out) else []
+        bad = [f for f in want if f not in have or open(os.path.join(a.out, f)).read() != want[f]]
+        extra = [f for f in have if f not in want]
+        for f in bad:
+            print("differs from tools/paper_decks.py (or missing): %s" % os.path.join(a.out, f))
+        for f in extra:
+            print("not written by tools/paper_decks.py: %s" % os.path.join(a.out, f))
+        if bad or extra:
+            print("regenerate: /usr/bin/python3 tools/paper_decks.py")
+            return 1
+        print("%d decks in %s are current" % (len(want), a.out))
+        return 0
     os.makedirs(a.out, exist_ok=True)
     for c in cases():
         path = os.path.join(a.out, c[0] + ".yaml")
         with open(path, "w") as f:
             f.write(deck(*c))
         print(path)
+    return 0
 
 
 if __name__ == "__main__":
-    main()
+    sys.exit(main())
