@@ -235,7 +235,8 @@ set_tests_properties(bench_cells_bad_options PROPERTIES TIMEOUT 60 LABELS "unit"
 # Every deck in inputs/ passes `hemoscale info` (all set-up checks, no steps); negative control inside.
 add_test(NAME decks_in_inputs_are_accepted
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/check_decks.sh $<TARGET_FILE:hemoscale> ${PROJECT_SOURCE_DIR}/inputs)
-set_tests_properties(decks_in_inputs_are_accepted PROPERTIES TIMEOUT 300 LABELS "verification" ENVIRONMENT "${test_env}")
+# (inputs/paper/ adds 15 decks whose set-up inserts up to 81 cells: 179 s for all at load 6)
+set_tests_properties(decks_in_inputs_are_accepted PROPERTIES TIMEOUT 600 LABELS "verification" ENVIRONMENT "${test_env}")
 
 # The red blood cell in shear (issue 14): three coupled runs of 10, 19 and 10 strain units, 860 steps
 # each: 55-90 s of one core, 81-86 s wall at load 4.5, 148 s at load 7.4. A 16640-node lattice, so one
