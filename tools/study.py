@@ -238,14 +238,26 @@ NUM = r"([0-9.eE+-]+)"
 
 def parse_log(path):
     """Per attempt: steps, stepping seconds, MLUPS; and the scene's vertex count (from the info block)."""
-    out = {"attempts": [], "vertices": None, "fluid_nodes": None, "equilibrium": None, "hash": {}}
+    out = {"attempts": [], "vertices": None, "fluid_nodes": None, "equilibrium": None, "hash": {}, "pack_s": 0.0}
     try:
         with open(path, errors="replace") as f:
             text = f.read()
     except OSError:
         return out
-    for m in DONE.finditer(text):
-        out["attempts"].append({"steps": int(m.group(1)), "seconds": float(m.group(2)), "mlups": float(m.group(3))})
+    # "running N steps ... -> DIR" opens each stepping loop; the pack stage's (DIR .../pack_<membrane>,
+    # docs/scenes.md) is the packing, not the run.
+    out["pack_s"] = 0.0
+    target = None
+    for m in re.finditer(r"^running \d+ steps of dt = .* -> (\S+)$|" + DONE.pattern, text, re.M):
+        if m.group(1) is not None:
+            target = m.group(1)
+            continue
+        steps, secs, mlups = int(m.group(2)), float(m.group(3)), float(m.group(4))
+        if target and os.path.basename(target.rstrip("/")).startswith("pack_"):
+            out["pack_s"] += secs
+        else:
+            out["attempts"].append({"steps": steps, "seconds": secs, "mlups": mlups})
+        target = None
     cells = re.findall(r"^\s*\S+\s+cells\s+(\d+)\s*$", text, re.M)
     vpc = re.findall(r"vertices_per_cell\s+(\d+)", text)
     if cells and vpc:
@@ -477,7 +489,7 @@ def write_done(folder, case, target, steps, log, wall=None, restart_step=None):
     steps_run = sum(x["steps"] for x in p["attempts"])
     write_json(os.path.join(folder, DONE_FILE), {
         "case": case["name"], "steps": steps, "target_steps": target, "finished": now(),
-        "wall_s_last_attempt": wall, "wall_s": sum(x["wall_s"] for x in ident.get("attempts", [])) or wall,
+        "pack_s": p["pack_s"], "wall_s_last_attempt": wall, "wall_s": sum(x["wall_s"] for x in ident.get("attempts", [])) or wall,
         # radial_analysis does not checkpoint its samples: after a restart its results cover the
         # steps from the restart on (docs/analysis.md, Files).
         "analysis_from_step": restart_step or 0, "stepping_s": step_s, "steps_run": steps_run, "attempts": len(p["attempts"]),
@@ -621,6 +633,8 @@ def cmd_figures(a, studies, base):
         import numpy as np
         import matplotlib
         matplotlib.use("Agg")
+        import warnings
+        warnings.filterwarnings("ignore", message=".*converting a masked element to nan.*")
         import matplotlib.pyplot as plt
     except ImportError as e:
         fail("figures need numpy, h5py and matplotlib (/usr/bin/python3 has them): %s" % e)
@@ -647,6 +661,7 @@ def cmd_figures(a, studies, base):
             row["wall_s"] = done.get("wall_s")
             row["analysis_from_step"] = done.get("analysis_from_step")
             row["stepping_s"] = step_s or None
+            row["pack_s"] = p["pack_s"] or None
             row["node_updates_per_s"] = (sum(x["mlups"] * x["seconds"] for x in p["attempts"]) * 1e6 / step_s) if step_s else None
             row["vertex_updates_per_s"] = (p["vertices"] * steps_run / step_s) if (p["vertices"] and step_s) else None
             if path:
@@ -798,7 +813,7 @@ def draw_study(plt, np, sname, st, res, figdir):
 
 
 COLUMNS = [("case", "case"), ("x", "x"), ("state", "state"), ("steps", "steps"), ("analysis_from_step", "analysis from step"),
-           ("wall_s", "wall time (s)"), ("stepping_s", "stepping time (s)"),
+           ("wall_s", "wall time (s)"), ("pack_s", "packing (s)"), ("stepping_s", "stepping time (s)"),
            ("node_updates_per_s", "node updates/s"), ("vertex_updates_per_s", "vertex updates/s"),
            ("bulk_drr_over_DB", "<D_rr>/D_B"), ("bulk_drr_over_DB_error", "error"),
            ("resid_drr_over_DB", "<D_rr^RBC>/D_B (RESID twin)"), ("thermal_part_over_DB", "(<D_rr> - <D_rr^RBC>)/D_B"),
@@ -833,6 +848,7 @@ def write_table(sname, st, rows, figdir):
 # ---------------------------------------------------------------------------------------------
 
 def main():
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)   # `study.py status | head` ends quietly
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--table", help="study table (JSON) instead of the built-in one")
     sub = ap.add_subparsers(dest="cmd")
