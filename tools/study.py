@@ -792,23 +792,31 @@ def draw_study(plt, np, sname, st, res, figdir):
         fig.savefig(path, dpi=120)
         plt.close(fig)
         made.append(path)
+        # The paper's Fig. size2 d normalised: <D_rr>/D_B, <D_rr^RBC>/D_B (its right axis) and
+        # (<D_rr> - <D_rr^RBC>)/D_B, which the paper finds at 1 (RESID adds linearly to Brownian motion).
+        fig, ax = plt.subplots(figsize=(5.5, 4))
+        ax.errorbar(X, [t[2] / t[1] for t in bd], yerr=[t[3] / t[1] for t in bd], marker="o", capsize=2,
+                    label=r"$\langle D_{rr}\rangle/D_B$")
         if rs:
-            # The paper's Fig. size2 d, right axis: <D_rr^RBC>/D_B, to set beside the margination ratio.
-            fig, ax = plt.subplots(figsize=(5.5, 4))
             ax.errorbar([t[0] for t in rs], [t[4] / t[1] for t in rs], yerr=[t[5] / t[1] for t in rs], marker="s",
-                        capsize=2)
-            if st["log_x"]:
-                ax.set_xscale("log")
-            ax.set_yscale("log")
-            ax.set_xlabel(xl)
-            ax.set_ylabel(r"$\langle D_{rr}^{RBC}\rangle/D_B$")
-            ax.set_title("%s study: RBC-enhanced diffusivity over Brownian" % sname)
-            ax.grid(alpha=0.3)
-            path = os.path.join(figdir, "%s_resid_ratio.png" % sname)
-            fig.tight_layout()
-            fig.savefig(path, dpi=120)
-            plt.close(fig)
-            made.append(path)
+                        capsize=2, label=r"$\langle D_{rr}^{RBC}\rangle/D_B$ (RESID)")
+            ax.errorbar([t[0] for t in rs], [(t[2] - t[4]) / t[1] for t in rs],
+                        yerr=[math.hypot(t[3], t[5]) / t[1] for t in rs], marker="^", capsize=2,
+                        label=r"$(\langle D_{rr}\rangle - \langle D_{rr}^{RBC}\rangle)/D_B$")
+        ax.axhline(1.0, color="k", ls="--", lw=0.8)
+        if st["log_x"]:
+            ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel(xl)
+        ax.set_ylabel(r"bulk radial diffusivity / $D_B$")
+        ax.set_title("%s study: bulk radial diffusivity over D_B" % sname)
+        ax.legend(fontsize=7)
+        ax.grid(alpha=0.3)
+        path = os.path.join(figdir, "%s_drr_over_DB.png" % sname)
+        fig.tight_layout()
+        fig.savefig(path, dpi=120)
+        plt.close(fig)
+        made.append(path)
     return made
 
 

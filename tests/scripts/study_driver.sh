@@ -82,7 +82,7 @@ for p in glob.glob(sys.argv[1] + "/*/radial_analysis.h5"):
         f.attrs["margination_ratio"] = 1.25; f.attrs["margination_ratio_error"] = 0.1
 PY
 S figures tiny --out "$out/F"
-for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png tiny_resid_ratio.png; do
+for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png tiny_drr_over_DB.png; do
   [ -s "$out/F/figures/$f" ] || failx "figures with the cell datasets: $f missing"
 done
 [ ! -e "$out/O/figures/tiny_hematocrit.png" ] || failx "a hematocrit panel without phi_average"
