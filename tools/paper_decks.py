@@ -28,6 +28,10 @@ LENGTH_UM = 30.0       # >= 10 a_RBC = 29 um
 RHO_SIM = 30000.0      # kg/m^3, the simulated density of every deck (the cheaper time step, header)
 V_RBC_UM3 = 93.34      # um^3, the 613-vertex mesh (docs/scenes.md)
 FRACTION_MAX = 1e-3    # particle volume fraction aimed at in the size study (0.1 % << 1 %)
+# radial_analysis's tube statistics (`membrane:`, `fluid:` keys: phi(r), shear rate(r), delta_CFL,
+# margination ratio, apparent viscosity, discharge hematocrit; issue 16, branch tubestats). Set True
+# once they are on main, and regenerate.
+TUBE_STATS = False
 
 
 def reynolds_target(dv_um):
@@ -159,7 +163,11 @@ def deck(name, dv, phi, dp, n, studies):
     y.append("    particles: particles")
     y.append("    interval_steps: 1000      # the paper's Delta t of 1000 lattice steps (%.3g s here)" % (1000 * dt))
     y.append("    equilibrium: detect       # averages over the detected plateau only (docs/analysis.md)")
-    if phi > 0:
+    if TUBE_STATS:
+        if phi > 0:
+            y.append("    membrane: cells           # phi(r), delta_CFL, margination ratio, discharge hematocrit")
+        y.append("    fluid: fluid              # u(r), shear rate(r), apparent viscosity")
+    elif phi > 0:
         y.append("    # when radial_analysis has them (another helper, issue 16): membrane: cells, fluid: fluid")
         y.append("    # (phi(r), shear rate(r), delta_CFL, margination ratio, apparent viscosity, discharge hematocrit)")
     else:

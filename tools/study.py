@@ -669,8 +669,13 @@ def cmd_figures(a, studies, base):
                 res[c["name"]] = (c, r)
                 db = attr(r, "diffusivity_brownian")
                 for k in ("bulk_drr", "bulk_drr_error", "margination_ratio", "margination_ratio_error",
-                          "apparent_viscosity", "hematocrit_discharge_average", "cfl_thickness_average"):
+                          "apparent_viscosity", "apparent_viscosity_error", "hematocrit_discharge_average",
+                          "hematocrit_tube_average", "hematocrit_ratio", "cfl_thickness_average",
+                          "cfl_thickness_average_error", "drr_core", "drr_cfl"):
                     row[k] = attr(r, k)
+                # The paper's "D_rr in the RBC-laden region ~10x the CFL's" (size study, microscale).
+                if row["drr_core"] is not None and row["drr_cfl"]:
+                    row["drr_core_over_cfl"] = row["drr_core"] / row["drr_cfl"]
                 row["bulk_drr_over_DB"] = row["bulk_drr"] / db if (row["bulk_drr"] is not None and db) else None
                 row["bulk_drr_over_DB_error"] = row["bulk_drr_error"] / db if (row["bulk_drr_error"] is not None and db) else None
             rows.append(row)
@@ -826,8 +831,11 @@ COLUMNS = [("case", "case"), ("x", "x"), ("state", "state"), ("steps", "steps"),
            ("bulk_drr_over_DB", "<D_rr>/D_B"), ("bulk_drr_over_DB_error", "error"),
            ("resid_drr_over_DB", "<D_rr^RBC>/D_B (RESID twin)"), ("thermal_part_over_DB", "(<D_rr> - <D_rr^RBC>)/D_B"),
            ("margination_ratio", "C_n^CFL/<C_n>^non-CFL"), ("margination_ratio_error", "error"),
-           ("cfl_thickness_average", "delta_CFL (m)"), ("apparent_viscosity", "apparent viscosity / plasma"),
-           ("hematocrit_discharge_average", "discharge hematocrit")]
+           ("drr_core_over_cfl", "D_rr RBC-laden / CFL"),
+           ("cfl_thickness_average", "delta_CFL (m)"), ("cfl_thickness_average_error", "error"),
+           ("apparent_viscosity", "apparent viscosity / plasma"), ("apparent_viscosity_error", "error"),
+           ("hematocrit_tube_average", "tube hematocrit"), ("hematocrit_discharge_average", "discharge hematocrit"),
+           ("hematocrit_ratio", "H_t/H_d")]
 
 
 def _fmt(v):
