@@ -68,7 +68,6 @@ def deck(name, dv, phi, dp, n, studies):
     d = dv * 1e-6
     dt = (1.0 / 6.0) * DX ** 2 * RHO_SIM / MU
     steps = 2000.0 / (GAMMA_W * dt)
-    nodes = round(math.pi * (dv / 2 / 0.5) ** 2 * LENGTH_UM / 0.5)
     lumen = math.pi * (dv / 2) ** 2 * LENGTH_UM
     ncells = round(phi * lumen / V_RBC_UM3) if phi > 0 else 0
     vp = math.pi / 6 * (dp * 1e-3) ** 3
@@ -111,8 +110,8 @@ def deck(name, dv, phi, dp, n, studies):
     if phi > 0:
         h.append("# The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses; the")
         h.append("# coupler refuses below 0.5: docs/fluid-membrane.md, \"Light vertices\").")
-    h.append("# Duration: t gamma_w = 2000, the paper's equilibrium time: %.3g steps on %d fluid nodes, far beyond" % (steps, nodes))
-    h.append("# the hour the issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).")
+    h.append("# Duration: t gamma_w = 2000, the paper's equilibrium time: %.3g steps, far beyond the hour the" % steps)
+    h.append("# issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).")
     h.append("# Shorter: tools/study.py run STUDY --set time.strain=20 (--steps N also works, but squeezes the")
     h.append("# 40 checkpoints and 400 series points into N steps: every step for N <= 40).")
     h.append("# Checkpoints every t gamma_w = 50 (the study driver resumes from the newest).")

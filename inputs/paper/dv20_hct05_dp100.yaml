@@ -15,8 +15,8 @@
 # nu_lat dx^2 rho_sim/mu = 1.042e-06 s at tau = 1 (BGK).
 # The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses; the
 # coupler refuses below 0.5: docs/fluid-membrane.md, "Light vertices").
-# Duration: t gamma_w = 2000, the paper's equilibrium time: 1.92e+06 steps on 75398 fluid nodes, far beyond
-# the hour the issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).
+# Duration: t gamma_w = 2000, the paper's equilibrium time: 1.92e+06 steps, far beyond the hour the
+# issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).
 # Shorter: tools/study.py run STUDY --set time.strain=20 (--steps N also works, but squeezes the
 # 40 checkpoints and 400 series points into N steps: every step for N <= 40).
 # Checkpoints every t gamma_w = 50 (the study driver resumes from the newest).
