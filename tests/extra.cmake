@@ -245,12 +245,13 @@ set_tests_properties(decks_in_inputs_are_accepted PROPERTIES TIMEOUT 600 LABELS 
 set_tests_properties(test_rbc_shear PROPERTIES TIMEOUT 420 PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;${test_env}")
 
-# The study driver (issue 16, tools/study.py) on a tiny study of two particle tubes and a RESID twin
-# (tests/decks/study_table.json, 300 steps each): a finished case is skipped on resume, a partial one
-# restarts from its checkpoint and ends on the uninterrupted run's state hash, SIGTERM stops the sweep
-# with a checkpoint it resumes from, `figures` writes the PNGs and the table; negative controls: a bad
-# deck fails the sweep naming the case and its log, a folder of other --set values, an unknown study
-# and a missing binary are refused. 30 s on 2 loaded cores (one thread per case).
+# The study driver (issue 16, tools/study.py) on a tiny study (tests/decks/study_table.json: two
+# particle tubes, a tube with 2 packed cells and particles among them, a RESID twin; 200-300 steps):
+# a finished case is skipped on resume, partial ones restart from their checkpoints and end on the
+# uninterrupted runs' state hashes, SIGTERM stops the sweep with a checkpoint it resumes from,
+# `figures` writes the PNGs and the table; negative controls: a bad deck fails the sweep naming the
+# case and its log, a folder of other --set values, an unknown study and a missing binary are
+# refused. 35 s on 2 loaded cores (one thread per case).
 add_test(NAME study_driver_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/study_driver.sh $<TARGET_FILE:hemoscale>
                  ${PROJECT_SOURCE_DIR}/tools/study.py ${CMAKE_CURRENT_SOURCE_DIR}/decks ${CMAKE_CURRENT_BINARY_DIR}/out/study_driver)

@@ -2,10 +2,12 @@
 # study_driver.sh HEMOSCALE STUDY_PY DECKS_DIR OUTDIR
 # Requirement (issue 16, "A study driver runs a sweep ..., resumes an interrupted sweep from its
 # checkpoints without redoing finished cases, and draws the paper's figures"): tools/study.py on the
-# tiny study of tests/decks/study_table.json (two particle tubes and a RESID twin, 300 steps each):
-#  1. case a runs to the end; case b is interrupted: a first pass to step 150 (--steps), and the run
-#     of the whole study then skips a (done), restarts b from checkpoint_000000150.h5 and ends on the
-#     state hash (fluid, particles) of an uninterrupted run of b; status reports done/partial;
+# tiny study of tests/decks/study_table.json (two particle tubes, a tube with 2 packed cells, a RESID
+# twin; 200-300 steps each):
+#  1. case a runs to the end; cases b and c are interrupted: a first pass to step 100 (--steps), and
+#     the run of the whole study then skips a (done), restarts b and c from checkpoint_000000100.h5
+#     (c reusing its packed cells) and ends on the state hashes (fluid, particles, cells) of
+#     uninterrupted runs; status reports done/partial;
 #  2. SIGTERM to the driver while a case steps: exit 130, the case wrote a checkpoint, and the next
 #     run resumes it from that checkpoint to a zero exit;
 #  3. figures: the PNGs and the summary table exist, the table has a row per case;
@@ -19,28 +21,38 @@ py=/usr/bin/python3
 S() { $py "$study" --table "$decks/study_table.json" "$@"; }
 failx() { echo "FAIL: $*"; exit 1; }
 H="--hemoscale $exe --threads 1 --progress-every 2"
-hashes() { grep -E '^state hash (fluid|particles):' "$1" | sort; }
 
-# Reference: case b uninterrupted.
-$exe run "$decks/study_b.yaml" --quiet --state-hash --threads 1 --out "$out/ref_b" > "$out/ref_b.log" 2>&1
-ref=$(hashes "$out/ref_b.log"); [ -n "$ref" ] || failx "no state hash in the reference run"
+# Reference: cases b and c uninterrupted.
+for c in b c; do
+  $exe run "$decks/study_$c.yaml" --quiet --state-hash --threads 1 --out "$out/ref_$c" > "$out/ref_$c.log" 2>&1
+done
+hashes() { grep -E '^state hash (fluid|particles|cells):' "$1" | sort; }
+[ -n "$(hashes "$out/ref_b.log")" ] || failx "no state hash in the reference run"
 
-# 1. a to the end, b to step 150, then the whole study.
+# 1. a to the end, b and c to step 100, then the whole study.
 S run tiny --out "$out/O" --only study_a $H
-S run tiny --out "$out/O" --only study_b --steps 150 $H
+S run tiny --out "$out/O" --only study_b study_c --steps 100 --state-hash $H
 S status tiny --out "$out/O" | tee "$out/status1.txt"
 grep -qE '^study_a +done' "$out/status1.txt" || failx "status: study_a not done"
 grep -qE '^study_b_resid +not started' "$out/status1.txt" || failx "status: study_b_resid not 'not started'"
 S run tiny --out "$out/O" --state-hash $H | tee "$out/run2.txt"
 grep -qE '^study_a +done \(300 steps\), skipped' "$out/run2.txt" || failx "the finished case a was not skipped"
-grep -qE '^study_b +restart from step 150 ' "$out/run2.txt" || failx "case b was not restarted from step 150"
-grep -q -- "--restart $out/O/study_b/checkpoint_000000150.h5" "$out/O/study_b/run.log" || failx "b's log has no --restart from checkpoint 150"
-got=$(awk '/^=== study.py .*--restart/{p=1} p' "$out/O/study_b/run.log" | grep -E '^state hash (fluid|particles):' | sort)
-echo "uninterrupted b: $ref"; echo "resumed b:       $got"
-[ "$got" = "$ref" ] || failx "the resumed case b differs from the uninterrupted run"
+[ "$(grep -c '^=== study.py .*hemoscale run' "$out/O/study_a/run.log")" = 1 ] || failx "case a ran twice"
+for c in b c; do
+  grep -qE "^study_$c +restart from step 100 " "$out/run2.txt" || failx "case $c was not restarted from step 100"
+  grep -q -- "--restart $out/O/study_$c/checkpoint_000000100.h5" "$out/O/study_$c/run.log" || failx "$c's log has no --restart from checkpoint 100"
+  ref=$(hashes "$out/ref_$c.log")
+  got=$(awk '/^=== study.py .*--restart/{p=1} p' "$out/O/study_$c/run.log" | grep -E '^state hash (fluid|particles|cells):' | sort)
+  echo "uninterrupted $c: $ref"; echo "resumed $c:       $got"
+  [ "$got" = "$ref" ] || failx "the resumed case $c differs from the uninterrupted run"
+  # Control: the hashes see the state (at step 100 they differ from those at the end).
+  mid=$(awk '/^=== study.py .*--restart/{exit} 1' "$out/O/study_$c/run.log" | grep -E '^state hash (fluid|particles|cells):' | sort)
+  [ -n "$mid" ] && [ "$mid" != "$ref" ] || failx "case $c: the hashes at step 100 equal those at the end (they would not detect a wrong state)"
+done
+grep -q "pack: restarting; reusing $out/O/study_c/cells_packed.h5" "$out/O/study_c/run.log" || failx "c's restart did not reuse its packed cells"
 [ -f "$out/O/study_a/study_done.json" ] && [ -f "$out/O/study_b_resid/study_done.json" ] || failx "done markers missing"
 S status tiny --out "$out/O" | tee "$out/status2.txt"
-[ "$(grep -cE ' done ' "$out/status2.txt")" = 3 ] || failx "status: not all three cases done"
+[ "$(grep -cE ' done ' "$out/status2.txt")" = 4 ] || failx "status: not all four cases done"
 
 # 2. SIGTERM to the driver while case a steps (a long run in another folder).
 set -m
@@ -66,8 +78,9 @@ S figures tiny --out "$out/O"
 for f in tiny_concentration.png tiny_drr.png tiny_bulk_drr.png tiny_summary.csv tiny_summary.md; do
   [ -s "$out/O/figures/$f" ] || failx "figures: $f missing"
 done
-[ "$(wc -l < "$out/O/figures/tiny_summary.csv")" = 4 ] || failx "summary.csv: expected a header and 3 rows"
-grep -q '^study_b,8,done,300,150,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_b row (300 steps, analysis from 150)"
+[ "$(wc -l < "$out/O/figures/tiny_summary.csv")" = 5 ] || failx "summary.csv: expected a header and 4 rows"
+grep -q '^study_b,8,done,300,100,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_b row (300 steps, analysis from 100)"
+grep -qE '^study_c,12,done,200,100,([^,]*,){4}[0-9.e+]+,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_c row without vertex updates/s"
 
 # 3b. The datasets of the radial analysis's cell and fluid keys (phi(r), shear rate(r), margination
 # ratio; issue 16, another helper): added to copies of the results, they give their panels and columns.
