@@ -265,9 +265,11 @@ def parse_log(path):
     fn = re.findall(r"fluid_nodes\s+(\d+)", text)
     if fn:
         out["fluid_nodes"] = int(fn[-1])
-    eq = [l for l in text.splitlines() if "equilibrium" in l.lower() and ("plateau" in l.lower() or "no " in l.lower())]
+    # radial_analysis's verdict (modules/radial_analysis/equilibrium.cpp): "equilibrium from t = X s"
+    # or "no equilibrium (latest start tried ...)"; the last one of the log is the final run's.
+    eq = re.findall(r"(equilibrium from t = [0-9.eE+-]+|no equilibrium)", text)
     if eq:
-        out["equilibrium"] = eq[-1].strip()[:300]
+        out["equilibrium"] = eq[-1]
     for m in re.finditer(r"^state hash (\S+): ([0-9a-f]+)$", text, re.M):
         out["hash"][m.group(1)] = m.group(2)
     return out
@@ -629,8 +631,9 @@ def attr(r, k):
 
 def cmd_figures(a, studies, base):
     try:
-        import h5py  # noqa: F401
+        import h5py
         import numpy as np
+        del h5py   # imported here only to fail early with the reason
         import matplotlib
         matplotlib.use("Agg")
         import warnings
@@ -662,6 +665,7 @@ def cmd_figures(a, studies, base):
             row["analysis_from_step"] = done.get("analysis_from_step")
             row["stepping_s"] = step_s or None
             row["pack_s"] = p["pack_s"] or None
+            row["equilibrium"] = p["equilibrium"]
             row["node_updates_per_s"] = (sum(x["mlups"] * x["seconds"] for x in p["attempts"]) * 1e6 / step_s) if step_s else None
             row["vertex_updates_per_s"] = (p["vertices"] * steps_run / step_s) if (p["vertices"] and step_s) else None
             if path:
@@ -828,7 +832,7 @@ def draw_study(plt, np, sname, st, res, figdir):
 COLUMNS = [("case", "case"), ("x", "x"), ("state", "state"), ("steps", "steps"), ("analysis_from_step", "analysis from step"),
            ("wall_s", "wall time (s)"), ("pack_s", "packing (s)"), ("stepping_s", "stepping time (s)"),
            ("node_updates_per_s", "node updates/s"), ("vertex_updates_per_s", "vertex updates/s"),
-           ("bulk_drr_over_DB", "<D_rr>/D_B"), ("bulk_drr_over_DB_error", "error"),
+           ("equilibrium", "equilibrium (radial_analysis)"), ("bulk_drr_over_DB", "<D_rr>/D_B"), ("bulk_drr_over_DB_error", "error"),
            ("resid_drr_over_DB", "<D_rr^RBC>/D_B (RESID twin)"), ("thermal_part_over_DB", "(<D_rr> - <D_rr^RBC>)/D_B"),
            ("margination_ratio", "C_n^CFL/<C_n>^non-CFL"), ("margination_ratio_error", "error"),
            ("drr_core_over_cfl", "D_rr RBC-laden / CFL"),
