@@ -29,9 +29,9 @@ RHO_SIM = 30000.0      # kg/m^3, the simulated density of every deck (the cheape
 V_RBC_UM3 = 93.34      # um^3, the 613-vertex mesh (docs/scenes.md)
 FRACTION_MAX = 1e-3    # particle volume fraction aimed at in the size study (0.1 % << 1 %)
 # radial_analysis's tube statistics (`membrane:`, `fluid:` keys: phi(r), shear rate(r), delta_CFL,
-# margination ratio, apparent viscosity, discharge hematocrit; issue 16, branch tubestats). Set True
-# once they are on main, and regenerate.
-TUBE_STATS = False
+# margination ratio, apparent viscosity, discharge hematocrit; docs/analysis.md). False writes a
+# comment in their place (before they were on main).
+TUBE_STATS = True
 
 
 def reynolds_target(dv_um):

@@ -48,5 +48,5 @@ modules:
     particles: particles
     interval_steps: 1000      # the paper's Delta t of 1000 lattice steps (0.00104 s here)
     equilibrium: detect       # averages over the detected plateau only (docs/analysis.md)
-    # when radial_analysis has it (another helper, issue 16): fluid: fluid (shear rate(r), apparent viscosity)
+    fluid: fluid              # u(r), shear rate(r), apparent viscosity
 output: {snapshots: 20, series: 400, checkpoints: 40}

@@ -58,6 +58,6 @@ modules:
     particles: particles
     interval_steps: 1000      # the paper's Delta t of 1000 lattice steps (0.00104 s here)
     equilibrium: detect       # averages over the detected plateau only (docs/analysis.md)
-    # when radial_analysis has them (another helper, issue 16): membrane: cells, fluid: fluid
-    # (phi(r), shear rate(r), delta_CFL, margination ratio, apparent viscosity, discharge hematocrit)
+    membrane: cells           # phi(r), delta_CFL, margination ratio, discharge hematocrit
+    fluid: fluid              # u(r), shear rate(r), apparent viscosity
 output: {snapshots: 20, series: 400, checkpoints: 40}

@@ -24,5 +24,5 @@ modules:
   surface_contact: {type: contact_morse, particles: particles, membrane: cells}
   cell_coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}
   particle_coupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: two_way}
-  radial: {type: radial_analysis, particles: particles, interval_steps: 10, blocks: 4, plot: false}
+  radial: {type: radial_analysis, particles: particles, membrane: cells, fluid: fluid, interval_steps: 10, blocks: 4, plot: false}
 output: {snapshots: 0, series: 10, checkpoints: 8}

@@ -82,9 +82,20 @@ done
 grep -q '^study_b,8,done,300,100,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_b row (300 steps, analysis from 100)"
 grep -qE '^study_c,12,done,200,100,([^,]*,){4}[0-9.e+]+,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_c row without vertex updates/s"
 
-# 3b. The datasets of the radial analysis's cell and fluid keys (phi(r), shear rate(r), margination
-# ratio; issue 16, another helper): added to copies of the results, they give their panels and columns.
-cp -r "$out/O" "$out/F"; rm -rf "$out/F/figures"
+# 3b. The tube statistics (radial_analysis's membrane/fluid keys: phi(r), shear rate(r), margination
+# ratio): case c has them from its run, so O has their panels and c's row its margination ratio;
+# without c (a copy holding a and b) the panels are left out; added by hand to a copy of a and b's
+# results, they come back with the values put in.
+for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png tiny_drr_over_DB.png; do
+  [ -s "$out/O/figures/$f" ] || failx "figures: $f missing (case c has the tube statistics)"
+done
+grep -qE '^study_c,([^,]*,){15}[0-9.e+-]+,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: no margination ratio for case c"
+mkdir -p "$out/N" "$out/F"
+for c in study_a study_b; do cp -r "$out/O/$c" "$out/N/"; cp -r "$out/O/$c" "$out/F/"; done
+S figures tiny --out "$out/N"
+for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png; do
+  [ ! -e "$out/N/figures/$f" ] || failx "figures: $f drawn without the datasets"
+done
 $py - "$out/F" <<'PY'
 import glob, sys, h5py, numpy as np
 for p in glob.glob(sys.argv[1] + "/*/radial_analysis.h5"):
@@ -95,11 +106,10 @@ for p in glob.glob(sys.argv[1] + "/*/radial_analysis.h5"):
         f.attrs["margination_ratio"] = 1.25; f.attrs["margination_ratio_error"] = 0.1
 PY
 S figures tiny --out "$out/F"
-for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png tiny_drr_over_DB.png; do
-  [ -s "$out/F/figures/$f" ] || failx "figures with the cell datasets: $f missing"
+for f in tiny_hematocrit.png tiny_shear_rate.png tiny_margination.png; do
+  [ -s "$out/F/figures/$f" ] || failx "figures with the added datasets: $f missing"
 done
-[ ! -e "$out/O/figures/tiny_hematocrit.png" ] || failx "a hematocrit panel without phi_average"
-grep -q '^study_a,.*,1.25,0.1,' "$out/F/figures/tiny_summary.csv" || failx "summary.csv lacks the margination ratio"
+grep -q '^study_a,.*,1.25,0.1,' "$out/F/figures/tiny_summary.csv" || failx "summary.csv lacks the margination ratio put in"
 
 # 4. Negative controls.
 sed 's/count: 400/count: -4/' "$decks/study_a.yaml" > "$out/bad.yaml"
