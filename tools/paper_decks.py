@@ -136,7 +136,12 @@ def deck(name, dv, phi, dp, n, studies):
     if phi > 0:
         y.append("  cells:")
         y.append("    type: membrane_sl")
-        y.append("    cells: {placement: random, hematocrit: %g, seed: 1, growth_from: 0.5}" % phi)
+        if phi >= 0.3:
+            # 1500 growth steps tear a link (l reaches l_m at scale 0.99, step 1469) at 30 % in this tube
+            # since the pack keeps cells.wall_gap = 1.5 dx from the wall; slower growth packs.
+            y.append("    cells: {placement: random, hematocrit: %g, seed: 1, growth_from: 0.5, growth_steps: 4000, relax_steps: 1500}" % phi)
+        else:
+            y.append("    cells: {placement: random, hematocrit: %g, seed: 1, growth_from: 0.5}" % phi)
         y.append("    shear_modulus: 6.3 uN/m   # G (paper): Ca = mu gamma_w a_RBC/G = 0.55 with a_RBC = 2.9 um (`info`: dimensionless.Ca)")
         y.append("    cell_density: %.0f kg/m^3     # the simulated fluid density (Light vertices)" % RHO_SIM)
     y.append("  particles:")

@@ -39,7 +39,7 @@ modules:
     drive: {wall_shear_rate: 1000 1/s}
   cells:
     type: membrane_sl
-    cells: {placement: random, hematocrit: 0.3, seed: 1, growth_from: 0.5}
+    cells: {placement: random, hematocrit: 0.3, seed: 1, growth_from: 0.5, growth_steps: 4000, relax_steps: 1500}
     shear_modulus: 6.3 uN/m   # G (paper): Ca = mu gamma_w a_RBC/G = 0.55 with a_RBC = 2.9 um (`info`: dimensionless.Ca)
     cell_density: 30000 kg/m^3     # the simulated fluid density (Light vertices)
   particles:
