@@ -152,10 +152,10 @@ def deck(name, dv, phi, dp, n, studies):
         y.append("    placement: {region: uniform, radius_fraction: 0.6, avoid: cells}")
     else:
         y.append("    placement: {region: uniform, radius_fraction: 0.6}")
-    # The instance name sorts after `particles`: modules connect by name, and contact_morse's check
-    # "no particle starts inside a cell" runs in its connect, before brownian_ld's re-seeding among
-    # the cells (placement.avoid, also in connect) when the contact is called `contact`.
-    y.append("  surface_contact:            # named to connect after `particles` (see tools/paper_decks.py)")
+    # contact_morse checks "no particle starts inside a cell" in its connect, which the scheduler
+    # runs after the particles' (they provide the points it needs), so after their seeding among
+    # the cells (placement.avoid).
+    y.append("  contact:")
     y.append("    type: contact_morse       # the paper's D_e = 1e7 kT, beta = 2 1/um, r0 = d_p/2 + 10 nm (defaults)")
     y.append("    particles: particles")
     if phi > 0:

@@ -39,7 +39,7 @@ modules:
     count: 1000
     diameter: 100 nm
     placement: {region: uniform, radius_fraction: 0.6}
-  surface_contact:            # named to connect after `particles` (see tools/paper_decks.py)
+  contact:
     type: contact_morse       # the paper's D_e = 1e7 kT, beta = 2 1/um, r0 = d_p/2 + 10 nm (defaults)
     particles: particles
   particle_coupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: two_way}

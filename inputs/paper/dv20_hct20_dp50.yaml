@@ -47,7 +47,7 @@ modules:
     count: 1000
     diameter: 50 nm
     placement: {region: uniform, radius_fraction: 0.6, avoid: cells}
-  surface_contact:            # named to connect after `particles` (see tools/paper_decks.py)
+  contact:
     type: contact_morse       # the paper's D_e = 1e7 kT, beta = 2 1/um, r0 = d_p/2 + 10 nm (defaults)
     particles: particles
     membrane: cells           # particle-cell, cell-cell, cell-wall and particle-wall pairs
