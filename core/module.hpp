@@ -122,7 +122,8 @@ public:
     virtual void read_checkpoint(const CheckpointReader& /*r*/) {}
     /// Bytes of memory this module holds (for `info`); an estimate before setup is fine.
     virtual double memory_bytes() const { return 0.0; }
-    /// Work units done per step (fluid: node updates), for MLUPS in the progress line.
+    /// Lattice node updates per step (a fluid's), for MLUPS in the progress line and info's estimate
+    /// at a nominal fluid rate; other modules give 0 and their cost by nominal_step_seconds().
     virtual double work_per_step() const { return 0.0; }
     /// Rough wall time (s) of this module's share of one step on 2 threads of the reference machine
     /// (per-vertex costs of `hemoscale bench cells`, docs/performance.md), for `info`'s estimate;

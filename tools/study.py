@@ -492,8 +492,8 @@ def write_done(folder, case, target, steps, log, wall=None, restart_step=None):
     write_json(os.path.join(folder, DONE_FILE), {
         "case": case["name"], "steps": steps, "target_steps": target, "finished": now(),
         "pack_s": p["pack_s"], "wall_s_last_attempt": wall, "wall_s": sum(x["wall_s"] for x in ident.get("attempts", [])) or wall,
-        # radial_analysis does not checkpoint its samples: after a restart its results cover the
-        # steps from the restart on (docs/analysis.md, Files).
+        # the step of the last restart (radial_analysis continues from the samples in the
+        # checkpoint: docs/analysis.md, Files).
         "analysis_from_step": restart_step or 0, "stepping_s": step_s, "steps_run": steps_run, "attempts": len(p["attempts"]),
         "node_updates_per_s": (sum(x["mlups"] * x["seconds"] for x in p["attempts"]) * 1e6 / step_s) if step_s else None,
         "vertices": p["vertices"],

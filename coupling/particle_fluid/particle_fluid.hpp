@@ -38,6 +38,9 @@ public:
     void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
     void report(Report& r) const override;
+    /// Spreading and interpolation: ~3 us per particle and step on 2 threads (1000 particles, two-way,
+    /// in the 20 um tube with cells, docs/reproduction.md).
+    double nominal_step_seconds() const override { return pf_ ? 3.0e-6 * double(pf_->n_global) : 0.0; }
 
     bool two_way() const { return two_way_; }
     const NodeForce& node_force() const { return force_; }

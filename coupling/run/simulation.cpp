@@ -614,7 +614,7 @@ std::string Simulation::info(bool json) const
                   "estimated wall time: %s for %ld steps (fluid at a nominal %.0f MLUPS%s; measure with `hemoscale "
                   "bench fluid`%s)\n",
                   fmt_time(est).c_str(), total_steps_, nominal_mlups,
-                  per_step > 0 ? log::fmt(", cells at ", per_step * 1e3, " ms per step on 2 threads").c_str() : "",
+                  per_step > 0 ? log::fmt(", cells and particles at ", per_step * 1e3, " ms per step on 2 threads").c_str() : "",
                   per_step > 0 ? " and `hemoscale bench cells`" : "");
     o << line;
     o << "Kokkos " << Environment::kokkos_version() << ", backend " << Environment::backend() << ", "

@@ -62,7 +62,9 @@ public:
     void write_checkpoint(CheckpointWriter& w) override;
     void read_checkpoint(const CheckpointReader& r) override;
     double memory_bytes() const override { return double(n_) * (21 * 8 + 3 * 8 + 8); }
-    double work_per_step() const override { return double(n_); }
+    /// Forces and integration: ~1 us per particle and step on 2 threads (1000 particles among the
+    /// cells of the 20 um tube, docs/reproduction.md).
+    double nominal_step_seconds() const override { return 1.0e-6 * double(n_global_); }
     std::uint64_t state_hash() override;
 
     // For tests and verification (lattice units unless said otherwise); this rank's particles.

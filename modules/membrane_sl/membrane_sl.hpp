@@ -57,7 +57,6 @@ public:
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     void write_output(OutputWriter& out, const StepInfo& step) override;
     double memory_bytes() const override;
-    double work_per_step() const override { return double(cells_.nv); }
     /// Forces and the sub-stepped integration: ~0.65 us per vertex and step on 2 threads (the 20-cell
     /// tube of docs/scenes.md).
     double nominal_step_seconds() const override { return 0.65e-6 * double(cells_.nv); }
