@@ -150,6 +150,12 @@ struct LinkSet {
     Vec3View momentum;              ///< written by the fluid: momentum to the surface (m_u dx/dt)
     Kokkos::View<int* [3]> vert;    ///< owning vertices (SurfaceMesh indices)
     Vec3View wgt;                   ///< barycentric weights of vert
+    /// The link's crossing farthest from its node (the nearest from the other end, where the reverse
+    /// link starts): the same as vert/wgt unless the link crosses two or more sheets. The wall
+    /// velocity is the mean of the two, uw = (u(vert, wgt) + u(vert_far, wgt_far)) / 2, so that a link
+    /// and its reverse carry the same uw and their wall terms cancel (mass conserved to round-off).
+    Kokkos::View<int* [3]> vert_far;
+    Vec3View wgt_far;
     long n = 0;                     ///< links in use ([0, n) of the views)
     long step = -1;                 ///< step the links were built for
     /// false: half-way bounce-back (eqn:fsi1, qd ignored); true: linear interpolated (BFL) with qd.

@@ -111,6 +111,11 @@ add_test(NAME pack_tube_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale>
          ${CMAKE_CURRENT_SOURCE_DIR}/decks/pack_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/pack_tube_r
          "" "--threads 1" "${mpi_launch}" "--threads 1")
 set_tests_properties(pack_tube_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# The packed tube coupled to the fluid (2 ranks): no wall link skipped, the fluid's mass kept.
+add_test(NAME packed_tube_keeps_mass COMMAND ${PROJECT_SOURCE_DIR}/tests/scripts/packed_tube_mass.sh
+         $<TARGET_FILE:hemoscale> ${CMAKE_CURRENT_SOURCE_DIR}/decks/packed_tube_mass.yaml
+         ${CMAKE_CURRENT_BINARY_DIR}/out/packed_tube_mass "${mpi_launch}")
+set_tests_properties(packed_tube_keeps_mass PROPERTIES TIMEOUT 180 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 
 # Contact (contact_morse with particles, cells and walls): bitwise 1 vs 2 threads and 1 vs 2 ranks.
 set(deck_contact_tube ${PROJECT_SOURCE_DIR}/inputs/contact_tube.yaml)

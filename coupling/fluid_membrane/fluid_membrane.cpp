@@ -285,13 +285,42 @@ void FluidMembrane::correct()
     const auto un = links_.uw_new;
     const auto vert = links_.vert;
     const auto wgt = links_.wgt;
+    const auto vf = links_.vert_far;
+    const auto wf = links_.wgt_far;
     const auto V = mesh_->v;
+    // the same mean of the nearest and farthest crossings as the build (LinkSet::vert_far)
     Kokkos::parallel_for("fluid_membrane::uw_new", Kokkos::RangePolicy<ExecSpace>(0, links_.n), KOKKOS_LAMBDA(const long l) {
-        for (int k = 0; k < 3; ++k)
-            un(l, k) = wgt(l, 0) * V(vert(l, 0), k) + wgt(l, 1) * V(vert(l, 1), k) + wgt(l, 2) * V(vert(l, 2), k);
+        for (int k = 0; k < 3; ++k) {
+            double u = 0.0, uf = 0.0;
+            for (int a = 0; a < 3; ++a) {
+                u += wgt(l, a) * V(vert(l, a), k);
+                uf += wf(l, a) * V(vf(l, a), k);
+            }
+            un(l, k) = 0.5 * (u + uf);
+        }
     });
     Kokkos::fence();
     links_.uw_new_step = links_.step;
+    add_wall_mass(un);
+}
+
+void FluidMembrane::add_wall_mass(const Vec3View& uw)
+{
+    // fixed-point terms (2^-40: |term| < 0.34 and up to ~1e7 links stay below 2^63) summed exactly:
+    // the same bits for any thread count and rank split; a link and its reverse round to opposite
+    // integers, so paired links cancel exactly
+    constexpr double kMassFix = 1099511627776.0; // 2^40
+    const auto q = links_.q;
+    long long s = 0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::wall_mass", Kokkos::RangePolicy<ExecSpace>(0, links_.n),
+        KOKKOS_LAMBDA(const long l, long long& acc) {
+            const int d = q(l);
+            const double eu = d3q19::cx[d] * uw(l, 0) + d3q19::cy[d] * uw(l, 1) + d3q19::cz[d] * uw(l, 2);
+            acc += round_fix(-6.0 * d3q19::w[d] * eu * kMassFix);
+        },
+        s);
+    wall_mass_total_ += double(dec_.sum(long(s))) / kMassFix;
 }
 
 void FluidMembrane::build()
@@ -302,6 +331,7 @@ void FluidMembrane::build()
         search_->build_links(*mesh_, ff_->layout, links_, step_);
         wall_skipped_total_ += dec_.sum(search_->wall_links_skipped());
         links_.interpolated = interpolated_;
+        if (!correction_) add_wall_mass(links_.uw);
         velocity_nodes_.n = 0; // the link exchange reads no macroscopic field
         ++velocity_nodes_.version;
         return;
@@ -344,6 +374,7 @@ void FluidMembrane::gather()
     if (long(tri_acc_.extent(0)) < nt) tri_acc_ = Kokkos::View<std::int64_t* [27]>(Kokkos::view_alloc("fluid_membrane::triangle_sums", Kokkos::WithoutInitializing), nt);
     const auto ta = tri_acc_;
     const auto vts = G.vt_start, vtl = G.vt_list, toff = G.tri_offset, el = G.entry_link, le = G.link_entry;
+    const auto lf = G.link_far, efl = G.entry_far;
     const auto cw = G.crossing;
     // Pass 0, in link order (the link arrays read sequentially): each link's momentum less the
     // reference pressure's share (and the Galilean term), its direction and its drag factor, put
@@ -367,10 +398,19 @@ void FluidMembrane::gather()
                 const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
                 for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
             }
-            const long e = le(l);
+            const long e = le(l), ef = lf(l);
             for (int kk = 0; kk < 3; ++kk) er(e, kk) = mom[kk];
             er(e, 3) = double(d);
-            er(e, 4) = interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0;
+            const double fac = interp && qd(l) >= 0.5 ? 0.5 / qd(l) : 1.0;
+            // uw is the mean over the nearest and farthest crossings (LinkSet::vert_far): where they
+            // differ, each carries half of d uw / d u (the drag), the momentum goes to the nearest;
+            // so the implicit drag matches the fluid's correction exactly (momentum kept)
+            er(e, 4) = ef != e ? 0.5 * fac : fac;
+            if (ef != e) {
+                for (int kk = 0; kk < 3; ++kk) er(ef, kk) = 0.0;
+                er(ef, 3) = double(d);
+                er(ef, 4) = 0.5 * fac;
+            }
         });
     int bad = 0;
     Kokkos::parallel_reduce(
@@ -379,7 +419,7 @@ void FluidMembrane::gather()
             std::int64_t s[27];
             for (int kk = 0; kk < 27; ++kk) s[kk] = 0;
             for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
-                if (el(k) < 0) continue;
+                if (el(k) < 0 && efl(k) < 0) continue; // neither a link's nearest nor its farthest crossing
                 const int d = int(er(k, 3));
                 const double mom[3] = {er(k, 0), er(k, 1), er(k, 2)};
                 const int ci[3] = {d3q19::cx[d], d3q19::cy[d], d3q19::cz[d]};
@@ -544,6 +584,8 @@ void FluidMembrane::diagnostics(std::vector<std::pair<std::string, double>>& val
     if (method_ == Method::Ald) {
         values.push_back({name() + ".wall_links_skipped", double(wall_skipped_total_)});
         units.push_back("1");
+        values.push_back({name() + ".link_mass_source", wall_mass_total_});
+        units.push_back("rho dx^3");
     }
 }
 
@@ -559,7 +601,7 @@ void FluidMembrane::report(Report& r) const
     if (method_ == Method::Ald)
         r.add(name(), "wall_links_skipped", double(wall_skipped_total_), "",
               "crossed links between a fluid node and a wall node, left to the wall (a membrane within one "
-              "spacing of the wall; each leaks mass: docs/fluid-membrane.md)");
+              "spacing of the wall, bounced by the wall at rest, so the membrane is missed there: docs/fluid-membrane.md)");
 }
 
 std::uint64_t FluidMembrane::state_hash()

@@ -126,6 +126,11 @@ private:
     long step_ = 0;
     long swept_total_ = 0;
     long wall_skipped_total_ = 0; ///< crossed links into wall nodes, summed over ranks and steps
+    /// Mass the links' wall terms put into the fluid (eqn:fsi1's -6 w_q rho0 c_q.u_w summed over the
+    /// link set with its final uw), over ranks and steps, in fluid-node masses: zero to round-off when
+    /// every link and its reverse carry the same uw (LinkSet::vert_far).
+    double wall_mass_total_ = 0.0;
+    void add_wall_mass(const Vec3View& uw);
     double drag_rate_max_ = 0.0, coverage_max_ = 0.0, margin_ = 2.0;
 };
 

@@ -725,17 +725,21 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     grow(I.ent_src, 2 * total, "fluid_membrane::entry_src");
     grow(I.ent_qd, 2 * total, "fluid_membrane::entry_qd");
     grow(gather_.entry_link, 2 * total, "fluid_membrane::entry_link");
+    grow(gather_.entry_far, 2 * total, "fluid_membrane::entry_far");
     const auto cri = I.cr_i;
     const auto crd = I.cr_d;
     const auto crt = I.cr_t;
-    const auto key = I.ent_key, src = I.ent_src, el = gather_.entry_link;
+    const auto key = I.ent_key, src = I.ent_src, el = gather_.entry_link, efar = gather_.entry_far;
     const auto eqd = I.ent_qd;
     long ne = 0;
     Kokkos::parallel_scan("fluid_membrane::directed", Kokkos::RangePolicy<ExecSpace>(0, 2 * total),
                           KOKKOS_LAMBDA(const long e, long& acc, const bool final) {
                               const long k = e / 2;
                               const long node = cri(k, e % 2);
-                              if (final) el(e) = -1;
+                              if (final) {
+                                  el(e) = -1;
+                                  efar(e) = -1;
+                              }
                               if (node < 0) return;
                               if (final) {
                                   const int q = int(cri(k, 2));
@@ -760,6 +764,8 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
         links.momentum = Vec3View("fluid_membrane::link_momentum", cap);
         links.vert = Kokkos::View<int* [3]>("fluid_membrane::link_vert", cap);
         links.wgt = Vec3View("fluid_membrane::link_wgt", cap);
+        links.vert_far = Kokkos::View<int* [3]>("fluid_membrane::link_vert_far", cap);
+        links.wgt_far = Vec3View("fluid_membrane::link_wgt_far", cap);
     }
     const auto tri = mesh.tri;
     const auto V = mesh.v;
@@ -771,8 +777,13 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     const auto lm = links.momentum;
     const auto lv = links.vert;
     const auto lw = links.wgt;
+    const auto lvf = links.vert_far;
+    const auto lwf = links.wgt_far;
     grow(gather_.link_entry, ne, "fluid_membrane::link_entry");
+    grow(gather_.link_far, ne, "fluid_membrane::link_far");
     const auto le = gather_.link_entry;
+    const auto lfar = gather_.link_far;
+    const auto ef = gather_.entry_far;
     long n = 0;
     Kokkos::parallel_scan(
         "fluid_membrane::nearest", Kokkos::RangePolicy<ExecSpace>(0, ne), KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
@@ -783,6 +794,10 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
                 // is decided by the triangle
                 long best = ssrc(i);
                 double bq = sqd(i);
+                // the farthest crossing: the one the reverse link (x + c_q, opp q) takes as its
+                // nearest, chosen by the same rule on the fraction seen from x + c_q
+                long far = best;
+                double fq = best % 2 ? crd(best / 2, 0) : 1.0 - crd(best / 2, 0);
                 for (long j = i + 1; j < ne && skey(j) == kk; ++j) {
                     const long e = ssrc(j);
                     const double qd = sqd(j);
@@ -790,10 +805,17 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
                         best = e;
                         bq = qd;
                     }
+                    const double oq = e % 2 ? crd(e / 2, 0) : 1.0 - crd(e / 2, 0);
+                    if (oq < fq || (oq == fq && crt(e / 2) < crt(far / 2))) {
+                        far = e;
+                        fq = oq;
+                    }
                 }
                 const long l = acc;
                 el(best) = l;
                 le(l) = best;
+                lfar(l) = far;
+                if (far != best) ef(far) = l;
                 lnode(l) = kk >> 5;
                 lq(l) = int(kk & 31);
                 lqd(l) = bq;
@@ -808,16 +830,22 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
             const long l = el(e);
             if (l < 0) return;
             const long c = e / 2, t = crt(c);
-            double u[3] = {0, 0, 0};
+            const long cf = lfar(l) / 2, tf = crt(cf);
+            double u[3] = {0, 0, 0}, uf[3] = {0, 0, 0};
             for (int k = 0; k < 3; ++k) {
-                const int v = tri(t, k);
+                const int v = tri(t, k), vf = tri(tf, k);
                 lv(l, k) = v;
                 lw(l, k) = crd(c, 1 + k);
+                lvf(l, k) = vf;
+                lwf(l, k) = crd(cf, 1 + k);
                 if (vel)
-                    for (int x = 0; x < 3; ++x) u[x] += crd(c, 1 + k) * V(v, x);
+                    for (int x = 0; x < 3; ++x) {
+                        u[x] += crd(c, 1 + k) * V(v, x);
+                        uf[x] += crd(cf, 1 + k) * V(vf, x);
+                    }
             }
             for (int x = 0; x < 3; ++x) {
-                luw(l, x) = u[x];
+                luw(l, x) = 0.5 * (u[x] + uf[x]); // = u[x] exactly for one sheet
                 lm(l, x) = 0.0;
             }
         });
@@ -1062,12 +1090,13 @@ long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkS
         int q;
         double qd;
         long k; ///< crossing index
+        bool from_a; ///< the directed link starts at the crossing's node a
     };
     std::vector<Directed> d;
     d.reserve(2 * cr.size());
     for (long k = 0; k < long(cr.size()); ++k) {
-        if (cr[k].a >= 0) d.push_back({cr[k].a, cr[k].q, cr[k].t, k});
-        if (cr[k].b >= 0) d.push_back({cr[k].b, d3q19::opposite(cr[k].q), 1.0 - cr[k].t, k});
+        if (cr[k].a >= 0) d.push_back({cr[k].a, cr[k].q, cr[k].t, k, true});
+        if (cr[k].b >= 0) d.push_back({cr[k].b, d3q19::opposite(cr[k].q), 1.0 - cr[k].t, k, false});
     }
     std::sort(d.begin(), d.end(), [&](const Directed& x, const Directed& y) {
         if (x.node != y.node) return x.node < y.node;
@@ -1075,10 +1104,19 @@ long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkS
         if (x.qd != y.qd) return x.qd < y.qd;
         return cr[x.k].tri < cr[y.k].tri;
     });
-    // nearest crossing per (node, q): the first of each group
-    std::vector<long> keep;
-    for (long i = 0; i < long(d.size()); ++i)
-        if (i == 0 || d[i].node != d[i - 1].node || d[i].q != d[i - 1].q) keep.push_back(i);
+    // nearest crossing per (node, q): the first of each group; the farthest: the nearest seen from
+    // the other end (fraction 1 - qd, then triangle), which the reverse link takes
+    std::vector<long> keep, far;
+    for (long i = 0; i < long(d.size()); ++i) {
+        if (i == 0 || d[i].node != d[i - 1].node || d[i].q != d[i - 1].q) {
+            keep.push_back(i);
+            far.push_back(i);
+        }
+        long& f = far.back();
+        const double oq = d[i].from_a ? 1.0 - cr[d[i].k].t : cr[d[i].k].t;
+        const double of = d[f].from_a ? 1.0 - cr[d[f].k].t : cr[d[f].k].t;
+        if (oq < of || (oq == of && cr[d[i].k].tri < cr[d[f].k].tri)) f = i;
+    }
     const long n = long(keep.size());
     if (long(links.node.extent(0)) < n) {
         const long cap = std::max<long>(n, long(1.25 * n) + 16);
@@ -1089,24 +1127,32 @@ long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkS
         links.momentum = Vec3View("fluid_membrane::link_momentum", cap);
         links.vert = Kokkos::View<int* [3]>("fluid_membrane::link_vert", cap);
         links.wgt = Vec3View("fluid_membrane::link_wgt", cap);
+        links.vert_far = Kokkos::View<int* [3]>("fluid_membrane::link_vert_far", cap);
+        links.wgt_far = Vec3View("fluid_membrane::link_wgt_far", cap);
     }
     const bool vel = mesh.v.extent(0) > 0;
     for (long l = 0; l < n; ++l) {
         const Directed& e = d[keep[l]];
         const Crossing& c = cr[e.k];
+        const Crossing& cf = cr[d[far[l]].k];
         links.node(l) = e.node;
         links.q(l) = e.q;
         links.qd(l) = e.qd;
-        double u[3] = {0, 0, 0};
+        double u[3] = {0, 0, 0}, uf[3] = {0, 0, 0};
         for (int k = 0; k < 3; ++k) {
-            const int v = mesh.tri(c.tri, k);
+            const int v = mesh.tri(c.tri, k), vf = mesh.tri(cf.tri, k);
             links.vert(l, k) = v;
             links.wgt(l, k) = c.w[k];
+            links.vert_far(l, k) = vf;
+            links.wgt_far(l, k) = cf.w[k];
             if (vel)
-                for (int x = 0; x < 3; ++x) u[x] += c.w[k] * mesh.v(v, x);
+                for (int x = 0; x < 3; ++x) {
+                    u[x] += c.w[k] * mesh.v(v, x);
+                    uf[x] += cf.w[k] * mesh.v(vf, x);
+                }
         }
         for (int x = 0; x < 3; ++x) {
-            links.uw(l, x) = u[x];
+            links.uw(l, x) = 0.5 * (u[x] + uf[x]);
             links.momentum(l, x) = 0.0;
         }
     }

@@ -64,11 +64,11 @@ std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayou
                                      const SearchOptions& opt = {});
 
 /// The link set: for each directed link (owned fluid node x, direction q) the nearest crossing from
-/// x, with qd = its fraction, uw = the barycentric interpolation of the vertex velocities (zero when
-/// mesh.v is empty), vert/wgt = the triangle's vertices and weights. Links from both sides; a link
-/// crossed twice (two sheets) gives (x, q) the crossing nearest x and (x + c_q, opp q) the one nearest
-/// x + c_q. Sorted by (node, q); views are grown when needed, `momentum` is sized with them and
-/// zeroed. Returns the number of links (links.n).
+/// x, with qd = its fraction, vert/wgt = the triangle's vertices and weights, vert_far/wgt_far the
+/// crossing nearest x + c_q (the same unless the link crosses two or more sheets), uw = the mean of
+/// the vertex velocities interpolated at the two (zero when mesh.v is empty): a link and its reverse
+/// carry the same uw, so their wall terms cancel. Sorted by (node, q); views are grown when needed,
+/// `momentum` is sized with them and zeroed. Returns the number of links (links.n).
 long build_links(const SurfaceMesh& mesh, const LatticeLayout& layout, LinkSet& links, long step = -1);
 
 /// The same from precomputed crossings (so a caller can inspect both).
@@ -111,6 +111,9 @@ public:
     struct Gather {
         Kokkos::View<long*> vt_start, vt_list, tri_offset, entry_link;
         Kokkos::View<long*> link_entry;     ///< the inverse: link l's entry (2k or 2k + 1)
+        /// link l's farthest crossing's entry (= link_entry unless the link crosses two sheets), and
+        /// per entry the link whose farthest crossing it is where that differs from its nearest (-1)
+        Kokkos::View<long*> link_far, entry_far;
         Kokkos::View<double* [4]> crossing; ///< crossing k's fraction and weights (t, w0, w1, w2)
         long step = -2; ///< LinkSet::step of the build they describe
     };

@@ -187,13 +187,14 @@ void expect_invariants(SceneRun& s, const Watch& w, const std::vector<std::strin
     if (w.min_cw < 1e299) {
         EXPECT_GT(w.min_cw, 0.0);
     }
-    // The fluid's mass: half-way links conserve it exactly only where both links of a pair carry
-    // the same wall velocity (docs/fluid-membrane.md, "Fluid side"); a link crossing two sheets (the
-    // folded cup of a parachute, two cells closer than a spacing) or a membrane closer to the wall
-    // than half a spacing does not. Measured drifts: 1.0e-5 (Ca = 2), 8.8e-7 (brushing), 2.1e-4
-    // (the collision, while the cells touch), 6.3e-6 (squeezed). Asserted: below 1e-3, a bound on
-    // that known leak (a diverging fluid changes its mass by order 1), not round-off.
-    EXPECT_LT(w.mass_drift, 1e-3);
+    // The fluid's mass: the links conserve it exactly, both directions of a link carrying one wall
+    // velocity (LinkSet::vert_far), also across two sheets (the folded cup of a parachute, two cells
+    // closer than a spacing); a link skipped into a wall node is bounced by the wall at rest (no
+    // mass change). Left: the collision's round-off, ~1e-16 per node and step (test_mass.cpp), so
+    // ~4e-13 over 3500 steps; measured 2e-14 to 2e-13 in every case here. Before the shared wall
+    // velocity the same cases drifted 1e-5 (Ca = 2), 8.8e-7 (brushing), 2.1e-4 (the collision),
+    // 6.3e-6 (squeezed): 1e-11 fails all of them.
+    EXPECT_LT(w.mass_drift, 1e-11);
     // Every counted clamp, fallback, reflection or skip any module reports (today the fluid's
     // wall_link_fallbacks and wall_link_fractions_clamped): zero.
     const Report rep = s.sim->report();
@@ -267,7 +268,7 @@ TEST(StabilityCells, CapillaryNumberTwoInTheTenMicronTube)
     // inputs/rbc_tube10.yaml at Ca = mu gamma_w a_RBC / G_s = 2: G_s = 1.2e-3 x 1000 x 3.91e-6 / 2
     // = 2.35 uN/m (the deck's 6.3 uN/m gives 0.74). 1500 steps (1.25 ms, gamma_w t = 1.25): the disc
     // folds into a deep parachute. Measured: area +1.37 %, volume +0.14 %, closest vertex 1.08 um
-    // from the wall, fluid mass -1.0e-5 (3000 steps by hand with the driver: area 1.48 %, volume
+    // from the wall, fluid mass 8e-14 (3000 steps by hand with the driver: area 1.48 %, volume
     // 0.33 %, still bounded).
     SceneRun s(tube_deck("cells: {centres: [10, 0, 0], axis: x}, shear_modulus: 2.35 uN/m", 1500), "hemoscale_stab_ca2");
     const Watch w = run(s, 1500, 5, "Ca = 2, RBC in the 10 um tube");
@@ -294,7 +295,7 @@ TEST(StabilityCells, ACellBrushingTheTubeWallWithAndWithoutCellWallContact)
         // The rim comes within one spacing of the wall: links from the last fluid row across the
         // membrane into wall nodes have no second fluid end and are left to the wall's bounce-back
         // (coupling.wall_links_skipped, measured 6621 link-steps; docs/fluid-membrane.md, hard
-        // cases). Their effect is the fluid mass drift asserted in expect_invariants (measured 8.8e-7).
+        // cases). The wall bounces them at rest: the membrane is missed there, the mass is kept.
         expect_invariants(s, w, {"wall_links_skipped"});
         // The flow's lift keeps the rim off the wall (measured 0.491 um at the closest): the
         // cell-wall pair stays outside its range r0 = 0.25 um, so with contact on the run is the
@@ -319,8 +320,8 @@ TEST(StabilityCells, TwoCapsulesCollidingHeadOnInShearWithCellCellContact)
     // inside its range r0 = 0.25 um. Measured: area 1.62 %, volume 1.31 % (a single capsule in the
     // same shear: 0.29 % over the same strain, 0.08 % at half the wall speed: the leak into cells
     // scales with the lattice velocity), closest contact distance 0.118 um, no vertex inside the
-    // other capsule; the fluid's mass falls by up to 2.1e-4 while they are closer than a spacing
-    // (links crossing both membranes) and recovers to -2.8e-5 as they part.
+    // other capsule; the fluid's mass is kept to 2e-13 while links cross both membranes (it fell
+    // by 2.1e-4 before both directions of such a link shared one wall velocity).
     // Measured before: with lattice wall speed 0.043 (gamma 1e5) the capsules' volume grows 4 %
     // in 2000 steps (the link bounce-back's leak into cells, docs/fluid-membrane.md, grows with the
     // membrane's lattice velocity): a too-long time step for this membrane, not a refusal.
@@ -343,7 +344,7 @@ TEST(StabilityCells, ACapsuleSqueezedAgainstBothWallsByALoad)
     // cell-wall contact holds it off them. Control: without contact the same load presses the membrane
     // far closer to the wall. Measured with contact: area 2.37 %, volume 0.48 %, closest vertex
     // 0.121 um from the wall (inside the contact's range, and beyond the last fluid row at
-    // 0.25 um), fluid mass -6.3e-6 (a jump while the membrane crossed that row, then constant).
+    // 0.25 um), fluid mass kept to 1e-13 (-6.3e-6 before the two-sheet links' shared wall velocity).
     double held = 0.0;
     for (bool contact : {true, false}) {
         SceneRun s(channel_deck(12, 5, 10, 0.0, "cells: {centres: [6, 0, 5]}, shear_modulus: 72 uN/m, "
@@ -354,7 +355,7 @@ TEST(StabilityCells, ACapsuleSqueezedAgainstBothWallsByALoad)
                                                  : "capsule squeezed against both walls, no contact (control)");
         if (contact) {
             // Pressed beyond the last fluid row: its crossed links into wall nodes are left to the
-            // wall (coupling.wall_links_skipped, measured 14370 link-steps; the mass jump above).
+            // wall (coupling.wall_links_skipped, measured 14520 link-steps).
             expect_invariants(s, w, {"wall_links_skipped"});
             // It is pressed: the contact's cell-wall distance fell below its range r0 = 0.25 um
             // (measured 0.121 um).
@@ -395,7 +396,7 @@ TEST(StabilityCells, TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
     // across the boundary of the two ranks' slabs (x = 6 um), in shear with net flow; 400 steps
     // instead of the deck's 60. Run by ctest on 2 ranks (test_stability_cells_np2) and within the
     // 1-rank binary; the invariants are the same. Measured (both): the perturbed start's errors
-    // (area 0.46 %, volume 1.56 %) do not grow; fluid mass 4.9e-6.
+    // (area 0.46 %, volume 1.56 %) do not grow; fluid mass 2e-14 (4.9e-6 before the shared wall velocity).
     std::FILE* f = std::fopen(HEMOSCALE_SOURCE_DIR "/tests/decks/bitwise_cells.yaml", "r");
     ASSERT_NE(f, nullptr);
     std::string text;
@@ -438,8 +439,13 @@ TEST(StabilityCells, LightVerticesInTheRelaxedFluidAreRefusedBeforeTheFirstStep)
         } catch (const Error& e) {
             err = e.what();
         }
-        EXPECT_NE(err.find("the fluid diverged near a membrane"), std::string::npos)
-            << "cell_density " << density << " with vertex_mass_min 0 ran 400 steps: " << err;
+        // whichever guard trips first: the coupler's (a link's momentum above 1) or the membrane's
+        // (a link at its maximum length, or too far from the reference to sub-step); 7000 kg/m^3
+        // stops at step 126 either way (the coupler's guard before the two-sheet links' mean u_w)
+        const bool diverged = err.find("the fluid diverged near a membrane") != std::string::npos ||
+                              err.find("reached its maximum length") != std::string::npos ||
+                              err.find("inner sub-steps") != std::string::npos;
+        EXPECT_TRUE(diverged) << "cell_density " << density << " with vertex_mass_min 0 ran 400 steps: " << err;
     }
     // Above the bound (12000 kg/m^3, 0.61 node masses): accepted and stable for 600 steps.
     EXPECT_EQ(refusal(deck(12000.0, true)), "");

@@ -178,7 +178,7 @@ TEST(LinkSearch, LinesThroughVerticesAndEdgesOfAnOctahedronCrossTwice)
                 lines.size(), cr.size(), many);
 }
 
-TEST(LinkSearch, TwoSheetsWithinOneLinkTakeTheNearestCrossing)
+TEST(LinkSearch, TwoSheetsWithinOneLinkTakeTheNearestCrossingAndTheMeanVelocity)
 {
     const auto L = periodic_layout(16, 16, 16);
     HostMesh h = sheet(5.2, 2.3, 8.7, 2.4, 8.6, {0.01, 0, 0});
@@ -199,10 +199,20 @@ TEST(LinkSearch, TwoSheetsWithinOneLinkTakeTheNearestCrossing)
             ++border; // near the sheets' edges a diagonal link may meet one sheet only
             continue;
         }
-        // a link from y = 5 upwards meets y = 5.2 first, from y = 6 downwards y = 5.7 first
-        const double qd = cy > 0 ? 0.2 : 0.3, u = cy > 0 ? 0.01 : 0.02;
+        // a link from y = 5 upwards meets y = 5.2 first, from y = 6 downwards y = 5.7 first: the
+        // fraction and the triangle (the momentum's recipient) are the nearest sheet's
+        const double qd = cy > 0 ? 0.2 : 0.3, u = cy > 0 ? 0.01 : 0.02, uf = cy > 0 ? 0.02 : 0.01;
         EXPECT_NEAR(ls.qd(l), qd, 1e-4); // vertex snapping to 2^-16 dx: fraction to ~1e-5
-        EXPECT_NEAR(ls.uw(l, 0), u, 1e-15);
+        double un = 0.0, ufar = 0.0;
+        for (int a = 0; a < 3; ++a) {
+            un += ls.wgt(l, a) * m.v(ls.vert(l, a), 0);
+            ufar += ls.wgt_far(l, a) * m.v(ls.vert_far(l, a), 0);
+        }
+        EXPECT_NEAR(un, u, 1e-15);
+        EXPECT_NEAR(ufar, uf, 1e-15);
+        // the wall velocity: the mean of the two sheets' (the same for the link and its reverse, so
+        // their wall terms in eqn:fsi1 cancel and the fluid's mass is kept)
+        EXPECT_NEAR(ls.uw(l, 0), 0.015, 1e-15);
         ++checked;
     }
     // 6 x 6 nodes x (5 links up + 5 down), less the diagonal ones leaving the 6 x 6 square

@@ -4,13 +4,17 @@
  *  Requirement: in a periodic box with no force, the only momentum source of the fluid is the link
  *  bounce-back, so over any number of steps the fluid's momentum change plus the momentum given to
  *  the surface (the sum of LinkSet::momentum over every link of every step) is zero to round-off;
- *  the mass changes only by the wall terms, sum over links of -6 w_q c_q.u_w (zero for a pair of
- *  links that share their crossing; non-zero only where a link crosses the surface twice, near
- *  tangency, and each direction takes its own nearest crossing), to round-off; and the vertex forces gathered with the barycentric weights sum to the same
- *  total. The scene: a sphere (icosphere, 1280 triangles, R = 5) translating and rotating through
- *  fluid initially at rest, links rebuilt from the moved vertices at every step, both AA parities.
- *  The same with the interpolated (qd-using) links. Negative control: the fluid's momentum change alone is far from zero (the test is not trivially
- *  satisfied), and dropping the wall term of eqn:fsi2 breaks the balance.
+ *  the mass changes only by the wall terms, sum over links of -6 w_q c_q.u_w, and those cancel: a
+ *  link and its reverse carry the same u_w, the mean over the link's first and last crossings
+ *  (LinkSet::vert_far), also where a link crosses two sheets (near tangency, a chord with both ends
+ *  outside; between two cells closer than a spacing); and the vertex forces gathered with the
+ *  barycentric weights sum to the same total. The scenes: a sphere (icosphere, 1280 triangles, R = 5)
+ *  translating and rotating through fluid initially at rest, links rebuilt from the moved vertices
+ *  at every step, both AA parities, with half-way and with interpolated (qd-using) links; two
+ *  spheres 0.4 spacings apart sliding past each other in opposite directions.
+ *  Negative controls: the fluid's momentum change alone is far from zero (the test is not trivially
+ *  satisfied); dropping the wall term of eqn:fsi2 breaks the balance; each direction with the
+ *  velocity of its own nearest crossing (the rule before the mean) puts mass into the fluid.
  */
 #include "membrane_harness.hpp"
 
@@ -26,25 +30,40 @@ using namespace hemoscale;
 using namespace hemoscale::test;
 
 namespace {
-void moving_sphere(bool interpolated)
+struct Body {
+    Vec3 c, U, W; ///< centre, velocity, angular velocity (lattice units)
+};
+
+void moving_sphere(bool interpolated, bool two_cells = false)
 {
     const long N = 20;
     const Domain d = Domain::make(Shape::Box, 1.0, double(N), double(N), double(N));
     fluid_lbm::AALattice lat(d, 1.0);
     const auto L = periodic_layout(N, N, N);
-    Vec3 c{10.2, 9.7, 10.4};
-    const Vec3 U{0.02, 0.01, -0.006}, W{0.0, 0.0, 0.003};
-    HostMesh h = icosphere(c, 5.0, 3);
+    std::vector<Body> body;
+    HostMesh h;
+    if (!two_cells) {
+        body.push_back({{10.2, 9.7, 10.4}, {0.02, 0.01, -0.006}, {0.0, 0.0, 0.003}});
+        h = icosphere(body[0].c, 5.0, 3);
+    } else {
+        // gap 0.4 spacings along x: most links between them cross both sheets
+        body.push_back({{5.83, 9.7, 10.4}, {0.0, 0.02, 0.004}, {0.0, 0.0, 0.002}});
+        body.push_back({{14.63, 9.9, 10.3}, {0.0, -0.02, -0.003}, {0.001, 0.0, 0.0}});
+        h = icosphere(body[0].c, 4.2, 3);
+        h.append(icosphere(body[1].c, 4.2, 3));
+    }
     LinkSet links;
     lat.set_surface_links(&links, interpolated);
     const auto col = fluid_lbm::Collision::bgk(0.8);
     const auto t0 = fluid_totals(lat);
     double gain[3] = {0, 0, 0}, scale = 0.0, vert[3] = {0, 0, 0}, wall_term[3] = {0, 0, 0}, wall_mass = 0.0;
+    double nearest_mass = 0.0; // the wall terms had each direction taken its nearest crossing's velocity
     const int steps = 40;
-    long nlinks = 0;
+    long nlinks = 0, two_sheets = 0;
     for (int s = 0; s < steps; ++s) {
         h.v.assign(h.x.size(), {0, 0, 0});
-        for (std::size_t v = 0; v < h.x.size(); ++v) h.v[v] = U + cross(W, h.x[v] - c);
+        for (std::size_t b = 0; b < body.size(); ++b)
+            for (int v = h.vert_off[b]; v < h.vert_off[b + 1]; ++v) h.v[v] = body[b].U + cross(body[b].W, h.x[v] - body[b].c);
         const SurfaceMesh m = to_surface(h);
         nlinks += fluid_membrane::build_links(m, L, links, s);
         lat.step(col, {0, 0, 0}, Kokkos::View<double* [3]>());
@@ -53,6 +72,14 @@ void moving_sphere(bool interpolated)
             const double eu = d3q19::cx[q] * links.uw(l, 0) + d3q19::cy[q] * links.uw(l, 1) + d3q19::cz[q] * links.uw(l, 2);
             const int e[3] = {d3q19::cx[q], d3q19::cy[q], d3q19::cz[q]};
             wall_mass += -6.0 * d3q19::w[q] * eu;
+            Vec3 un{0, 0, 0};
+            bool two = false;
+            for (int a = 0; a < 3; ++a) {
+                un = un + links.wgt(l, a) * h.v[links.vert(l, a)];
+                two = two || links.vert(l, a) != links.vert_far(l, a) || links.wgt(l, a) != links.wgt_far(l, a);
+            }
+            two_sheets += two ? 1 : 0;
+            nearest_mass += -6.0 * d3q19::w[q] * (e[0] * un[0] + e[1] * un[1] + e[2] * un[2]);
             for (int k = 0; k < 3; ++k) {
                 gain[k] += links.momentum(l, k);
                 scale += std::abs(links.momentum(l, k));
@@ -61,7 +88,7 @@ void moving_sphere(bool interpolated)
             }
         }
         for (std::size_t v = 0; v < h.x.size(); ++v) h.x[v] = h.x[v] + h.v[v];
-        c = c + U;
+        for (auto& b : body) b.c = b.c + b.U;
     }
     const auto t1 = fluid_totals(lat);
     double worst = 0.0, worst_vert = 0.0, change = 0.0, without_wall = 0.0;
@@ -75,14 +102,25 @@ void moving_sphere(bool interpolated)
     // round-off: a few ulps of the summed magnitude of the link momenta (about 1e5 terms of O(0.1))
     EXPECT_LT(worst, 1e-13 * scale);
     EXPECT_LT(worst_vert, 1e-13 * scale); // barycentric weights sum to one
-    // mass: collision round-off, about 1e-16 per node and step (test_mass.cpp), 40 steps: 1e-13
+    // mass: collision round-off, about 1e-16 per node and step (test_mass.cpp), 40 steps: 1e-13;
+    // the wall terms cancel pairwise (the sum of ~1e5 terms of O(1e-3) in link order: 1e-15 each)
     EXPECT_LT(std::abs(t1[0] - t0[0] - wall_mass), 1e-13 * t0[0]);
+    EXPECT_LT(std::abs(t1[0] - t0[0]), 1e-13 * t0[0]);
+    EXPECT_LT(std::abs(wall_mass), 1e-12);
+    // negative control: links crossing two sheets exist (460 and 1268 over the 40 steps), and with
+    // the nearest crossing's velocity per direction they would have put mass into the fluid:
+    // measured 3.8e-9 (one sphere, chords near tangency) and 2.4e-8 (two cells), above the bound
+    // on the mean rule's terms by more than 3000x (in the 20-cell tube the old rule gave 1e-2 per step)
+    EXPECT_GT(two_sheets, 0);
+    EXPECT_GT(std::abs(nearest_mass), 1e-9);
     EXPECT_GT(change, 1e4 * 1e-13 * scale);        // negative control: the fluid did receive momentum
     EXPECT_GT(without_wall, 1e4 * 1e-13 * scale);  // negative control: eqn:fsi2 without its wall term fails
     std::printf("[ measured ] %s: %d steps, %ld links in all: |dP_fluid + sum momentum| = %.2e (scale %.2e), "
                 "|dP_fluid| = %.3e, vertex gather %.2e, mass change %.3e (wall terms %.3e) of %.1f; without the wall term "
-                "%.3e\n",
-                interpolated ? "interpolated (BFL, rest-mass corrected)" : "half-way", steps, nlinks, worst, scale, change, worst_vert, t1[0] - t0[0], wall_mass, t0[0], without_wall);
+                "%.3e; %ld links crossing two sheets, whose nearest crossings' velocities would have added mass %.3e\n",
+                two_cells ? "two cells 0.4 apart" : interpolated ? "interpolated (BFL, rest-mass corrected)" : "half-way",
+                steps, nlinks, worst, scale, change, worst_vert, t1[0] - t0[0], wall_mass, t0[0], without_wall, two_sheets,
+                nearest_mass);
 }
 } // namespace
 
@@ -91,3 +129,7 @@ TEST(LinkMomentum, FluidLossEqualsSurfaceGainOnAMovingSphere) { moving_sphere(fa
 // The interpolated links change the values, not the accounting: the same balance holds, and the
 // rest-population correction keeps the mass change equal to the wall terms.
 TEST(LinkMomentum, InterpolatedLinksConserveAsWell) { moving_sphere(true); }
+
+// Two cells closer than a spacing: a link between them crosses both membranes, moving in opposite
+// directions; the pair's one u_w keeps the fluid's mass (the mass leak of the 20-cell tube).
+TEST(LinkMomentum, TwoCloseCellsKeepTheFluidMass) { moving_sphere(false, true); }

@@ -94,6 +94,9 @@ TEST(RbcTube, DISABLED_VolumeAndInsideMassOver1e5Steps)
     // The bound (the penalty k_v holds the volume; measured 0.33 % at most, 0.13 % at the end).
     EXPECT_LT(vol_max, 0.01);
     EXPECT_LT(area_max, 0.02);
+    // the links keep the fluid's mass (a link and its reverse share u_w): round-off, ~1e-16 per node
+    // and step, measured -5.6e-12 over 1e5 steps (+2.4e-4 before the shared two-sheet velocity)
+    EXPECT_LT(std::abs(fluid_mass() / m0 - 1.0), 1e-9);
     std::printf("[ measured ] over 1e5 steps: volume error max %.4f, area error max %.4f, |inside density - 1| max "
                 "%.3e, fluid mass drift %.3e\n", vol_max, area_max, inside_max, fluid_mass() / m0 - 1.0);
 }
