@@ -111,6 +111,13 @@ add_test(NAME pack_tube_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale>
          ${CMAKE_CURRENT_SOURCE_DIR}/decks/pack_tube.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/pack_tube_r
          "" "--threads 1" "${mpi_launch}" "--threads 1")
 set_tests_properties(pack_tube_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# Interpolated (BFL) links on 2 ranks, the capsule across the slab boundary: after an even step the
+# node behind a link can be on the other rank's x-ghost plane (refilled before the links; before
+# that fix the states differed).
+add_test(NAME bitwise_cells_interpolated_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale>
+         ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/bitwise_cells_interp_r
+         "" "--threads 1 --set modules.coupling.links=interpolated" "${mpi_launch}" "--threads 1 --set modules.coupling.links=interpolated")
+set_tests_properties(bitwise_cells_interpolated_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # The packed tube coupled to the fluid (2 ranks): no wall link skipped, the fluid's mass kept.
 add_test(NAME packed_tube_keeps_mass COMMAND ${PROJECT_SOURCE_DIR}/tests/scripts/packed_tube_mass.sh
          $<TARGET_FILE:hemoscale> ${CMAKE_CURRENT_SOURCE_DIR}/decks/packed_tube_mass.yaml

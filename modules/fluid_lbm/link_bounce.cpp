@@ -27,7 +27,7 @@
 /// B needs x - c_q fluid and on the same side ((x, opp q) not a link); otherwise half-way.
 /// Where they sit: after an odd step B is slot q at x and C slot opp(q) at x - c_q (pushed there;
 /// slot q at x if x - c_q is solid); after an even step B is slot opp(q) at x - c_q (or its image;
-/// half-way if that is another rank's x-ghost) and C slot q at x. The momentum formula is unchanged:
+/// on another rank's x-ghost plane after a ghost fill) and C slot q at x. The momentum formula is unchanged:
 /// the fluid still loses exactly c_q (A + f_opp(q)(t+1)) on the link.
 #include "lattice.hpp"
 
@@ -91,6 +91,13 @@ void AALattice::apply_surface_links(bool after_odd)
         surface_pidx_ = Kokkos::View<long*>("fluid_lbm::surface_pidx", n);
     }
     const bool interp = surface_interpolated_ || L->interpolated;
+    // After an even step an interpolated link may need B = slot opp(q) at x - c_q on an x-ghost
+    // plane (another rank's node): one of the 5 slots fill_ghosts exchanges (cx(opp q) points back
+    // into the ghost plane), so a fill now makes it the neighbour's current value, as on one rank.
+    if (interp && !after_odd && decomp_.size() > 1) {
+        fill_ghosts();
+        ghosts_at_ = -1; // the links below write owned slots
+    }
     if (interp) {
         if (long(L->qd.extent(0)) < n) throw Error("fluid_lbm: the surface link set has no fractions qd");
         for (long l = 0; l < n; ++l) {
@@ -163,10 +170,13 @@ void AALattice::apply_surface_links(bool after_odd)
                     const bool across = lo < n && node(lo) == c && lq(lo) == o;
                     long bi = i - cx[q];
                     const bool bx_ghost = bi < 0 || bi >= n0;
-                    if (!across && (after_odd || one_rank || !bx_ghost)) {
+                    if (!across) {
                         double B;
                         if (after_odd) {
                             B = f(q * P + x);
+                        } else if (bx_ghost && !one_rank) {
+                            // the x-ghost plane (with its y/z ghosts), filled just above
+                            B = f(o * P + b);
                         } else {
                             bi = (bi + n0) % n0;
                             const long bj = (j - cy[q] + n1) % n1, bk = (k - cz[q] + n2) % n2;
