@@ -14,6 +14,8 @@
  *     modulus did not act, or acted globally only, would give a ratio of 1).
  *  3. Moderate deformation (G = Ca/3 = 0.0125, D ~ 0.08): against Doddi & Bagchi 2008's
  *     neo-Hookean capsule, and ALD against IBM (4-point kernel) on the same scene.
+ *  4. Viscosity ratio 5 (tau = 3 inside): the small deformation and the rotation as at lambda 1
+ *     (first-order theory), the transient slower (the control that the ratio acts).
  */
 #include "capsule_shape.hpp"
 #include "tests/support/scene.hpp"
@@ -65,7 +67,8 @@ double mesh_area(const SurfaceMesh& m)
 /// A capsule of capillary number Ca = mu gamma R / G_s in a cubic box of `box` spacings (channel:
 /// walls at y = +-box/2), `steps` steps, with `membrane_extra` deck lines for the membrane.
 CapsuleResult run_capsule(int box, double Ca, const std::string& membrane_extra, long steps,
-                          const std::string& method = "ald", bool print_series = false, int vertices = 642)
+                          const std::string& method = "ald", bool print_series = false, int vertices = 642,
+                          const std::string& coupling_extra = "")
 {
     const double L = box * kDx * 1e6;               // um
     const double Gs = kMu * kGamma * kRadius * kDx / Ca;  // N/m
@@ -85,10 +88,11 @@ modules:
     cells: {centres: [%g, 0, %g]}
     shear_modulus: %.10g uN/m
 %s
-  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: %s}
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: %s%s}
 output: {snapshots: 0, series: 0, checkpoints: 0}
 )",
-                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, vertices, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str(), method.c_str());
+                  L, L, L, steps, U, -U, kRadius * kDx * 1e6, vertices, L / 2, L / 2, Gs * 1e6, membrane_extra.c_str(), method.c_str(),
+                  coupling_extra.c_str());
     test_support::SceneRun r(deck, "hemoscale_capsule_shear");
     const double dt = r.sim->units().dt();
     test_support::start_in_shear(r, U * dt / kDx);
@@ -186,6 +190,37 @@ TEST(CapsuleShear, SmallDeformationMatchesBarthesBieselRallisonAndRotatesAtHalfT
     EXPECT_NEAR(res[1].D / kCa / theory, 1.0, 0.05);
     // The correction has the expected sign (closer walls deform more).
     EXPECT_GT(res[0].D, res[1].D);
+}
+
+TEST(CapsuleShear, ViscosityRatioFiveLeavesTheSmallDeformationAndTheRotation)
+{
+    // Barthes-Biesel & Rallison 1981: at first order in Ca the steady deformation of an initially
+    // spherical capsule, D = (5/4) Ca (2 + nu_s)/(1 + nu_s), and its membrane's rotation at gamma/2
+    // (rigid at zeroth order) do not depend on the internal viscosity; lambda enters the
+    // transient and the second order. The physiological lambda = 5 puts tau = 3 inside the cell
+    // (plasma tau = 1), where the link bounce-back was seen to leak mass into a soft capsule
+    // (docs/fluid-membrane.md): the volume and the inside density are checked as well.
+    const CapsuleResult one = run_capsule(48, kCa, kKd, kSteps);
+    const CapsuleResult five = run_capsule(48, kCa, kKd, kSteps, "ald", false, 642, ", viscosity_ratio: 5");
+    std::printf("[ measured ] lambda 5 against 1: D %.5f / %.5f (%+.2f %%), Omega/gamma %.4f / %.4f, volume %+.2e / %+.2e, "
+                "inside density - 1 %.2e / %.2e\n",
+                five.D, one.D, 100 * (five.D / one.D - 1), five.omega, one.omega, five.volume_drift, one.volume_drift,
+                five.inside_density, one.inside_density);
+    // 3 %: the second-order terms at D ~ 0.0045 (the inclination's O(Ca) shift, which depends on
+    // lambda, changes the measured D by O(Ca^2)/D ~ 0.5 %) and the longer ring-down inside (the
+    // mean over the last third starts at gamma t 0.27)
+    EXPECT_NEAR(five.D / one.D, 1.0, 0.03);
+    EXPECT_NEAR(five.omega, -0.5, 0.01); // as at lambda 1 (Jeffery 1922), within the walls' 0.5 %
+    EXPECT_LT(std::abs(five.volume_drift), 1e-3);
+    EXPECT_LT(std::abs(five.inside_density), 1e-4);
+    // Negative control (the ratio acts): the transient. The capsule starts at rest in the developed
+    // shear and its deformation overshoots before it rings down; a more viscous interior resists
+    // the deformation rate (BB&R's relaxation time grows with lambda), so early on D lags. Measured
+    // over steps 40-60: 0.00498 against 0.00700 (-29 %; -20 % at steps 20-30, -30 % at 80-120).
+    const CapsuleResult early1 = run_capsule(48, kCa, kKd, 60);
+    const CapsuleResult early5 = run_capsule(48, kCa, kKd, 60, "ald", false, 642, ", viscosity_ratio: 5");
+    std::printf("[ measured ] steps 40-60: D %.5f (lambda 5) / %.5f (lambda 1)\n", early5.D, early1.D);
+    EXPECT_LT(early5.D, 0.9 * early1.D);
 }
 
 TEST(CapsuleShear, AreaModulusLowersTheDeformationAsThePoissonRatioPredicts)
