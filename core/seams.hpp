@@ -76,6 +76,10 @@ struct SurfaceMesh {
     Vec3View f;
     /// Vertex mass (m_u), for a coupler's stability check of the explicit momentum exchange.
     ScalarView mass;
+    /// Largest angular frequency of the owner's linearised forces at these masses, times dt
+    /// (omega_max dt, 1): with the mass, the stiffest mode's stiffness per vertex, m omega^2 (m_u/dt^2),
+    /// for an immersed-boundary coupler's check of its explicit step. 0: not known.
+    double omega_dt = 0.0;
     TriView tri;
     std::vector<int> vert_off, tri_off;  ///< host, ncells + 1 entries each
     IdView vertex_id;   ///< global vertex ids (replicated cells: index == id)

@@ -80,6 +80,13 @@ ParameterSchema FluidMembrane::schema()
            "sphere); the run is refused before its first step. 0 turns the check off (experiments).")
         .default_value("0.5")
         .min(0.0, true, "a mass bound is not negative");
+    s.real("ibm_stability_max",
+           "ibm: the largest stability number B = dt^2 m omega_max^2 sum(phi^2)/(rho dx^3) accepted (the membrane's "
+           "stiffest mode against the fluid mass its kernel reaches; the explicit step needs B < 4 in this model; "
+           "measured divergence at 3.4 with peskin4, docs/fluid-membrane.md \"IBM and stiff membranes\"); the run is "
+           "refused before its first step. 0 turns the check off (experiments).")
+        .default_value("2.5")
+        .min(0.0, true, "a stability bound is not negative");
     s.real("viscosity_ratio", "Cytoplasm over plasma viscosity (per-node relaxation time inside cells, "
                               "tau_in = ratio (tau - 1/2) + 1/2). The paper gives none; physiological is about 5 "
                               "(6 vs 1.2 mPa s). Default 1: a single relaxation time everywhere, as the paper's BGK.")
@@ -104,6 +111,7 @@ FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const
     implicit_ = p.string("vertex_drag") == "implicit";
     ratio_ = p.real("viscosity_ratio");
     mass_min_ = p.real("vertex_mass_min");
+    ibm_max_ = p.real("ibm_stability_max");
     const std::string k = p.string("kernel");
     kernel_ = k == "peskin2" ? MapKernel::trilinear : (k == "peskin3" ? MapKernel::peskin3 : MapKernel::peskin4);
     if (method_ == Method::Ibm) {
@@ -111,6 +119,8 @@ FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const
         if (p.given("momentum_exchange")) p.fail("momentum_exchange", "is an ald option (remove the key)");
     } else if (p.given("kernel")) {
         p.fail("kernel", "is an ibm option; method ald bounces links back (remove the key)");
+    } else if (p.given("ibm_stability_max")) {
+        p.fail("ibm_stability_max", "is an ibm option (remove the key)");
     }
     if (galilean_ && interpolated_)
         p.fail("momentum_exchange", "galilean is implemented for half-way links (links: halfway)");
@@ -196,12 +206,43 @@ void FluidMembrane::connect(Context& ctx)
                         "another coupler; one coupler per membrane");
         mesh_->u_fluid = Vec3View("fluid_membrane::u_fluid", mesh_->nv);
         map_ = LatticeMap(lay, dec_, kernel_);
+        check_ibm_step();
     }
     inside_ = Kokkos::View<int*>("fluid_membrane::inside", lay.nodes());
     inside_old_ = Kokkos::View<int*>("fluid_membrane::inside_old", lay.nodes());
     refresh_inside();
     Kokkos::deep_copy(inside_old_, inside_);
     swept_total_ = 0; // the first flags are not a sweep
+}
+
+double FluidMembrane::ibm_stability_number() const
+{
+    // A vertex's force F spread with weights phi_i (sum 1) accelerates the nodes' fluid (mass 1 each)
+    // by phi_i F per step; interpolated back, the vertex moves by sum phi_i^2 F per step: in the
+    // explicit immersed boundary it behaves as a mass 1/sum phi_i^2 on the membrane's spring
+    // K = m omega_max^2, so the step is stable for omega_eff dt < 2, i.e. B = K sum phi^2 < 4.
+    // sum phi^2 per axis: 3/8 (Peskin's 4-point, any position), 1/2 (3-point), 2/3 (linear, mean).
+    const double s1 = kernel_ == MapKernel::peskin4 ? 0.375 : (kernel_ == MapKernel::peskin3 ? 0.5 : 2.0 / 3.0);
+    if (mesh_->mass.extent(0) == 0 || !(mesh_->omega_dt > 0.0)) return 0.0;
+    const auto hm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_->mass);
+    double mmax = 0.0;
+    for (long v = 0; v < long(hm.extent(0)); ++v) mmax = std::max(mmax, hm(v));
+    return mmax * mesh_->omega_dt * mesh_->omega_dt * s1 * s1 * s1;
+}
+
+void FluidMembrane::check_ibm_step() const
+{
+    // Measured on inputs/capsule_shear.yaml raising G_s (docs/fluid-membrane.md, "IBM and stiff
+    // membranes"): peskin4 runs at B = 2.88 and diverges at 3.38; peskin2 runs at 4.0 (its mean
+    // sum phi^2 overstates a vertex's response) and diverges at 8.1. Refused above ibm_stability_max (2.5).
+    const double B = ibm_stability_number();
+    if (ibm_max_ <= 0.0 || B <= ibm_max_) return;
+    throw Error(log::fmt("module '", name(), "': the immersed boundary's explicit step is unstable for membrane '",
+                         membrane_, "': the stability number B = dt^2 m omega_max^2 sum(phi^2) / (rho dx^3) is ", B,
+                         ", above ibm_stability_max = ", ibm_max_, " (the membrane's stiffest mode against the fluid mass its kernel "
+                         "reaches; measured divergence at 3.4 with peskin4). Lower time.dt (B goes with dt^2: by a factor "
+                         "of at least ", std::sqrt(B / ibm_max_), "), soften the membrane, or use method: ald, "
+                         "which takes the link drag implicitly"));
 }
 
 void FluidMembrane::check_vertex_mass() const
@@ -597,6 +638,9 @@ void FluidMembrane::report(Report& r) const
         r.text(name(), "momentum_exchange", galilean_ ? "galilean (Wen et al. 2014)" : "standard (eqn:fsi2)");
     }
     r.add(name(), "viscosity_ratio", ratio_, "", "cytoplasm / plasma");
+    if (method_ == Method::Ibm && mesh_)
+        r.add(name(), "ibm_stability_number", ibm_stability_number(), "",
+              "dt^2 m omega_max^2 sum(phi^2)/(rho dx^3): refused above ibm_stability_max (explicit step)");
     r.text(name(), "swept_nodes", "keep (the populations stay; the node changes side)");
     if (method_ == Method::Ald)
         r.add(name(), "wall_links_skipped", double(wall_skipped_total_), "",

@@ -98,6 +98,12 @@ private:
     void check_vertex_mass() const;
     void refresh_inside();
     void wrap_positions();
+    void check_ibm_step() const;
+public:
+    /// ibm: B = dt^2 m omega_max^2 sum(phi^2)/(rho dx^3), the membrane's stiffest mode against the
+    /// fluid its kernel reaches (refused above ibm_stability_max; docs/fluid-membrane.md). 0 unknown.
+    double ibm_stability_number() const;
+private:
     void check_drag(long step);
 
     Parameters params_;
@@ -106,6 +112,7 @@ private:
     Method method_ = Method::Ald;
     bool interpolated_ = false, galilean_ = false, implicit_ = true;
     double mass_min_ = 0.5; // vertex_mass_min, fluid-node masses
+    double ibm_max_ = 2.5;  // ibm_stability_max
     bool correction_ = true, subtract_p0_ = true;
     double ratio_ = 1.0;
     MapKernel kernel_ = MapKernel::peskin4;

@@ -674,6 +674,7 @@ void MembraneSL::setup(Context& ctx)
     mesh_.mass = ScalarView("membrane_sl::mesh_mass", nv);
     for (int c = 0; c < cells_.ncells; ++c)
         for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v) mesh_.mass(v) = mass_[c] / ctx.units().mass_unit();
+    mesh_.omega_dt = omega_max_ * dt_;
     mesh_.nv = nv;
     mesh_.nt = long(cells_.tri.extent(0));
     mesh_.ncells = cells_.ncells;

@@ -453,3 +453,50 @@ TEST(StabilityCells, LightVerticesInTheRelaxedFluidAreRefusedBeforeTheFirstStep)
     const Watch w = run(s, 600, 3, "RBC at 0.61 fluid-node masses per vertex");
     expect_invariants(s, w);
 }
+
+TEST(StabilityCells, AStiffCapsuleUnderTheImmersedBoundaryIsRefusedBeforeTheFirstStep)
+{
+    // inputs/capsule_shear.yaml's scene (R = 3 um, 642 vertices, gamma 1e4 1/s) under ibm with the
+    // 4-point kernel, the membrane made stiffer: the explicit immersed-boundary step behaves as a
+    // mass 1/sum(phi^2) on the stiffest mode's spring, B = dt^2 m omega_max^2 sum(phi^2)/(rho dx^3)
+    // (stable for B < 4 in that model). Measured by hand (400 steps): G_s = 300000 uN/m (B = 2.16)
+    // and 400000 (2.88) run, 470000 (3.38) and 550000 (3.95) stop with a link at its maximum length.
+    auto deck = [](double G, double bmax) {
+        char d[1024];
+        std::snprintf(d, sizeof d, R"(scene: {name: stability_ibm}
+domain: {shape: channel, length: 16 um, height: 16 um, width: 16 um, dx: 0.5 um}
+physics: {temperature: 310 K}
+time: {steps: 400}
+modules:
+  fluid: {type: fluid_lbm, walls: {top_velocity: 0.08 m/s, bottom_velocity: -0.08 m/s}}
+  cells:
+    type: membrane_sl
+    mesh: {shape: sphere, radius: 3 um, vertices: 642}
+    cells: {centres: [8, 0, 8]}
+    shear_modulus: %g uN/m
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ibm, ibm_stability_max: %g}
+output: {snapshots: 0, series: 0, checkpoints: 0}
+)", G, bmax);
+        return std::string(d);
+    };
+    const std::string msg = refusal(deck(550000.0, 2.5));
+    EXPECT_NE(msg.find("the stability number B = dt^2 m omega_max^2 sum(phi^2) / (rho dx^3) is 3.9"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("above ibm_stability_max = 2.5"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("or use method: ald"), std::string::npos) << msg;
+    // Negative control: the check off, the refused capsule diverges (a guard trips within 400 steps).
+    {
+        std::string err;
+        try {
+            SceneRun s(deck(550000.0, 0.0), "hemoscale_stab_ibm");
+            s.sim->advance(400);
+        } catch (const Error& e) {
+            err = e.what();
+        }
+        EXPECT_NE(err.find("reached its maximum length"), std::string::npos) << "B = 3.95 with the check off: " << err;
+    }
+    // Below the bound (B = 2.16): accepted and stable for 400 steps.
+    EXPECT_EQ(refusal(deck(300000.0, 2.5)), "");
+    SceneRun s(deck(300000.0, 2.5), "hemoscale_stab_ibm");
+    const Watch w = run(s, 400, 4, "stiff capsule under ibm at B = 2.16");
+    expect_invariants(s, w);
+}
