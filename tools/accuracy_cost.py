@@ -333,7 +333,14 @@ def measure(args, commit):
                          ("cell_ald_re0.125", [R + "=0.125", dens + "=6000 kg/m^3"], 10.0),
                          ("cell_ald_re2", [R + "=2", dens + "=96000 kg/m^3"], 10.0),
                          ("cell_ald_D12", [R + "=0.72"], 12.0),
-                         ("cell_ibm4_D12", [R + "=0.72", "modules.coupling.method=ibm"], 12.0)):
+                         ("cell_ibm4_D12", [R + "=0.72", "modules.coupling.method=ibm"], 12.0),
+                         # lattice spacing at the deck's mesh (vertex mass 2.4 and 4.1 node masses) and
+                         # membrane resolution at the deck's dx (2562 vertices: the cell 4.2x denser keeps
+                         # the vertex above the coupler's 0.5 node masses; steady flow, no inertia matters)
+                         ("cell_ald_dx0.4", ["domain.dx=0.4 um"], 10.0),
+                         ("cell_ald_dx0.33", ["domain.dx=0.333333 um"], 10.0),
+                         ("cell_ald_nv162", ["modules.cells.mesh.vertices=162"], 10.0),
+                         ("cell_ald_nv2562", ["modules.cells.mesh.vertices=2562", dens + "=100000 kg/m^3"], 10.0)):
         r = cell_run(args, tag, sets, D)
         rows.append(r)
         print("  %-32s %8.2f s %7.1f MiB  v/U %.4f cup %.3f um" % (r["tag"], r["wall_s"], r["rss_mib"],
@@ -549,6 +556,24 @@ def write_report(res, args):
           "the relaxation changes it by the difference of these rows."
           % (cv("cell_ald_re0.125", "velocity_ratio"), cv("cell_ald", "velocity_ratio"), cv("cell_ald_re2", "velocity_ratio"),
              cv("cell_ald_re0.125", "cup_um", "%.2f"), cv("cell_ald", "cup_um", "%.2f"), cv("cell_ald_re2", "cup_um", "%.2f")))
+        def rel(tag, ref, key="velocity_ratio"):
+            return "%+.1f %%" % (100 * (by[tag][key] / by[ref][key] - 1)) if tag in by and ref in by else "-"
+        w("- The lattice spacing (the 613-vertex cell, edges ~1.2 dx at 0.5 um, ~1.8 dx at 0.33 um): v/U %s, %s, %s at "
+          "dx = 0.5, 0.4, 0.33 um (the 0.5 and 0.4 um rows against the finest: %s, %s), cup %s, %s, %s um, for "
+          "%s, %s, %s s. The rim sits 2.2, 2.8, 3.3 dx from the wall."
+          % (cv("cell_ald", "velocity_ratio"), cv("cell_ald_dx0.4", "velocity_ratio"), cv("cell_ald_dx0.33", "velocity_ratio"),
+             rel("cell_ald", "cell_ald_dx0.33"), rel("cell_ald_dx0.4", "cell_ald_dx0.33"),
+             cv("cell_ald", "cup_um", "%.2f"), cv("cell_ald_dx0.4", "cup_um", "%.2f"), cv("cell_ald_dx0.33", "cup_um", "%.2f"),
+             cv("cell_ald", "wall_s", "%.1f"), cv("cell_ald_dx0.4", "wall_s", "%.1f"), cv("cell_ald_dx0.33", "wall_s", "%.1f")))
+        w("- The membrane resolution at dx = 0.5 um: v/U %s, %s, %s with 162, 613, 2562 vertices (against 2562: %s, "
+          "%s), cup %s, %s, %s um, area error %s, %s, %s, for %s, %s, %s s."
+          % (cv("cell_ald_nv162", "velocity_ratio"), cv("cell_ald", "velocity_ratio"), cv("cell_ald_nv2562", "velocity_ratio"),
+             rel("cell_ald_nv162", "cell_ald_nv2562"), rel("cell_ald", "cell_ald_nv2562"),
+             cv("cell_ald_nv162", "cup_um", "%.2f"), cv("cell_ald", "cup_um", "%.2f"), cv("cell_ald_nv2562", "cup_um", "%.2f"),
+             pct(by["cell_ald_nv162"]["area_error"]) if "cell_ald_nv162" in by else "-",
+             pct(by["cell_ald"]["area_error"]) if "cell_ald" in by else "-",
+             pct(by["cell_ald_nv2562"]["area_error"]) if "cell_ald_nv2562" in by else "-",
+             cv("cell_ald_nv162", "wall_s", "%.1f"), cv("cell_ald", "wall_s", "%.1f"), cv("cell_ald_nv2562", "wall_s", "%.1f")))
         w("")
     w("## Recommendation: the cheapest settings under 1 %, 5 %, 10 %")
     w("")
@@ -628,9 +653,9 @@ def write_report(res, args):
     w("")
     w("## Not measured here (placeholders)")
     w("")
-    w("- Coupled rows not yet here: the lattice spacing and the membrane resolution on a cell in a tube (dx = "
-      "0.25 um is 32x the cost of a row above), the membrane update interval (not a feature yet); the hard "
-      "cases are in `ctest -L stability` (docs/fluid-membrane.md).")
+    w("- Coupled rows not yet here: dx = 0.25 um on the cell in the tube (about 8x the cost of the 0.33 um row), "
+      "the membrane update interval (not a feature yet); the hard cases are in `ctest -L stability` "
+      "(docs/fluid-membrane.md).")
     w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars) and the sampling "
       "interval of D_rr: not yet in this script.")
     w("")
