@@ -119,16 +119,70 @@ int run_analyze(const AnalyzeOptions& o, const Registry& /*registry*/, MPI_Comm 
         }
         acc.add(s.time, yz);
     }
+    // The tube statistics of the cells (phi(r), H_T, delta_CFL, margination, region D_rr) from the
+    // membrane's snapshots at the particles' steps, as the run computes them in-run (the fluid's
+    // part, u(r), Q, mu_app and H_D, needs the fluid at every sample: in-run only for now).
+    std::unique_ptr<radial::TubeAccumulator> tube;
+    std::string cells_note;
+    if (ra && !ra->membrane().empty() && rank == 0) {
+        const std::string mem = ra->membrane();
+        radial::TubeConfig t;
+        t.radius = c.radius;
+        t.length = c.length;
+        t.bins = c.bins;
+        t.blocks = c.blocks;
+        t.lag = c.lag;
+        t.average_from = c.average_from;
+        t.viscosity = phys.real("viscosity");
+        t.mesh = true;
+        t.fluid = false;
+        t.particles = true;
+        tube = std::make_unique<radial::TubeAccumulator>(t);
+        const radial::HematocritLines lines(c.radius, c.bins, ra->phi_lines());
+        for (const auto& s : snaps) {
+            char num[16];
+            std::snprintf(num, sizeof num, "%09ld", s.step);
+            const std::string path = o.dir + "/" + mem + "_" + num + ".h5";
+            if (!fs::exists(path))
+                throw Error(log::fmt("analyze: the run's radial analysis has `membrane: ", mem, "` but '", path,
+                                     "' is missing: the tube statistics need the cells' snapshot at every particle "
+                                     "snapshot step (both are written at output.snapshots)"));
+            const radial::CellSnapshot cs = radial::read_cell_snapshot(path);
+            radial::TubeSample ts;
+            const radial::MeshSample ms = radial::mesh_sample(cs.mesh, lines, c.radius, c.length, ra->cfl_slices(),
+                                                              ra->cfl_sectors());
+            ts.phi = ms.phi;
+            ts.phi_lumen = ms.phi_lumen;
+            ts.hematocrit_tube = ms.hematocrit_tube;
+            ts.cell_flux = ms.cell_flux;
+            ts.cfl = ms.cfl;
+            ts.particle_r.assign(c.count, 0.0);
+            for (long i = 0; i < c.count; ++i) {
+                const long id = long(s.id[i]);
+                ts.particle_r[id] = std::hypot(s.position_um[3 * i + 1] * 1e-6, s.position_um[3 * i + 2] * 1e-6);
+            }
+            tube->add(s.time, ts);
+        }
+        cells_note = log::fmt("; tube statistics from the snapshots of '", mem, "'");
+    }
     if (rank != 0) return 0;
     const std::string out = o.out.empty() ? o.dir + "/analyze" : o.out;
     const std::string stem = (ra ? ra->name() : std::string("radial")) + "_analysis";
     if (acc.config().detect_equilibrium) note += radial::apply_equilibrium(acc).evidence + "; ";
     const auto paths = radial::write_results(out, stem, acc.results(),
                                              note + log::fmt("from ", snaps.size(), " snapshots of '", particles, "' every ",
-                                                             every, " steps"));
+                                                             every, " steps") + cells_note);
+    std::string summary;
+    if (tube) {
+        tube->set_average_from(acc.config().average_from); // the same (equilibrium) window
+        const radial::TubeResults tr = tube->results();
+        radial::write_tube_results(paths[0], tr);
+        summary = ra->tube_summary(tr);
+    }
     log::info(log::fmt("analyze: ", snaps.size(), " snapshots of '", particles, "' every ", every, " steps (", cadence,
                        " s), Delta t = ", c.lag, " x ", cadence, " s"));
     if (!note.empty()) log::info("note: " + note);
+    if (!summary.empty()) log::info("analyze:" + summary);
     log::info("results in " + paths[0] + ", " + paths[2] + " (averages), " + paths[1] + " (profiles over time), " + paths[3]);
     log::info(o.plot ? radial::plot_or_hint(paths[0]) : "plot with: /usr/bin/python3 tools/plot_radial.py " + paths[0]);
     return 0;

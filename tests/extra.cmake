@@ -93,6 +93,11 @@ add_test(NAME cells_periodic_end_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:h
 set_tests_properties(cells_periodic_end_ranks_1_vs_2 PROPERTIES TIMEOUT 120 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # The radial analysis checkpoints its samples: continued runs (1 and 2 ranks, odd and even steps)
 # end with the uninterrupted run's state hash of `radial` (~50 s).
+# `hemoscale analyze` recomputes the cells' tube statistics from the saved snapshots (issue 16).
+add_test(NAME tube_stats_run_and_analyze COMMAND ${PROJECT_SOURCE_DIR}/tests/scripts/tube_stats_analyze.sh
+         $<TARGET_FILE:hemoscale> ${CMAKE_CURRENT_SOURCE_DIR}/decks/tube_stats_cells.yaml
+         ${CMAKE_CURRENT_BINARY_DIR}/out/tube_stats_analyze)
+set_tests_properties(tube_stats_run_and_analyze PROPERTIES TIMEOUT 120 LABELS "verification" ENVIRONMENT "${test_env}")
 add_test(NAME restart_tube_stats_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_tube_stats.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_tube_stats "${mpi_launch}")

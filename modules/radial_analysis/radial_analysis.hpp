@@ -78,6 +78,13 @@ public:
     const TubeAccumulator* tube() const { return tube_.get(); }
     /// Write the result files into `dir` (rank 0); returns their paths.
     std::vector<std::string> write(const std::string& dir) const;
+    /// For `hemoscale analyze`: the deck's membrane (empty: none), phi(r) lines per bin width, the
+    /// cell-free layer's axial slices and angular sectors, and the closing summary of tube results.
+    const std::string& membrane() const { return membrane_; }
+    int phi_lines() const { return phi_lines_; }
+    int cfl_slices() const { return cfl_slices_; }
+    int cfl_sectors() const { return cfl_sectors_; }
+    std::string tube_summary(const TubeResults& t) const;
 
 private:
     void sample(const StepInfo& step);
@@ -85,7 +92,6 @@ private:
     void sample_fluid(const StepInfo& step, TubeSample& s);
     /// The cells' part of a sample (rank 0): phi(r), H_T, the cells' volume flux, delta_CFL.
     void sample_mesh(TubeSample& s);
-    std::string tube_summary(const TubeResults& t) const;
 
     Parameters params_;
     const Domain domain_;

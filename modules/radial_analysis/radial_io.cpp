@@ -288,4 +288,57 @@ Snapshot read_snapshot(const std::string& path)
     return s;
 }
 
+CellSnapshot read_cell_snapshot(const std::string& path)
+{
+    h5support::h5_init();
+    CellSnapshot s;
+    const std::regex re(R"(.*_(\d{9})\.h5)");
+    std::smatch m;
+    const std::string name = fs::path(path).filename().string();
+    if (std::regex_match(name, m, re)) s.step = std::stol(m[1]);
+    H5Id file(check_id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "analyze: cannot open '" + path + "'"),
+              H5Fclose);
+    auto read = [&](const char* set, int cols, hid_t type, void* buf, long expect) {
+        if (H5Lexists(file.get(), set, H5P_DEFAULT) <= 0)
+            throw Error("analyze: '" + path + "' has no dataset '" + set + "' (not a cell snapshot of membrane_sl)");
+        H5Id d(check_id(H5Dopen2(file.get(), set, H5P_DEFAULT), path + ": " + set), H5Dclose);
+        H5Id sp(check_id(H5Dget_space(d.get()), path + ": " + set), H5Sclose);
+        hsize_t dims[2] = {0, 0};
+        const int nd = H5Sget_simple_extent_dims(sp.get(), dims, nullptr);
+        const long rows = nd >= 1 ? long(dims[0]) : -1;
+        if (nd < 1 || (cols > 1 && (nd != 2 || dims[1] != hsize_t(cols))) || (expect >= 0 && rows != expect))
+            throw Error("analyze: dataset '" + std::string(set) + "' of '" + path + "' has an unexpected shape");
+        if (buf && rows > 0) check(H5Dread(d.get(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf), path + ": " + set);
+        return rows;
+    };
+    const long nv = read("vertices", 3, H5T_NATIVE_DOUBLE, nullptr, -1);
+    const long nt = read("triangles", 3, H5T_NATIVE_INT, nullptr, -1);
+    const long no = read("cell_offsets", 1, H5T_NATIVE_INT, nullptr, -1);
+    HostMesh& h = s.mesh;
+    h.x.resize(3 * nv);
+    h.v.resize(3 * nv);
+    h.tri.resize(3 * nt);
+    h.vert_off.resize(no);
+    std::vector<int> tcell(nt);
+    read("vertices", 3, H5T_NATIVE_DOUBLE, h.x.data(), nv);
+    read("velocity", 3, H5T_NATIVE_DOUBLE, h.v.data(), nv);
+    read("triangles", 3, H5T_NATIVE_INT, h.tri.data(), nt);
+    read("triangle_cell", 1, H5T_NATIVE_INT, tcell.data(), nt);
+    read("cell_offsets", 1, H5T_NATIVE_INT, h.vert_off.data(), no);
+    read("time", 1, H5T_NATIVE_DOUBLE, &s.time, 1);
+    for (double& x : h.x) x *= 1e-6; // um -> m
+    // triangles are stored cell by cell: tri_off from the triangles' cells
+    const int nc = int(no) - 1;
+    if (nc < 1 || h.vert_off.back() != nv)
+        throw Error("analyze: '" + path + "': cell_offsets does not end at the vertex count");
+    h.tri_off.assign(nc + 1, 0);
+    for (long t = 0; t < nt; ++t) {
+        if (tcell[t] < 0 || tcell[t] >= nc || (t > 0 && tcell[t] < tcell[t - 1]))
+            throw Error("analyze: '" + path + "': triangle_cell is not sorted by cell in [0, " + std::to_string(nc) + ")");
+        ++h.tri_off[tcell[t] + 1];
+    }
+    for (int c = 0; c < nc; ++c) h.tri_off[c + 1] += h.tri_off[c];
+    return s;
+}
+
 } // namespace hemoscale::radial

@@ -53,4 +53,13 @@ std::vector<std::string> snapshot_files(const std::string& dir, const std::strin
 std::vector<std::string> snapshot_prefixes(const std::string& dir);
 Snapshot read_snapshot(const std::string& path);
 
+/// One cell snapshot written by membrane_sl (`<membrane>_<step>.h5`: vertices in um, velocity in
+/// m/s, triangles, triangle_cell, cell_offsets, time), as the tube statistics' HostMesh in metres.
+struct CellSnapshot {
+    long step = 0;
+    double time = 0.0; ///< s
+    HostMesh mesh;
+};
+CellSnapshot read_cell_snapshot(const std::string& path);
+
 } // namespace hemoscale::radial
