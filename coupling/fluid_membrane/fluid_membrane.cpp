@@ -644,8 +644,7 @@ void FluidMembrane::report(Report& r) const
     r.text(name(), "swept_nodes", "keep (the populations stay; the node changes side)");
     if (method_ == Method::Ald)
         r.add(name(), "wall_links_skipped", double(wall_skipped_total_), "",
-              "crossed links between a fluid node and a wall node, left to the wall (a membrane within one "
-              "spacing of the wall, bounced by the wall at rest, so the membrane is missed there: docs/fluid-membrane.md)");
+              "crossed fluid-wall links, left to the wall's bounce-back (a membrane within a spacing of the wall)");
 }
 
 std::uint64_t FluidMembrane::state_hash()

@@ -601,10 +601,11 @@ std::string Simulation::info(bool json) const
     o << "\nderived numbers:\n";
     std::string mod;
     for (const auto& it : r.items()) {
+        // the note after the fixed columns, whole (a fixed buffer cut long notes and their newline)
         char line[256];
-        std::snprintf(line, sizeof line, "  %-10s %-22s %14.6g %-8s %s\n", it.module.c_str(), it.name.c_str(), it.value,
-                      it.unit.c_str(), it.note.c_str());
-        o << line;
+        std::snprintf(line, sizeof line, "  %-10s %-22s %14.6g %-8s ", it.module.c_str(), it.name.c_str(), it.value,
+                      it.unit.c_str());
+        o << line << it.note << "\n";
     }
     for (const auto& t : r.texts()) o << "  " << t.module << " " << t.name << ": " << t.value << "\n";
     char line[256];
