@@ -216,6 +216,38 @@ def cell_run(args, tag, sets, diameter_um=10.0):
             "area_error": abs(s["cells.area_error"][-1]), "volume_error": abs(s["cells.volume_error"][-1])}
 
 
+def drr_interval_rows(args):
+    """The sampling interval Delta t of D_rr: one run with particle snapshots every 100 steps, then
+    `hemoscale analyze --lag L` for Delta t = L x 100 steps. With cells (inputs/cost_demo_hct20.yaml,
+    3000 steps from rest: a trend with Delta t, not an equilibrium value) and cell-free
+    (inputs/tube_hct0.yaml, the same steps: D_rr = D_B is the reference)."""
+    import h5py
+    rows = []
+    for deck, label in (("inputs/tube_hct0.yaml", "cell-free"), ("inputs/cost_demo_hct20.yaml", "cells")):
+        d = os.path.join(args.out, "drr_" + label)
+        sets = ["output.snapshots=30", "output.series=30", "output.checkpoints=0"]
+        cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", os.path.join(ROOT, deck), "--steps", "3000",
+               "--out", d, "--threads", str(args.threads), "--quiet"]
+        for x in sets:
+            cmd += ["--set", x]
+        _, wall_s, rss = run_measured(cmd, args.threads)
+        s = read_series(os.path.join(d, "series.csv"))
+        for lag in (1, 2, 5, 10):
+            o = os.path.join(d, "analyze_lag%d" % lag)
+            subprocess.run([os.path.join(args.build, "drivers/hemoscale"), "analyze", d, "--lag", str(lag), "--no-plot",
+                            "--out", o], check=True, stdout=subprocess.DEVNULL)
+            with h5py.File(os.path.join(o, "radial_analysis.h5"), "r") as f:
+                DB, dtm = float(f.attrs["diffusivity_brownian"]), float(f.attrs["dt_msd"])
+                rows.append({"tag": "drr_%s_lag%d" % (label.replace("-", ""), lag), "group": "drr_interval",
+                             "scene": label, "deck": deck, "lag": lag, "steps_dt": lag * 100, "dt_s": dtm,
+                             "gamma_dt": 1000.0 * dtm, "drr_over_DB": float(f.attrs["bulk_drr"]) / DB,
+                             "drr_err_over_DB": float(f.attrs["bulk_drr_error"]) / DB, "wall_s": wall_s, "rss_mib": rss,
+                             "steps": int(s["step"][-1]),
+                             "command": "hemoscale run %s --steps 3000 %s; hemoscale analyze OUT --lag %d" % (
+                                 deck, " ".join("--set " + x for x in sets), lag)})
+    return rows
+
+
 def membrane_rows(args):
     """The stretching experiment (drivers/experiments/stretching.cpp) at each vertex count, one process each."""
     rows, curves = [], {}
@@ -345,6 +377,11 @@ def measure(args, commit):
         rows.append(r)
         print("  %-32s %8.2f s %7.1f MiB  v/U %.4f cup %.3f um" % (r["tag"], r["wall_s"], r["rss_mib"],
                                                                   r["velocity_ratio"], r["cup_um"]), flush=True)
+    # 7. The sampling interval of D_rr (analyze on one run's snapshots at several lags).
+    for r in drr_interval_rows(args):
+        rows.append(r)
+        print("  %-32s %8.2f s %7.1f MiB  D_rr/D_B %.3f +- %.3f at Delta t = %d steps" % (
+            r["tag"], r["wall_s"], r["rss_mib"], r["drr_over_DB"], r["drr_err_over_DB"], r["steps_dt"]), flush=True)
     effects = effect_costs(args)
     total = time.perf_counter() - t0
     return {"commit": commit, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "threads": args.threads,
@@ -575,6 +612,25 @@ def write_report(res, args):
              pct(by["cell_ald_nv2562"]["area_error"]) if "cell_ald_nv2562" in by else "-",
              cv("cell_ald_nv162", "wall_s", "%.1f"), cv("cell_ald", "wall_s", "%.1f"), cv("cell_ald_nv2562", "wall_s", "%.1f")))
         w("")
+    drr = [r for r in res["rows"] if r["group"] == "drr_interval"]
+    if drr:
+        w("## The sampling interval of D_rr")
+        w("")
+        w("One run per scene, 3000 steps with particle snapshots every 100 steps, then `hemoscale analyze --lag L` "
+          "(Delta t = L x 100 steps). The paper's Delta t is 1000 lattice steps, a physical time that depends on the "
+          "time step (here dt = %.3g s at the relaxed Re 0.5; 1.04e-6 s at the paper decks' rho_sim 30000: "
+          "gamma_w Delta t = 0.21 and 1.04). Cell-free: D_rr = D_B is the reference (radial motion is Brownian "
+          "only). With cells the 3000 steps start from rest (t gamma_w = 0.63): the rows show how D_rr depends on "
+          "Delta t, not its equilibrium value. The cost is the run's; the analysis is seconds."
+          % (drr[0]["dt_s"] / drr[0]["lag"] / 100.0))
+        w("")
+        w("| tag | scene | Delta t (steps) | Delta t (s) | gamma_w Delta t | D_rr/D_B | run wall (s) |")
+        w("|---|---|---|---|---|---|---|")
+        for r in drr:
+            w("| `%s` | %s | %d | %.3g | %.3f | %.3f +- %.3f | %.1f |" % (
+                r["tag"], r["scene"], r["steps_dt"], r["dt_s"], r["gamma_dt"], r["drr_over_DB"], r["drr_err_over_DB"],
+                r["wall_s"]))
+        w("")
     w("## Recommendation: the cheapest settings under 1 %, 5 %, 10 %")
     w("")
     w("From the rows above (cheapest wall time whose error is under the bound; `-`: none measured reaches it). "
@@ -656,8 +712,8 @@ def write_report(res, args):
     w("- Coupled rows not yet here: dx = 0.25 um on the cell in the tube (about 8x the cost of the 0.33 um row), "
       "the membrane update interval (not a feature yet); the hard cases are in `ctest -L stability` "
       "(docs/fluid-membrane.md).")
-    w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars) and the sampling "
-      "interval of D_rr: not yet in this script.")
+    w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars): not yet in this "
+      "script.")
     w("")
     with open(os.path.join(ROOT, "docs/accuracy-cost.md"), "w") as f:
         f.write("\n".join(L))
