@@ -247,16 +247,24 @@ std::vector<std::string> snapshot_prefixes(const std::string& dir)
     return out;
 }
 
-Snapshot read_snapshot(const std::string& path)
+namespace {
+/// A snapshot file `<prefix>_<9-digit step>.h5` opened read-only; *step from its name (0 otherwise).
+H5Id open_snapshot(const std::string& path, long* step)
 {
     h5support::h5_init();
-    Snapshot s;
     const std::regex re(R"(.*_(\d{9})\.h5)");
     std::smatch m;
     const std::string name = fs::path(path).filename().string();
-    if (std::regex_match(name, m, re)) s.step = std::stol(m[1]);
-    H5Id file(check_id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "analyze: cannot open '" + path + "'"),
-              H5Fclose);
+    if (std::regex_match(name, m, re)) *step = std::stol(m[1]);
+    return H5Id(check_id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "analyze: cannot open '" + path + "'"),
+                H5Fclose);
+}
+} // namespace
+
+Snapshot read_snapshot(const std::string& path)
+{
+    Snapshot s;
+    H5Id file = open_snapshot(path, &s.step);
     auto rows = [&](const char* set, int cols) {
         if (H5Lexists(file.get(), set, H5P_DEFAULT) <= 0)
             throw Error("analyze: '" + path + "' has no dataset '" + set + "' (not a particle snapshot of brownian_ld)");
@@ -290,14 +298,8 @@ Snapshot read_snapshot(const std::string& path)
 
 CellSnapshot read_cell_snapshot(const std::string& path)
 {
-    h5support::h5_init();
     CellSnapshot s;
-    const std::regex re(R"(.*_(\d{9})\.h5)");
-    std::smatch m;
-    const std::string name = fs::path(path).filename().string();
-    if (std::regex_match(name, m, re)) s.step = std::stol(m[1]);
-    H5Id file(check_id(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), "analyze: cannot open '" + path + "'"),
-              H5Fclose);
+    H5Id file = open_snapshot(path, &s.step);
     auto read = [&](const char* set, int cols, hid_t type, void* buf, long expect) {
         if (H5Lexists(file.get(), set, H5P_DEFAULT) <= 0)
             throw Error("analyze: '" + path + "' has no dataset '" + set + "' (not a cell snapshot of membrane_sl)");
