@@ -369,6 +369,9 @@ def measure(args, commit):
                          # lattice spacing at the deck's mesh (vertex mass 2.4 and 4.1 node masses) and
                          # membrane resolution at the deck's dx (2562 vertices: the cell 4.2x denser keeps
                          # the vertex above the coupler's 0.5 node masses; steady flow, no inertia matters)
+                         # a larger relaxation time (TRT, Lambda 3/16): 2.6x fewer steps; tau = 3 diverges
+                         # at step 37 with this cell (by hand: --set modules.fluid.tau=3)
+                         ("cell_ald_trt_tau1.8", ["modules.fluid.collision=trt", "modules.fluid.tau=1.8"], 10.0),
                          ("cell_ald_dx0.4", ["domain.dx=0.4 um"], 10.0),
                          ("cell_ald_dx0.33", ["domain.dx=0.333333 um"], 10.0),
                          ("cell_ald_nv162", ["modules.cells.mesh.vertices=162"], 10.0),
@@ -593,6 +596,16 @@ def write_report(res, args):
           "the relaxation changes it by the difference of these rows."
           % (cv("cell_ald_re0.125", "velocity_ratio"), cv("cell_ald", "velocity_ratio"), cv("cell_ald_re2", "velocity_ratio"),
              cv("cell_ald_re0.125", "cup_um", "%.2f"), cv("cell_ald", "cup_um", "%.2f"), cv("cell_ald_re2", "cup_um", "%.2f")))
+        w("- The relaxation time: TRT at tau = 1.8 takes %s steps for the deck's 5 ms (6000 at tau = 1): v/U %s "
+          "against %s (%s), volume error %s against %s, for %s s against %s s. At tau = 3 the coupled cell diverges "
+          "at step 37 (`--set modules.fluid.collision=trt --set modules.fluid.tau=3`; docs/fluid-membrane.md)."
+          % (by["cell_ald_trt_tau1.8"]["steps"] if "cell_ald_trt_tau1.8" in by else "-",
+             cv("cell_ald_trt_tau1.8", "velocity_ratio"), cv("cell_ald", "velocity_ratio"),
+             ("%+.2f %%" % (100 * (by["cell_ald_trt_tau1.8"]["velocity_ratio"] / by["cell_ald"]["velocity_ratio"] - 1))
+              if "cell_ald_trt_tau1.8" in by and "cell_ald" in by else "-"),
+             pct(by["cell_ald_trt_tau1.8"]["volume_error"]) if "cell_ald_trt_tau1.8" in by else "-",
+             pct(by["cell_ald"]["volume_error"]) if "cell_ald" in by else "-",
+             cv("cell_ald_trt_tau1.8", "wall_s", "%.1f"), cv("cell_ald", "wall_s", "%.1f")))
         def rel(tag, ref, key="velocity_ratio"):
             return "%+.1f %%" % (100 * (by[tag][key] / by[ref][key] - 1)) if tag in by and ref in by else "-"
         w("- The lattice spacing (the 613-vertex cell, edges ~1.2 dx at 0.5 um, ~1.8 dx at 0.33 um): v/U %s, %s, %s at "
