@@ -130,8 +130,8 @@ ParameterSchema ContactMorse::schema()
         .default_value("100 nm")
         .min(0.0, true, "cannot be negative");
     s.quantity("search.bin_size", dim::length, "um",
-               "Cell-list bin edge; 0: the largest triangle extent plus twice the search radius (each triangle in at "
-               "most 8 bins).")
+               "Cell-list bin edge; 0: half the largest triangle extent plus twice the search radius (each triangle "
+               "in at most 27 bins; a query then reads about 0.42 of the triangles it reads with bins twice as large).")
         .default_value("0 um")
         .min(0.0, true, "cannot be negative");
     return s;

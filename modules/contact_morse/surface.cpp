@@ -57,9 +57,12 @@ Surface::Surface(Kokkos::View<int* [3]> tri, const std::vector<int>& tri_off, in
 
 void Surface::choose_bins(double extent)
 {
-    // Bins no smaller than the largest triangle extent plus twice the search radius keep every
-    // triangle in at most 8 bins; at most ~4e6 bins (a coarser grid beyond).
-    double h = std::max(bin_size_ > 0.0 ? bin_size_ : extent + 2.0 * q_.radius, 1e-9);
+    // Half the largest triangle extent plus twice the search radius: every triangle in at most 27
+    // bins. A query visits its own bin, whose list holds every triangle whose grown box meets it,
+    // about (box + h)^3 worth of triangles: with h = box/2 that is 0.42 of h = box (each triangle in
+    // at most 8 bins), measured 20-25 % less contact time on the 20-cell tube (docs/contact.md);
+    // at most ~4e6 bins (a coarser grid beyond).
+    double h = std::max(bin_size_ > 0.0 ? bin_size_ : 0.5 * (extent + 2.0 * q_.radius), 1e-9);
     for (;;) {
         long total = 1;
         for (int a = 0; a < 3; ++a) {
