@@ -472,7 +472,7 @@ def write_report(res, args):
                      "describe the code it sits beside)" % (res["commit"][:10], head[:10], ", ".join(changed[:5])))
     img = os.path.join(ROOT, "docs/img")
     rows = res["rows"]
-    tube = [r for r in rows if r["group"] not in ("membrane", "particles", "cells")]
+    tube = [r for r in rows if r["group"] not in ("membrane", "particles", "cells", "drr_interval")]
     cellrows = [r for r in rows if r["group"] == "cells"]
     mem = [r for r in rows if r["group"] == "membrane"]
     part = [r for r in rows if r["group"] == "particles"]
