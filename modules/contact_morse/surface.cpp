@@ -60,7 +60,7 @@ void Surface::choose_bins(double extent)
     // Half the largest triangle extent plus twice the search radius: every triangle in at most 27
     // bins. A query visits its own bin, whose list holds every triangle whose grown box meets it,
     // about (box + h)^3 worth of triangles: with h = box/2 that is 0.42 of h = box (each triangle in
-    // at most 8 bins), measured 20-25 % less contact time on the 20-cell tube (docs/contact.md);
+    // at most 8 bins); measured 15.5-15.8 -> 10.4-11.2 ms contact per step on the 20-cell tube (docs/contact.md);
     // at most ~4e6 bins (a coarser grid beyond).
     double h = std::max(bin_size_ > 0.0 ? bin_size_ : 0.5 * (extent + 2.0 * q_.radius), 1e-9);
     for (;;) {
