@@ -8,11 +8,11 @@
 //   hct20:  the paper's 20 um tube, 30 um long, dx = 0.5 um, 20 cells of 613 vertices (the paper's
 //           mesh): 20 x 94 um^3 / (pi 10^2 30 um^3) = 20 % hematocrit;
 //   tube25: a 25 um tube, 50 um long, dx = 0.5 um, 36 cells of 642 vertices (~13 %).
-// Wall shear rate 1000 1/s (the paper's), BGK tau = 0.6, halfway links, the membrane's default
-// moduli (membrane mechanics every step; the membrane may sub-step when stiff). tau = 0.6 keeps the
-// figures comparable with the first measurements (tau = 1 diverged then, from the absolute pressure
-// on chord links, fixed since; docs/performance.md, "Coupled cells"). The cost per step hardly
-// depends on tau, except the membrane's sub-steps, which follow dt.
+// Wall shear rate 1000 1/s (the paper's), fluid and cells as inputs/tube20_hct20.yaml (BGK tau 1,
+// Reynolds number relaxed to 0.5, the cells' density raised with the fluid's so that the vertex
+// mass stays ~1.2 fluid-node masses, above the coupler's vertex_mass_min), halfway links, the
+// membrane's default moduli (membrane mechanics every step), Morse contact between the cells and
+// with the wall. The cost per step hardly depends on tau, except the membrane's sub-steps.
 #include "bench.hpp"
 
 #include "core/deck.hpp"
@@ -91,6 +91,7 @@ struct Scene {
     std::string name;
     double diameter, length; // um
     int cells, vertices;
+    int cell_density; // kg/m^3: the vertex mass kept at ~1.2 fluid-node masses (rho_sim ~ 1/D^2 at fixed Re)
 };
 
 /// Centres (um) of `n` discs of radius R0 (um) in the tube: x-slots `pitch_x` apart, layers along
@@ -138,7 +139,8 @@ std::string deck_text(const Scene& s, const std::vector<double>& centres, int st
     text += buf;
     std::snprintf(buf, sizeof buf, "time: {steps: %d}\n", steps);
     text += buf;
-    text += "modules:\n  fluid: {type: fluid_lbm, collision: bgk, tau: 0.6, drive: {wall_shear_rate: 1000 1/s}}\n";
+    text += "modules:\n  fluid: {type: fluid_lbm, collision: bgk, tau: 1.0, reynolds_mode: relaxed, reynolds: 0.5, "
+            "drive: {wall_shear_rate: 1000 1/s}}\n";
     if (!centres.empty()) {
         std::snprintf(buf, sizeof buf, "  cells:\n    type: membrane_sl\n    mesh: {vertices: %d}\n    cells: {centres: [", s.vertices);
         text += buf;
@@ -146,7 +148,9 @@ std::string deck_text(const Scene& s, const std::vector<double>& centres, int st
             std::snprintf(buf, sizeof buf, "%s%.4f", i ? ", " : "", centres[i]);
             text += buf;
         }
-        text += "]}\n  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid}\n";
+        text += "]}\n    cell_density: " + std::to_string(s.cell_density) + " kg/m^3\n";
+        text += "  contact: {type: contact_morse, membrane: cells}\n";
+        text += "  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid}\n";
     }
     text += "output: {snapshots: 0, series: 0, checkpoints: 0}\n";
     return text;
@@ -167,8 +171,8 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
     MPI_Comm_size(comm, &ranks);
     MPI_Comm_rank(comm, &rank);
     std::vector<Scene> scenes;
-    if (which != "tube25") scenes.push_back({"hct20", 20.0, 30.0, 20, nv ? nv : 613});
-    if (which != "hct20") scenes.push_back({"tube25", 25.0, 50.0, 36, nv ? nv : 642});
+    if (which != "tube25") scenes.push_back({"hct20", 20.0, 30.0, 20, nv ? nv : 613, 6000});
+    if (which != "hct20") scenes.push_back({"tube25", 25.0, 50.0, 36, nv ? nv : 642, 3840});
     if (rank == 0)
         std::printf("hemoscale bench cells: MPI ranks %d, threads per rank %d; %d steps after 2 warm-up, best of %d "
                     "repeats; fluid alone timed before and after the coupled run\n",
@@ -200,9 +204,11 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         const double fluid = c["fluid/fluid"] + c["correct/fluid"];
         const double forces = c["forces/cells"], integrate = c["integrate/cells"];
         const double search = c["spread/coupling"], gather = c["interpolate/coupling"] + c["correct/coupling"];
-        double total = 0.0;
-        for (const auto& [k, v] : c)
+        double total = 0.0, contact = 0.0;
+        for (const auto& [k, v] : c) {
             if (k != "wall" && k != "cpu") total += v;
+            if (k.size() > 8 && k.compare(k.size() - 8, 8, "/contact") == 0) contact += v; // every phase of module 'contact'
+        }
         const double nodes = M_PI * 0.25 * s.diameter * s.diameter * s.length / 0.125; // fluid nodes, about
         std::printf("%s: tube %g um x %g um, dx 0.5 um, %d cells x %d vertices (R0 %.2f um, V %.1f um^3), "
                     "hematocrit %.1f %%\n",
@@ -218,6 +224,8 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         row("gather + wall-velocity update (interp, corr)", gather);
         row("membrane forces", forces);
         row("integrate (eqn:sl2)", integrate);
+        row("contact (Morse, cell-cell and cell-wall)", contact);
+        row("other phases", total - fluid - search - gather - forces - integrate - contact);
         row("coupled step (sum of phases)", total);
         std::printf("  coupled step / fluid alone: %.2f (wall time %.3f ms/step); by CPU time of the whole step "
                     "(all threads): %.3f / %.3f ms = %.2f\n",

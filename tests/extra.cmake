@@ -258,11 +258,12 @@ if(TARGET test_output_scene)
   hemoscale_add_test(test_output_scene SOURCES unit/core/test_output_scene.cpp LABELS unit RANKS 2 THREADS 1 TIMEOUT 60)
 endif()
 
-# `hemoscale bench cells` runs (smallest: the 20 um tube with 162-vertex cells, 2 steps, 1 repeat),
+# `hemoscale bench cells` runs (the paper's 20 um tube with its 613-vertex cells, 2 steps, 1 repeat:
+# with 162 vertices it once hid that the default cells fell under the light-vertex refusal),
 # exits 0 and prints its per-phase table; a bad scene and a bad vertex count are refused, exit
 # non-zero, with the known scenes or the bound.
 add_test(NAME bench_cells_smoke
-         COMMAND sh -c "out=$($0 bench cells hct20 162 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells failed'; exit 1; }; echo \"$out\"; for row in 'phase (coupled run)' 'link search + inside flags (spread)' 'membrane forces ' 'integrate (eqn:sl2)' 'coupled step (sum of phases)' 'M vertex evaluations/s'; do echo \"$out\" | grep -qF \"$row\" || { echo \"no row '$row'\"; exit 1; }; done"
+         COMMAND sh -c "out=$($0 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells failed'; exit 1; }; echo \"$out\"; for row in 'phase (coupled run)' 'link search + inside flags (spread)' 'membrane forces ' 'integrate (eqn:sl2)' 'contact (Morse' 'coupled step (sum of phases)' 'M vertex evaluations/s'; do echo \"$out\" | grep -qF \"$row\" || { echo \"no row '$row'\"; exit 1; }; done"
                  $<TARGET_FILE:hemoscale>)
 set_tests_properties(bench_cells_smoke PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
 add_test(NAME bench_cells_bad_options
