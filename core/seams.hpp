@@ -86,6 +86,9 @@ struct SurfaceMesh {
     long nv = 0, nt = 0, ncells = 0;
     bool distributed = false;  ///< false: every rank holds every cell
     long layout_version = 0;
+    /// Changes whenever the owner moves the vertices (x or v): a coupler may keep what it derived
+    /// from them (links, inside flags) while it is unchanged (the membrane's update_interval).
+    long position_version = 0;
 };
 
 /// The D3Q19 velocity set (eqn:lb2), shared so that a link direction means the same to the fluid

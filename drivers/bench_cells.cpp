@@ -2,7 +2,7 @@
 // `hemoscale bench cells`: red blood cells coupled to the plasma by the link bounce-back (issue 14,
 // "Performance"), timed per phase by the scheduler, beside the same lattice without cells in the
 // same process (before and after), so that the coupled step is a ratio measured together:
-//   hemoscale bench cells [scene = both] [vertices] [--steps N] [--repeats R]
+//   hemoscale bench cells [scene = both] [vertices] [update_interval] [--steps N] [--repeats R]
 // Scenes (cells in a regular non-overlapping arrangement, discs in the x-y plane stacked in
 // layers along z, x-slots 10 um apart):
 //   hct20:  the paper's 20 um tube, 30 um long, dx = 0.5 um, 20 cells of 613 vertices (the paper's
@@ -131,7 +131,7 @@ std::vector<double> arrangement(const Scene& s, double R0, double margin)
     return c;
 }
 
-std::string deck_text(const Scene& s, const std::vector<double>& centres, int steps)
+std::string deck_text(const Scene& s, const std::vector<double>& centres, int steps, int interval = 1)
 {
     std::string text = "scene: {name: bench_" + s.name + "}\n";
     char buf[512];
@@ -149,6 +149,7 @@ std::string deck_text(const Scene& s, const std::vector<double>& centres, int st
             text += buf;
         }
         text += "]}\n    cell_density: " + std::to_string(s.cell_density) + " kg/m^3\n";
+        if (interval > 1) text += "    update_interval: " + std::to_string(interval) + "\n";
         text += "  contact: {type: contact_morse, membrane: cells}\n";
         text += "  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid}\n";
     }
@@ -160,12 +161,14 @@ std::string deck_text(const Scene& s, const std::vector<double>& centres, int st
 
 int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
 {
-    if (o.args.size() > 2)
-        throw Error("hemoscale bench cells takes at most 2 arguments: [scene = both | hct20 | tube25] [vertices]");
+    if (o.args.size() > 3)
+        throw Error("hemoscale bench cells takes at most 3 arguments: [scene = both | hct20 | tube25] [vertices] "
+                    "[update_interval]");
     const std::string which = o.args.empty() ? "both" : o.args[0];
     if (which != "both" && which != "hct20" && which != "tube25")
         throw Error("hemoscale bench cells: unknown scene '" + which + "' (known: both, hct20, tube25)");
     const int nv = o.args.size() > 1 ? int(bench_count(o.args[1], "vertices", 12, 100000)) : 0;
+    const int interval = o.args.size() > 2 ? int(bench_count(o.args[2], "update_interval", 1, 1000)) : 1;
     if (o.steps < 2) throw Error("--steps must be >= 2");
     int ranks = 1, rank = 0;
     MPI_Comm_size(comm, &ranks);
@@ -186,7 +189,7 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         const std::vector<double> centres = arrangement(s, R0, 0.75); // 1.5 dx off the wall
         const double vcell = membrane_sl::mesh_volume(m), vtube = M_PI * 0.25 * s.diameter * s.diameter * s.length;
         const int total_steps = 2 + o.steps * o.repeats;
-        const std::string coupled = deck_text(s, centres, total_steps);
+        const std::string coupled = deck_text(s, centres, total_steps, interval);
         const auto dir = std::filesystem::temp_directory_path() / "hemoscale_bench_cells";
         const std::string path = (dir / (s.name + ".yaml")).string();
         if (rank == 0) {
@@ -211,9 +214,9 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         }
         const double nodes = M_PI * 0.25 * s.diameter * s.diameter * s.length / 0.125; // fluid nodes, about
         std::printf("%s: tube %g um x %g um, dx 0.5 um, %d cells x %d vertices (R0 %.2f um, V %.1f um^3), "
-                    "hematocrit %.1f %%\n",
+                    "hematocrit %.1f %%, positions published every %d step(s)\n",
                     s.name.c_str(), s.diameter, s.length, s.cells, s.vertices, R0, vcell,
-                    100.0 * s.cells * vcell / vtube);
+                    100.0 * s.cells * vcell / vtube, interval);
         std::printf("  fluid alone: %.3f ms/step (%.3f before, %.3f after; about %.0f MLUPS)\n", 1e3 * alone,
                     1e3 * alone0, 1e3 * alone1, nodes / alone * 1e-6);
         std::printf("  %-44s %9s %9s\n", "phase (coupled run)", "ms/step", "/fluid");

@@ -235,6 +235,10 @@ add_test(NAME restart_cells_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells "${mpi_launch}")
 set_tests_properties(restart_cells_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+add_test(NAME restart_cells_interval_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells_interval.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells_interval "${mpi_launch}")
+set_tests_properties(restart_cells_interval_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 
 # The scene XDMF (issue 14, docs/output.md "The scene"): scene.xmf holds, per time, the fluid grid
 # with the cells (and the particles), every dataset any XDMF of the run references exists with the

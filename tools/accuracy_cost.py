@@ -248,6 +248,52 @@ def drr_interval_rows(args):
     return rows
 
 
+def particle_tau_rows(args):
+    """The particle statistics of a short cell-free tube run (inputs/tube_hct0.yaml, 1000 particles of
+    1 um, one-way) at each time-step choice over the same physical time (the deck's 3000 steps at the
+    relaxed Re 0.5, 6.25e-4 s, 30 snapshots): D_rr/D_B (D_B is the reference: radial motion is
+    Brownian only without cells) and the normalized concentration C_n = c / (N / pi R^2 L) per radial
+    bin against the physical-density tau = 1 run (the finest step)."""
+    import h5py
+    rows = []
+    deck = "inputs/tube_hct0.yaml"
+    F = "modules.fluid."
+    for tag, sets in (("ptau1_physical", [F + "reynolds_mode=physical"]),
+                      ("ptau1.8_trt_physical", [F + "reynolds_mode=physical", F + "collision=trt", F + "tau=1.8"]),
+                      ("ptau3_trt_physical", [F + "reynolds_mode=physical", F + "collision=trt", F + "tau=3"]),
+                      ("ptau1_relaxed0.5", []),
+                      ("ptau1_relaxed2", [F + "reynolds=2"])):
+        d = os.path.join(args.out, tag)
+        sets = sets + ["time.strain=0.625", "output.snapshots=30", "output.series=30", "output.checkpoints=0"]
+        cmd = [os.path.join(args.build, "drivers/hemoscale"), "run", os.path.join(ROOT, deck), "--out", d,
+               "--threads", str(args.threads), "--quiet"]
+        for x in sets:
+            cmd += ["--set", x]
+        _, wall_s, rss = run_measured(cmd, args.threads)
+        s = read_series(os.path.join(d, "series.csv"))
+        o = os.path.join(d, "analyze")
+        subprocess.run([os.path.join(args.build, "drivers/hemoscale"), "analyze", d, "--lag", "10", "--no-plot",
+                        "--out", o], check=True, stdout=subprocess.DEVNULL)
+        with h5py.File(os.path.join(o, "radial_analysis.h5"), "r") as f:
+            DB = float(f.attrs["diffusivity_brownian"])
+            c0 = float(f.attrs["particles"]) / (math.pi * float(f.attrs["tube_radius"]) ** 2 * float(f.attrs["tube_length"]))
+            cn = [float(x) / c0 for x in f["concentration_average"][:]]
+            cne = [float(x) / c0 for x in f["concentration_average_error"][:]]
+            rows.append({"tag": tag, "group": "particle_tau", "deck": deck, "sets": sets, "wall_s": wall_s, "rss_mib": rss,
+                         "steps": int(s["step"][-1]), "drr_over_DB": float(f.attrs["bulk_drr"]) / DB,
+                         "drr_err_over_DB": float(f.attrs["bulk_drr_error"]) / DB, "cn": cn, "cn_err": cne,
+                         "dt_msd": float(f.attrs["dt_msd"]),
+                         "command": "hemoscale run %s %s; hemoscale analyze OUT --lag 10" % (
+                             deck, " ".join("--set " + x for x in sets))})
+    ref = rows[0]["cn"]
+    for r in rows:
+        # the largest C_n difference to the finest step over the bins, in units of the two error bars
+        r["cn_maxdiff"] = max(abs(a - b) for a, b in zip(r["cn"], ref))
+        r["cn_maxsig"] = max(abs(a - b) / math.hypot(e, f) if math.hypot(e, f) > 0 else 0.0
+                             for a, b, e, f in zip(r["cn"], ref, r["cn_err"], rows[0]["cn_err"]))
+    return rows
+
+
 def membrane_rows(args):
     """The stretching experiment (drivers/experiments/stretching.cpp) at each vertex count, one process each."""
     rows, curves = [], {}
@@ -374,6 +420,11 @@ def measure(args, commit):
                          ("cell_ald_trt_tau1.8", ["modules.fluid.collision=trt", "modules.fluid.tau=1.8"], 10.0),
                          ("cell_ald_dx0.4", ["domain.dx=0.4 um"], 10.0),
                          ("cell_ald_dx0.33", ["domain.dx=0.333333 um"], 10.0),
+                         ("cell_ald_dx0.25", ["domain.dx=0.25 um"], 10.0),
+                         ("cell_ald_every3", ["modules.cells.update_interval=3"], 10.0),
+                         ("cell_ald_every10", ["modules.cells.update_interval=10"], 10.0),
+                         ("cell_ald_every30", ["modules.cells.update_interval=30"], 10.0),
+                         ("cell_ald_every100", ["modules.cells.update_interval=100"], 10.0),
                          ("cell_ald_nv162", ["modules.cells.mesh.vertices=162"], 10.0),
                          ("cell_ald_nv2562", ["modules.cells.mesh.vertices=2562", dens + "=100000 kg/m^3"], 10.0)):
         r = cell_run(args, tag, sets, D)
@@ -385,6 +436,12 @@ def measure(args, commit):
         rows.append(r)
         print("  %-32s %8.2f s %7.1f MiB  D_rr/D_B %.3f +- %.3f at Delta t = %d steps" % (
             r["tag"], r["wall_s"], r["rss_mib"], r["drr_over_DB"], r["drr_err_over_DB"], r["steps_dt"]), flush=True)
+    # 8. The particle statistics at each time-step choice (cell-free, the same physical time).
+    for r in particle_tau_rows(args):
+        rows.append(r)
+        print("  %-32s %8.2f s %7.1f MiB  %d steps, D_rr/D_B %.3f +- %.3f, C_n max diff %.3f (%.1f sigma)" % (
+            r["tag"], r["wall_s"], r["rss_mib"], r["steps"], r["drr_over_DB"], r["drr_err_over_DB"], r["cn_maxdiff"],
+            r["cn_maxsig"]), flush=True)
     effects = effect_costs(args)
     total = time.perf_counter() - t0
     return {"commit": commit, "date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "threads": args.threads,
@@ -472,7 +529,7 @@ def write_report(res, args):
                      "describe the code it sits beside)" % (res["commit"][:10], head[:10], ", ".join(changed[:5])))
     img = os.path.join(ROOT, "docs/img")
     rows = res["rows"]
-    tube = [r for r in rows if r["group"] not in ("membrane", "particles", "cells", "drr_interval")]
+    tube = [r for r in rows if r["group"] not in ("membrane", "particles", "cells", "drr_interval", "particle_tau")]
     cellrows = [r for r in rows if r["group"] == "cells"]
     mem = [r for r in rows if r["group"] == "membrane"]
     part = [r for r in rows if r["group"] == "particles"]
@@ -607,14 +664,30 @@ def write_report(res, args):
              pct(by["cell_ald"]["volume_error"]) if "cell_ald" in by else "-",
              cv("cell_ald_trt_tau1.8", "wall_s", "%.1f"), cv("cell_ald", "wall_s", "%.1f")))
         def rel(tag, ref, key="velocity_ratio"):
-            return "%+.1f %%" % (100 * (by[tag][key] / by[ref][key] - 1)) if tag in by and ref in by else "-"
-        w("- The lattice spacing (the 613-vertex cell, edges ~1.2 dx at 0.5 um, ~1.8 dx at 0.33 um): v/U %s, %s, %s at "
-          "dx = 0.5, 0.4, 0.33 um (the 0.5 and 0.4 um rows against the finest: %s, %s), cup %s, %s, %s um, for "
-          "%s, %s, %s s. The rim sits 2.2, 2.8, 3.3 dx from the wall."
+            return "%+.2f %%" % (100 * (by[tag][key] / by[ref][key] - 1)) if tag in by and ref in by else "-"
+        w("- The lattice spacing (the 613-vertex cell, edges ~1.2 dx at 0.5 um, ~2.4 dx at 0.25 um): v/U %s, %s, %s, %s at "
+          "dx = 0.5, 0.4, 0.33, 0.25 um (against the finest: %s, %s, %s), cup %s, %s, %s, %s um, for "
+          "%s, %s, %s, %s s. The rim sits 2.2, 2.8, 3.3, 4.4 dx from the wall."
           % (cv("cell_ald", "velocity_ratio"), cv("cell_ald_dx0.4", "velocity_ratio"), cv("cell_ald_dx0.33", "velocity_ratio"),
-             rel("cell_ald", "cell_ald_dx0.33"), rel("cell_ald_dx0.4", "cell_ald_dx0.33"),
+             cv("cell_ald_dx0.25", "velocity_ratio"),
+             rel("cell_ald", "cell_ald_dx0.25"), rel("cell_ald_dx0.4", "cell_ald_dx0.25"), rel("cell_ald_dx0.33", "cell_ald_dx0.25"),
              cv("cell_ald", "cup_um", "%.2f"), cv("cell_ald_dx0.4", "cup_um", "%.2f"), cv("cell_ald_dx0.33", "cup_um", "%.2f"),
-             cv("cell_ald", "wall_s", "%.1f"), cv("cell_ald_dx0.4", "wall_s", "%.1f"), cv("cell_ald_dx0.33", "wall_s", "%.1f")))
+             cv("cell_ald_dx0.25", "cup_um", "%.2f"),
+             cv("cell_ald", "wall_s", "%.1f"), cv("cell_ald_dx0.4", "wall_s", "%.1f"), cv("cell_ald_dx0.33", "wall_s", "%.1f"),
+             cv("cell_ald_dx0.25", "wall_s", "%.1f")))
+        w("- The membrane update interval (`update_interval: k`: the positions published to the link search, the "
+          "inside flags and the contact every k steps; the vertices and the wall velocities every step): v/U %s, %s, "
+          "%s, %s, %s at k = 1, 3, 10, 30, 100 (against k = 1: %s, %s, %s, %s), volume error %s, %s, %s, %s, %s, "
+          "for %s, %s, %s, %s, %s s. One cell in a narrow tube is the case where the search costs least; at 20 %% "
+          "hematocrit it is the largest phase (`hemoscale bench cells`, docs/performance.md)."
+          % (cv("cell_ald", "velocity_ratio"), cv("cell_ald_every3", "velocity_ratio"), cv("cell_ald_every10", "velocity_ratio"),
+             cv("cell_ald_every30", "velocity_ratio"), cv("cell_ald_every100", "velocity_ratio"),
+             rel("cell_ald_every3", "cell_ald"), rel("cell_ald_every10", "cell_ald"), rel("cell_ald_every30", "cell_ald"),
+             rel("cell_ald_every100", "cell_ald"),
+             *[pct(by[t]["volume_error"]) if t in by else "-" for t in
+               ("cell_ald", "cell_ald_every3", "cell_ald_every10", "cell_ald_every30", "cell_ald_every100")],
+             *[cv(t, "wall_s", "%.1f") for t in
+               ("cell_ald", "cell_ald_every3", "cell_ald_every10", "cell_ald_every30", "cell_ald_every100")]))
         w("- The membrane resolution at dx = 0.5 um: v/U %s, %s, %s with 162, 613, 2562 vertices (against 2562: %s, "
           "%s), cup %s, %s, %s um, area error %s, %s, %s, for %s, %s, %s s."
           % (cv("cell_ald_nv162", "velocity_ratio"), cv("cell_ald", "velocity_ratio"), cv("cell_ald_nv2562", "velocity_ratio"),
@@ -720,13 +793,32 @@ def write_report(res, args):
         w("| `%s` | %s | %s | %.4f | %s | `%s` |" % (e["deck"], e["phase"], e["module"], e["ms_per_step"], e["share"],
                                                   e["command"]))
     w("")
+    pt = [r for r in res["rows"] if r["group"] == "particle_tau"]
+    if pt:
+        w("## Particle statistics at each time step")
+        w("")
+        w("`inputs/tube_hct0.yaml` (the paper's 20 um tube without cells, 1000 particles of 1 um, one-way) for the "
+          "same physical time, 6.25e-4 s (the deck's 3000 steps at the relaxed Re 0.5; gamma_w t = 0.63), 30 particle "
+          "snapshots, `hemoscale analyze --lag 10` (Delta t = %.3g s in every row). D_rr/D_B: D_B is the reference "
+          "(without cells the radial motion is Brownian only). C_n = c/(N/pi R^2 L) per radial bin (10 bins, time "
+          "average with block error bars): its largest difference over the bins to the physical-density tau = 1 run, "
+          "absolute and in units of the two rows' combined error bar. The particles see the fluid's velocity, which "
+          "the time step changes only through the start-up (tube flow rows above); what these rows measure is "
+          "whether the cheaper step changes the Brownian statistics." % pt[0]["dt_msd"])
+        w("")
+        w("| tag | changes | steps | wall (s) | RSS (MiB) | D_rr/D_B | C_n max diff | (sigma) | C_n wall bin | C_n axis bin |")
+        w("|---|---|---|---|---|---|---|---|---|---|")
+        for r in pt:
+            ch = ", ".join(x.split("modules.")[-1] for x in r["sets"][:-4]) or "(the deck)"
+            w("| `%s` | %s | %d | %.2f | %.0f | %.3f +- %.3f | %.3f | %.1f | %.3f +- %.3f | %.3f +- %.3f |" % (
+                r["tag"], ch, r["steps"], r["wall_s"], r["rss_mib"], r["drr_over_DB"], r["drr_err_over_DB"],
+                r["cn_maxdiff"], r["cn_maxsig"], r["cn"][-1], r["cn_err"][-1], r["cn"][0], r["cn_err"][0]))
+        w("")
     w("## Not measured here (placeholders)")
     w("")
-    w("- Coupled rows not yet here: dx = 0.25 um on the cell in the tube (about 8x the cost of the 0.33 um row), "
-      "the membrane update interval (not a feature yet); the hard cases are in `ctest -L stability` "
-      "(docs/fluid-membrane.md).")
-    w("- Particle statistics of a short tube run at each tau (C_n and D_rr with error bars): not yet in this "
-      "script.")
+    w("- Particle statistics with cells at each time step (C_n and D_rr of the 20 %% hematocrit tube): a run long "
+      "enough for the statistics is the studies' (docs/reproduction.md), ~%s; the rows above are cell-free. The hard "
+      "cases are in `ctest -L stability` (docs/fluid-membrane.md)." % "hours per case")
     w("")
     with open(os.path.join(ROOT, "docs/accuracy-cost.md"), "w") as f:
         f.write("\n".join(L))

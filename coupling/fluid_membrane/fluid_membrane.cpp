@@ -323,7 +323,13 @@ void FluidMembrane::correct()
 {
     if (long(links_.uw_new.extent(0)) < links_.n)
         links_.uw_new = Vec3View("fluid_membrane::link_uw_new", links_.node.extent(0));
-    const auto un = links_.uw_new;
+    refresh_wall_velocity(links_.uw_new);
+    links_.uw_new_step = links_.step;
+    add_wall_mass(links_.uw_new);
+}
+
+void FluidMembrane::refresh_wall_velocity(const Vec3View& un)
+{
     const auto vert = links_.vert;
     const auto wgt = links_.wgt;
     const auto vf = links_.vert_far;
@@ -341,8 +347,6 @@ void FluidMembrane::correct()
         }
     });
     Kokkos::fence();
-    links_.uw_new_step = links_.step;
-    add_wall_mass(un);
 }
 
 void FluidMembrane::add_wall_mass(const Vec3View& uw)
@@ -366,6 +370,19 @@ void FluidMembrane::add_wall_mass(const Vec3View& uw)
 
 void FluidMembrane::build()
 {
+    if (method_ == Method::Ald && links_.step >= 0 && built_version_ == mesh_->position_version) {
+        // The membrane has not moved its published positions since the last build (its
+        // update_interval): the same links and flags serve this step; only the wall velocities
+        // change, from the vertex velocities of every step.
+        search_->relabel(links_, step_);
+        if (!correction_) { // with the correction uw already holds them (the fluid copied uw_new)
+            refresh_wall_velocity(links_.uw);
+            add_wall_mass(links_.uw);
+        }
+        return;
+    }
+    built_version_ = mesh_->position_version;
+    ++searches_;
     refresh_inside();
     if (method_ == Method::Ald) {
         // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
@@ -627,6 +644,8 @@ void FluidMembrane::diagnostics(std::vector<std::pair<std::string, double>>& val
         units.push_back("1");
         values.push_back({name() + ".link_mass_source", wall_mass_total_});
         units.push_back("rho dx^3");
+        values.push_back({name() + ".link_searches", double(searches_)}); // fewer than steps with update_interval
+        units.push_back("1");
     }
 }
 

@@ -118,6 +118,13 @@ public:
         long step = -2; ///< LinkSet::step of the build they describe
     };
     const Gather& gather() const { return gather_; }
+    /// The last build's links serve `step` too (the vertices did not move): LinkSet::step and the
+    /// gather's step move on together.
+    void relabel(LinkSet& links, long step)
+    {
+        links.step = step;
+        gather_.step = step;
+    }
 
 private:
     struct Impl;

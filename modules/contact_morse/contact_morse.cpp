@@ -368,17 +368,31 @@ void ContactMorse::update_cell_positions()
     Kokkos::fence();
 }
 
+void ContactMorse::merge_vertex_stats()
+{
+    stats_.cell_cell += vstats_.cell_cell;
+    stats_.cell_wall += vstats_.cell_wall;
+    stats_.energy += vstats_.energy;
+    stats_.min_cell_wall = std::min(stats_.min_cell_wall, vstats_.min_cell_wall);
+    stats_.min_cell_cell = std::min(stats_.min_cell_cell, vstats_.min_cell_cell);
+}
+
 void ContactMorse::evaluate(long step)
 {
     Kokkos::fence();
-    if (have_cells_) update_cell_positions();
-    if (surface_) surface_->update(xsi_);
+    // The membrane publishes new positions every update_interval steps only: while they stand, the
+    // surface (bins, normals) stands, and so do the cells' own contacts unless particles react on them.
+    const bool moved = !have_cells_ || sm_->position_version != seen_version_;
+    if (have_cells_) seen_version_ = sm_->position_version;
+    if (have_cells_ && moved) update_cell_positions();
+    if (surface_ && moved) surface_->update(xsi_);
     const SurfaceQuery q = surface_ ? surface_->query() : SurfaceQuery();
     stats_ = ContactStats{};
     evaluations_ = 0;
     bool overflow = false;
     if (pf_) overflow = evaluate_particles(q, step) || overflow;
-    if (have_cells_) overflow = evaluate_vertices(q, step) || overflow;
+    if (have_cells_ && (moved || (pf_ && on_pc_))) overflow = evaluate_vertices(q, step) || overflow;
+    else if (have_cells_) merge_vertex_stats(); // forces and stiffnesses kept from the last evaluation
     if (pf_ && pf_->distributed) overflow = dec_.sum(long(overflow)) > 0; // every rank throws alike
     if (overflow)
         throw Error(log::fmt("module '", name(), "': a point touches more than ", max_cells_per_point,
@@ -515,17 +529,19 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/)
     // Reactions on the triangles' vertices (SI), added sequentially in (particle id, contact) then
     // (vertex, contact) order: the same bits whatever the thread count, no atomics.
     if (pf_ && on_pc_) particle_cell_reactions(q);
+    vstats_ = ContactStats{};
     for (long v = 0; v < nv; ++v) {
         if (cc) {
             react_list(q, cl, v);
             if (cl.count(v) > C) overflow = true;
-            stats_.cell_cell += cl.count(v);
+            vstats_.cell_cell += cl.count(v);
         }
-        stats_.energy += ve(v);
-        stats_.min_cell_wall = std::min(stats_.min_cell_wall, rmin(v, 0));
-        stats_.min_cell_cell = std::min(stats_.min_cell_cell, rmin(v, 1));
-        if (rmin(v, 0) <= cw_.r0) ++stats_.cell_wall;
+        vstats_.energy += ve(v);
+        vstats_.min_cell_wall = std::min(vstats_.min_cell_wall, rmin(v, 0));
+        vstats_.min_cell_cell = std::min(vstats_.min_cell_cell, rmin(v, 1));
+        if (rmin(v, 0) <= cw_.r0) ++vstats_.cell_wall;
     }
+    merge_vertex_stats();
     // Published in lattice units like every seam (core/entity_forces.hpp); the membrane converts back.
     const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
     Kokkos::parallel_for("contact::vertex_units", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {

@@ -110,6 +110,9 @@ private:
     Kokkos::View<double* [2]> prmin_, vrmin_; ///< wall and nearest-cell distance per point (m)
     Kokkos::View<int*> vcell_;      ///< owning cell of each vertex
     ContactStats stats_;
+    ContactStats vstats_;          ///< the cells' own part (vertex contacts) of the last evaluation
+    long seen_version_ = -1;       ///< SurfaceMesh::position_version the surface was built from
+    void merge_vertex_stats();
     bool particle_stats_pending_ = false; ///< distributed particles: their stats not yet gathered
     std::vector<double> prec_;           ///< per particle at the last evaluation: id, energy, distances, contacts
     SlabDecomposition dec_;

@@ -191,6 +191,16 @@ ParameterSchema MembraneSL::schema()
              "when stretched links stiffen the network), refuse (stop with the bound), unchecked (run anyway; for "
              "verification of the bound only).")
         .default_value("substep");
+    s.integer("update_interval",
+              "Publish the vertex positions to the couplers and the contact every k fluid steps, as some peers update "
+              "their cells every k steps to save cost: the link search, the inside flags and the cells' own contacts "
+              "run every k-th step; the vertices (eqn:sl2) and their velocities, with which the fluid bounces back, "
+              "move every step. 1: every step (the paper). Link coupling (method: ald) or no fluid; a publication "
+              "lagging a vertex by more than 0.5 dx stops the run; docs/fluid-membrane.md, \"Membrane update "
+              "interval\".")
+        .default_value("1")
+        .min(1, true, "at least every step")
+        .max(1000, true, "the published positions lag the cells by up to k - 1 steps");
     s.real("stability_safety", "The stable step used is this fraction of the linear stability limit. 0.5 keeps the "
                                "symplectic Euler's amplitude distortion of the stiffest modes, 1/sqrt(1 - (omega dt/2)^2), "
                                "below 1.15 at 0.9x the bound (docs/membrane.md).")
@@ -517,6 +527,7 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     gamma_ = zeta_ / *std::max_element(mass_.begin(), mass_.end());
     dt_linear_ = stable_time_step(integrator_, omega_max_, gamma_);
     safety_ = p.real("stability_safety");
+    interval_ = int(p.integer("update_interval"));
     dt_bound_ = safety_ * dt_linear_;
 
     set_load(load_);
@@ -683,15 +694,17 @@ void MembraneSL::setup(Context& ctx)
     setup_done_ = true;
 }
 
-void MembraneSL::refresh_mesh()
+void MembraneSL::refresh_mesh(bool positions)
 {
     if (mesh_.x.extent(0) != x_.extent(0)) return; // not set up yet (stand-alone use)
+    // update_interval: the positions others see move every k-th step only (the velocities every step)
+    if (positions) ++mesh_.position_version;
     const auto x = x_, v = v_, X = mesh_.x, V = mesh_.v;
     const double o[3] = {origin_[0], origin_[1], origin_[2]}, idx = 1.0 / dx_, vs = dt_ / dx_;
     Kokkos::parallel_for("membrane_sl::mesh_mirror", Kokkos::RangePolicy<ExecSpace>(0, long(x.extent(0))),
                          KOKKOS_LAMBDA(const long i) {
         for (int k = 0; k < 3; ++k) {
-            X(i, k) = (x(i, k) - o[k]) * idx;
+            if (positions) X(i, k) = (x(i, k) - o[k]) * idx;
             V(i, k) = v(i, k) * vs;
         }
     });
@@ -850,6 +863,9 @@ void MembraneSL::detect_coupling()
     if (coupling_ == Coupling::Links && integrator_ != Integrator::SymplecticEuler)
         params_.fail("integrator", "the link coupling gives each vertex the fluid's momentum once per fluid step; "
                                    "use symplectic_euler (the paper's first-order update, eqn:sl2)");
+    if (coupling_ == Coupling::Advected && interval_ > 1)
+        params_.fail("update_interval", "above 1 is implemented for the link coupling (method: ald) and for cells "
+                                        "without fluid; with the immersed boundary set it to 1");
     zeta_ = 0.0;
     gamma_ = 0.0;
 }
@@ -891,7 +907,34 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
         ++steps_;
         update_growth();
     }
-    refresh_mesh();
+    const bool publish = !holding() || (step.substep + 1 == step.substeps && steps_ % interval_ == 0);
+    if (holding() && publish) check_publish_lag();
+    refresh_mesh(publish);
+}
+
+void MembraneSL::check_publish_lag()
+{
+    // update_interval: the published positions lag the vertices by up to k - 1 steps of motion.
+    // The links, the inside flags and the contact take them as the membrane's place; a lag near a
+    // lattice spacing would misplace the bounce-back by a node. Measured before each publication.
+    const auto x = x_, X = mesh_.x;
+    const double o[3] = {origin_[0], origin_[1], origin_[2]}, idx = 1.0 / dx_;
+    double lag = 0.0;
+    Kokkos::parallel_reduce(
+        "membrane_sl::publish_lag", Kokkos::RangePolicy<ExecSpace>(0, long(x.extent(0))),
+        KOKKOS_LAMBDA(const long i, double& m) {
+            for (int k = 0; k < 3; ++k) {
+                const double d = std::abs((x(i, k) - o[k]) * idx - X(i, k));
+                if (d > m) m = d;
+            }
+        },
+        Kokkos::Max<double>(lag));
+    if (lag > lag_max_) lag_max_ = lag;
+    if (lag > kLagLimit)
+        throw Error(log::fmt("module '", name(), "' (step ", steps_, "): with update_interval ", interval_,
+                             " a vertex moved ", lag, " lattice spacings between two publications of the positions "
+                             "(bound ", kLagLimit, "): the links and inside flags would lag the membrane by a node. "
+                             "Lower update_interval (to about ", std::max(1, int(interval_ * kLagLimit / lag)), ")"));
 }
 
 void MembraneSL::add_coupling_force()
@@ -1056,6 +1099,10 @@ void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values
     units.push_back("m/s");
     values.push_back({m + ".inner_substeps", double(max_inner_)});
     units.push_back("1");
+    if (interval_ > 1) {
+        values.push_back({m + ".publish_lag_max", lag_max_}); // update_interval: dx
+        units.push_back("dx");
+    }
 }
 
 void MembraneSL::write_output(OutputWriter& out, const StepInfo& step)
@@ -1127,6 +1174,7 @@ void MembraneSL::report(Report& r) const
     r.text(m, "integrator", integrator_ == Integrator::SymplecticEuler ? "symplectic_euler" : "velocity_verlet");
     r.text(m, "stability", stability_);
     if (setup_done_) r.add(m, "substeps", substeps_, "", "Integrate sub-steps per step");
+    r.add(m, "update_interval", interval_, "", "positions published to couplers and contact every k steps");
     if (placement_ != "given") r.text(m, "placement", placement_);
     if (tube_.radius > 0.0 && placement_ != "given") {
         auto V0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells_.V0_cell);
@@ -1165,6 +1213,14 @@ void MembraneSL::write_checkpoint(CheckpointWriter& w)
     w.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {mine, 3});
     w.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {mine, 3});
     w.slab(name(), "reference_position", x_ref_.data(), {nv, 3}, {0, 0}, {mine, 3});
+    if (interval_ > 1) {
+        // update_interval: the published positions (lattice units) of the last k-th step, so that
+        // a restart between two publications continues bit for bit
+        w.attribute(name(), "update_interval", double(interval_));
+        Kokkos::fence();
+        auto X = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_.x);
+        w.slab(name(), "published_position", X.data(), {nv, 3}, {0, 0}, {mine, 3});
+    }
 }
 
 void MembraneSL::read_checkpoint(const CheckpointReader& r)
@@ -1186,6 +1242,17 @@ void MembraneSL::read_checkpoint(const CheckpointReader& r)
     r.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {nv, 3});
     steps_ = long(r.attribute_real(name(), "steps"));
     forces_current_ = false; // recomputed from the restored positions: the same bits as before
+    if (interval_ > 1) {
+        if (!r.has(name(), "published_position") || long(r.attribute_real(name(), "update_interval")) != interval_)
+            throw Error(log::fmt("checkpoint '", r.path(), "' was not written with update_interval ", interval_,
+                                 " for '", name(), "': restart with the interval it was written with"));
+        refresh_mesh(true);
+        // (control: without this read the continuation differs from the uninterrupted run)
+        auto X = Kokkos::create_mirror_view(mesh_.x);
+        r.slab(name(), "published_position", X.data(), {nv, 3}, {0, 0}, {nv, 3});
+        Kokkos::deep_copy(mesh_.x, X);
+        return;
+    }
     refresh_mesh();
 }
 

@@ -73,6 +73,9 @@ public:
     Positions external_forces() const { return f_ext_; }
     /// The published lattice-unit mirror (tests may move its vertices to probe a consumer).
     const SurfaceMesh& mesh() const { return mesh_; }
+    /// Whoever writes the published positions directly (a test probing the contact) says so: the
+    /// couplers and the contact rebuild only on a new position_version.
+    void published_positions_changed() { ++mesh_.position_version; }
     double dt_bound() const { return dt_bound_; }
     double omega_max() const { return omega_max_; }
     double vertex_mass(int cell) const { return mass_[cell]; }
@@ -117,7 +120,9 @@ private:
     int inner_steps(double h);
     void gather_contact(const StepInfo& step);
     /// Refresh the lattice-unit mirror mesh_.x, mesh_.v from the SI state x_, v_.
-    void refresh_mesh();
+    void refresh_mesh(bool positions = true);
+    bool holding() const { return interval_ > 1 && scale_ == 1.0; } ///< not while the cells grow (packing)
+    void check_publish_lag();
     void detect_coupling();
     void add_coupling_force();
     void publish_force();
@@ -156,6 +161,9 @@ private:
     int max_inner_ = 1;
     std::vector<std::pair<std::string, double>> omega_terms_;
     int substeps_ = 1;
+    int interval_ = 1;        ///< update_interval: positions published every k fluid steps
+    double lag_max_ = 0.0;    ///< largest lag of a published vertex (dx), over the run
+    static constexpr double kLagLimit = 0.5;
     bool setup_done_ = false, forces_current_ = false;
     ForceStats stats_;
     long steps_ = 0;

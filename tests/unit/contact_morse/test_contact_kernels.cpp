@@ -201,12 +201,15 @@ FdResult fd_check(Scene& s, bool particles, long stride)
                 const double mag = fs * std::sqrt(f0(v, 0) * f0(v, 0) + f0(v, 1) * f0(v, 1) + f0(v, 2) * f0(v, 2));
                 if (mag < 1e-15) continue;
                 x(v, d) = keep + h / dx;
+                s.cells->published_positions_changed();
                 c.evaluate();
                 const double Ep = c.stats().energy;
                 x(v, d) = keep - h / dx;
+                s.cells->published_positions_changed();
                 c.evaluate();
                 const double Em = c.stats().energy;
                 x(v, d) = keep;
+                s.cells->published_positions_changed();
                 res.worst = std::max(res.worst, std::abs(-(Ep - Em) / (2 * h) - F) / allowed(mag, Ep));
                 ++res.checked;
             }

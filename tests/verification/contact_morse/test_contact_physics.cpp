@@ -299,6 +299,7 @@ TEST(ContactHardCases, TwoCellsPressedTogetherDoNotCrossAndDoWithoutCellCellCont
         const auto& cl = s.cells->cells();
         Scene probe(deck(true)); // its surface machinery, moved to the control's positions
         Kokkos::deep_copy(probe.cells->mesh().x, s.cells->mesh().x); // what the contact reads
+        probe.cells->published_positions_changed();
         probe.contact->evaluate();
         long inside = 0;
         for (int c = 0; c < 2; ++c)

@@ -15,6 +15,7 @@
  */
 #include "tube_cell.hpp"
 #include "core/deck.hpp"
+#include "core/error.hpp"
 #include "coupling/fluid_membrane/fluid_membrane.hpp"
 #include "coupling/run/simulation.hpp"
 #include "drivers/register_all.hpp"
@@ -52,6 +53,35 @@ TEST(RbcTube, DiscFoldsIntoAParachuteAndOutrunsTheMeanFlow)
     // Control: 20 times stiffer folds less, by more than a third (measured: by half). A model in
     // which the membrane's elasticity did not set the shape would give the same fold.
     EXPECT_LT(stiff.cup, soft.cup / 1.5);
+}
+
+// The membrane's update_interval (issue 17, "membrane update interval ... as some peers do"): the
+// positions published to the coupler every 10 steps, so the link search and the inside flags run
+// 600 times in the 6000 steps instead of 6000; the vertices and the wall velocities still move every
+// step (docs/fluid-membrane.md, "Membrane update interval").
+TEST(RbcTube, PositionsPublishedEveryTenStepsKeepTheParachuteAndItsSpeed)
+{
+    const TubeCell every = run(1.0);
+    const TubeCell ten = run(1.0, {"modules.cells.update_interval=10"});
+    // The interval acts: one search per 10 steps (6000 / 10), against one per step.
+    EXPECT_EQ(every.link_searches, 6000.0);
+    EXPECT_EQ(ten.link_searches, 600.0);
+    // The velocity ratio within 0.3 % of every step's (measured -0.02 %: the published positions
+    // lag by at most 0.045 dx): a tenth of the ratio's own spatial error (1.392 at dx 0.5 and 0.4
+    // against 1.372 at 0.33 um, docs/accuracy-cost.md).
+    EXPECT_NEAR(ten.ratio / every.ratio, 1.0, 0.003);
+    // The same fold within 5 % (the cup's depth sets the shape: the stiff control folds half as far).
+    EXPECT_NEAR(ten.cup / every.cup, 1.0, 0.05);
+    EXPECT_LT(ten.area_error, 0.02);
+    EXPECT_LT(ten.volume_error, 0.01);
+    // Control of the lag bound: published every 400 steps a vertex moves more than 0.5 dx between
+    // two publications (measured 0.41 dx at 100): the run stops with the reason, not a silent lag.
+    try {
+        run(1.0, {"modules.cells.update_interval=400"});
+        ADD_FAILURE() << "an interval lagging the published positions by more than 0.5 dx ran";
+    } catch (const Error& e) {
+        EXPECT_NE(std::string(e.what()).find("lattice spacings between two publications"), std::string::npos) << e.what();
+    }
 }
 
 // Opt-in (about 3 min on an idle core, 11 min on a loaded one; not in CI):

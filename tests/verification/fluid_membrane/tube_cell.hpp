@@ -19,6 +19,7 @@ struct TubeCell {
     double cup = 0.0;        ///< mean x of the vertices near the axis (r < 1 um) minus that of the rim (r > 3 um), um
     double ratio = 0.0;      ///< cell velocity over the fluid's mean velocity
     double area_error = 0.0, volume_error = 0.0;
+    double link_searches = -1.0;  ///< the coupler's link searches over the run (coupling.link_searches)
 };
 
 /// The deck with the membrane `stiffness` times its own and the overrides `sets` (deck.set lines);
@@ -73,6 +74,13 @@ inline TubeCell run(double stiffness, const std::vector<std::string>& sets = {},
     const auto [ea, ev] = cells->area_volume_errors();
     out.area_error = ea;
     out.volume_error = ev;
+    if (Module* c = sim.scheduler().find("coupling")) {
+        std::vector<std::pair<std::string, double>> values;
+        std::vector<std::string> units;
+        c->diagnostics(values, units);
+        for (const auto& [k, v] : values)
+            if (k == "coupling.link_searches") out.link_searches = v;
+    }
     std::string what;
     for (const std::string& line : sets) what += " " + line;
     std::printf("[ measured ] stiffness x %g%s: centre ahead of the rim by %.3f um, v_cell/U_mean = %.3f, area error %.4f, "
