@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -134,13 +135,17 @@ inline void sample(SceneRun& s, Watch& w)
 }
 
 /// Run `steps` in `chunks`, sampling before and after each chunk; prints the measured numbers.
-inline Watch run(SceneRun& s, long steps, int chunks, const std::string& what)
+/// `each` (optional) is called after every sample, for a case's own measurements.
+inline Watch run(SceneRun& s, long steps, int chunks, const std::string& what,
+                 const std::function<void()>& each = {})
 {
     Watch w;
     sample(s, w);
+    if (each) each();
     for (int k = 0; k < chunks; ++k) {
         s.sim->advance(steps / chunks);
         sample(s, w);
+        if (each) each();
     }
     int rank = 0;
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
