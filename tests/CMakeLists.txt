@@ -119,6 +119,9 @@ foreach(src ${stability_sources})
   # bitwise elsewhere (tests/extra.cmake).
   hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120 THREADS 1)
 endforeach()
+# The 45 % packed tube (pack 6500 steps, coupled run 1000 steps, control 600): ~56 s on one thread at
+# load 2; the suite's 120 s would not cover a machine shared at load 4.
+set_tests_properties(test_stability_hct45 PROPERTIES TIMEOUT 300)
 # The cell at the slab boundary under 2 ranks (issue 14 hard cases): the same binary, that case only.
 hemoscale_add_test(test_stability_cells SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_stability_cells.cpp
                    LABELS stability LIBS hemoscale_all TIMEOUT 120 THREADS 1 RANKS 2
