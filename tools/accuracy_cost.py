@@ -500,6 +500,8 @@ def label(r):
         return "a %g %s x%d" % (r["a"], r["integrator"][:4], r["substeps"])
     if r["group"] == "spacing":
         return "dx %.2g" % r["dx_um"]
+    if r["group"] == "cells":
+        return r["tag"].replace("cell_", "")
     if r["group"] == "wall":
         return "%s %s %gum" % (r["wall"][:4], r["collision"], r["diameter_um"])
     return "tau %g %s Re %g" % (r["tau"], r["mode"][:4], r["reynolds"])
@@ -531,13 +533,21 @@ def write_report(res, args):
     rows = res["rows"]
     tube = [r for r in rows if r["group"] not in ("membrane", "particles", "cells", "drr_interval", "particle_tau")]
     cellrows = [r for r in rows if r["group"] == "cells"]
+    # The cell in the 10 um tube against the finest lattice (dx 0.25 um), for the plot and the recommendation.
+    cell10 = [r for r in cellrows if r["diameter_um"] == 10.0]
+    fine = {r["tag"]: r for r in cell10}.get("cell_ald_dx0.25")
+    for r in cell10:
+        if fine:
+            r["err_cell_velocity"] = abs(r["velocity_ratio"] / fine["velocity_ratio"] - 1.0)
+            r["reference"] = r is fine
     mem = [r for r in rows if r["group"] == "membrane"]
     part = [r for r in rows if r["group"] == "particles"]
     plots = [("err_flow_rate", "tube Poiseuille: steady flow rate vs pi G R^4/(8 mu)", tube),
              ("err_centre_velocity", "tube Poiseuille: centre-line velocity vs gamma_w d/4", tube),
              ("err_startup", "tube start-up: Q at t = R^2 rho/(4 mu) vs the physical start-up", tube),
              ("err_stretch_vs_finest", "stretching: max |D/D_finest - 1| over the loads", mem),
-             ("err_trap_variance", "particles in a harmonic trap: variance vs kT/k", part)]
+             ("err_trap_variance", "particles in a harmonic trap: variance vs kT/k", part),
+             ("err_cell_velocity", "one RBC in a 10 um tube: v_cell/U_mean vs dx = 0.25 um", cell10)]
     for key, title, rs in plots:
         plot(rs, key, title, os.path.join(img, "accuracy_cost_%s.png" % key), label)
     L = []
@@ -639,6 +649,8 @@ def write_report(res, args):
                 r["tag"], r["diameter_um"], ch, r["steps"], r["wall_s"], r["rss_mib"], r["velocity_ratio"], 100 * dv,
                 r["cup_um"], pct(r["area_error"]), pct(r["volume_error"])))
         w("")
+        w("![cell](img/accuracy_cost_err_cell_velocity.png)")
+        w("")
         def cv(tag, key, fmt="%.3f"):
             return fmt % by[tag][key] if tag in by else "-"
         w("- IBM against ALD: in the 10 um tube the rim is 2.2 dx from the wall and the 4-point kernel (support "
@@ -732,7 +744,8 @@ def write_report(res, args):
     scenes += [
               ("transients at the physical density (start-up, unsteady)", "start-up flow rate", tube, "err_startup"),
               ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest"),
-              ("particles in a stiff potential (trap, contact layer)", "variance", part, "err_trap_variance")]
+              ("particles in a stiff potential (trap, contact layer)", "variance", part, "err_trap_variance"),
+              ("one cell in a 10 um tube (coupled)", "v_cell/U_mean vs dx 0.25 um", cell10, "err_cell_velocity")]
     for name, obs, rs, key in scenes:
         cells = []
         for b in (0.01, 0.05, 0.10):
