@@ -375,6 +375,7 @@ void FluidMembrane::build()
         // update_interval): the same links and flags serve this step; only the wall velocities
         // change, from the vertex velocities of every step.
         search_->relabel(links_, step_);
+        reused_ = true;
         if (!correction_) { // with the correction uw already holds them (the fluid copied uw_new)
             refresh_wall_velocity(links_.uw);
             add_wall_mass(links_.uw);
@@ -382,6 +383,7 @@ void FluidMembrane::build()
         return;
     }
     built_version_ = mesh_->position_version;
+    reused_ = false;
     ++searches_;
     refresh_inside();
     if (method_ == Method::Ald) {
@@ -428,6 +430,9 @@ void FluidMembrane::gather()
     if (links_.n > 0 && G.step != links_.step)
         throw Error("module '" + name() + "': the link set was not built by this coupler's search (gather without build)");
     const bool none = links_.n == 0;
+    // The drag matrices and the node coverage depend on the links' geometry only: a reused link set
+    // (update_interval) keeps the last ones (z_coupling is this coupler's slot), bit for bit.
+    const bool geom = !reused_;
     const long nt = mesh_->nt;
     if (long(tri_acc_.extent(0)) < nt) tri_acc_ = Kokkos::View<std::int64_t* [27]>(Kokkos::view_alloc("fluid_membrane::triangle_sums", Kokkos::WithoutInitializing), nt);
     const auto ta = tri_acc_;
@@ -497,6 +502,7 @@ void FluidMembrane::gather()
                     // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
                     // over the triangle's vertices: exact for a uniform motion of the vertices). The entries
                     // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
+                    if (!geom) continue;
                     const double s6 = wa * 6.0 * d3q19::w[d] * fac;
                     const std::int64_t r6 = round_fix(s6 * kFix);
                     for (int kk = 0; kk < 6; ++kk) sa[3 + kk] += zz[kk] * r6; // entries 0, +-1
@@ -544,6 +550,7 @@ void FluidMembrane::gather()
         "fluid_membrane::vertex_force_to_double", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv),
         KOKKOS_LAMBDA(const long v, double& r) {
             for (int k = 0; k < 3; ++k) f(v, k) = double(acc(v, k)) / kFix;
+            if (!geom) return;
             double z[6];
             for (int k = 0; k < 6; ++k) z[k] = double(acc(v, 3 + k)) / kFix;
             if (implicit)
@@ -560,7 +567,7 @@ void FluidMembrane::gather()
     // of a node's velocity the bounce-back replaces by the wall's in one step (links sorted by node).
     const auto node = links_.node;
     double beta = 0.0;
-    Kokkos::parallel_reduce(
+    if (geom) Kokkos::parallel_reduce(
         "fluid_membrane::node_coverage", Kokkos::RangePolicy<ExecSpace>(0, nl),
         KOKKOS_LAMBDA(const long l, double& bmax) {
             if (l > 0 && node(l - 1) == node(l)) return; // the first link of each node sums its run

@@ -133,7 +133,8 @@ private:
     long step_ = 0;
     void refresh_wall_velocity(const Vec3View& uw); ///< uw of every link from the vertex velocities (LinkSet::vert_far)
     long built_version_ = -1;
-    long searches_ = 0;         ///< link searches and inside-flag refreshes run (ald)   ///< mesh position_version the links and flags were built from (ald)
+    long searches_ = 0;
+    bool reused_ = false;       ///< this step's links are the last build's: the drag matrices stand         ///< link searches and inside-flag refreshes run (ald)   ///< mesh position_version the links and flags were built from (ald)
     long swept_total_ = 0;
     long wall_skipped_total_ = 0; ///< crossed links into wall nodes, summed over ranks and steps
     /// Mass the links' wall terms put into the fluid (eqn:fsi1's -6 w_q rho0 c_q.u_w summed over the
