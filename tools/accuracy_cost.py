@@ -250,10 +250,10 @@ def drr_interval_rows(args):
 
 def particle_tau_rows(args):
     """The particle statistics of a short cell-free tube run (inputs/tube_hct0.yaml, 1000 particles of
-    1 um, one-way) at each time-step choice over the same physical time (the deck's 3000 steps at the
-    relaxed Re 0.5, 6.25e-4 s, 30 snapshots): D_rr/D_B (D_B is the reference: radial motion is
-    Brownian only without cells) and the normalized concentration C_n = c / (N / pi R^2 L) per radial
-    bin against the physical-density tau = 1 run (the finest step)."""
+    100 nm released uniformly within 0.6 R, one-way) at each time-step choice over the same physical
+    time (the deck's 3000 steps at the relaxed Re 0.5, 6.25e-4 s, 30 snapshots): D_rr/D_B (D_B is
+    the reference: radial motion is Brownian only without cells) and the analysis' C_n per radial bin
+    (concentration over its mean, time average) against the physical-density tau = 1 run."""
     import h5py
     rows = []
     deck = "inputs/tube_hct0.yaml"
@@ -276,9 +276,8 @@ def particle_tau_rows(args):
                         "--out", o], check=True, stdout=subprocess.DEVNULL)
         with h5py.File(os.path.join(o, "radial_analysis.h5"), "r") as f:
             DB = float(f.attrs["diffusivity_brownian"])
-            c0 = float(f.attrs["particles"]) / (math.pi * float(f.attrs["tube_radius"]) ** 2 * float(f.attrs["tube_length"]))
-            cn = [float(x) / c0 for x in f["concentration_average"][:]]
-            cne = [float(x) / c0 for x in f["concentration_average_error"][:]]
+            cn = [float(x) for x in f["concentration_average"][:]]       # C_n/<C_n> (the analysis' units)
+            cne = [float(x) for x in f["concentration_average_error"][:]]
             rows.append({"tag": tag, "group": "particle_tau", "deck": deck, "sets": sets, "wall_s": wall_s, "rss_mib": rss,
                          "steps": int(s["step"][-1]), "drr_over_DB": float(f.attrs["bulk_drr"]) / DB,
                          "drr_err_over_DB": float(f.attrs["bulk_drr_error"]) / DB, "cn": cn, "cn_err": cne,
@@ -810,22 +809,23 @@ def write_report(res, args):
     if pt:
         w("## Particle statistics at each time step")
         w("")
-        w("`inputs/tube_hct0.yaml` (the paper's 20 um tube without cells, 1000 particles of 1 um, one-way) for the "
-          "same physical time, 6.25e-4 s (the deck's 3000 steps at the relaxed Re 0.5; gamma_w t = 0.63), 30 particle "
-          "snapshots, `hemoscale analyze --lag 10` (Delta t = %.3g s in every row). D_rr/D_B: D_B is the reference "
-          "(without cells the radial motion is Brownian only). C_n = c/(N/pi R^2 L) per radial bin (10 bins, time "
-          "average with block error bars): its largest difference over the bins to the physical-density tau = 1 run, "
-          "absolute and in units of the two rows' combined error bar. The particles see the fluid's velocity, which "
+        w("`inputs/tube_hct0.yaml` (the paper's 20 um tube without cells, 1000 particles of 100 nm released "
+          "uniformly within 0.6 R, one-way) for the same physical time, 6.25e-4 s (the deck's 3000 steps at the relaxed "
+          "Re 0.5; gamma_w t = 0.63), 30 particle snapshots, `hemoscale analyze --lag 10` (Delta t = %.3g s in every "
+          "row). D_rr/D_B: D_B is the reference (without cells the radial motion is Brownian only). C_n: the "
+          "analysis' concentration over its mean per radial bin (10 bins of 1 um, time average over the window with "
+          "block error bars; the released core spreads outward): its largest difference over the bins to the "
+          "physical-density tau = 1 run, absolute and in units of the two rows' combined error bar. The particles see the fluid's velocity, which "
           "the time step changes only through the start-up (tube flow rows above); what these rows measure is "
           "whether the cheaper step changes the Brownian statistics." % pt[0]["dt_msd"])
         w("")
-        w("| tag | changes | steps | wall (s) | RSS (MiB) | D_rr/D_B | C_n max diff | (sigma) | C_n wall bin | C_n axis bin |")
+        w("| tag | changes | steps | wall (s) | RSS (MiB) | D_rr/D_B | C_n max diff | (sigma) | C_n at 5-6 um | C_n at 6-7 um |")
         w("|---|---|---|---|---|---|---|---|---|---|")
         for r in pt:
             ch = ", ".join(x.split("modules.")[-1] for x in r["sets"][:-4]) or "(the deck)"
             w("| `%s` | %s | %d | %.2f | %.0f | %.3f +- %.3f | %.3f | %.1f | %.3f +- %.3f | %.3f +- %.3f |" % (
                 r["tag"], ch, r["steps"], r["wall_s"], r["rss_mib"], r["drr_over_DB"], r["drr_err_over_DB"],
-                r["cn_maxdiff"], r["cn_maxsig"], r["cn"][-1], r["cn_err"][-1], r["cn"][0], r["cn_err"][0]))
+                r["cn_maxdiff"], r["cn_maxsig"], r["cn"][5], r["cn_err"][5], r["cn"][6], r["cn_err"][6]))
         w("")
     w("## Not measured here (placeholders)")
     w("")
