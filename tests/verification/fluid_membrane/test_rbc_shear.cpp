@@ -67,6 +67,7 @@ struct Scene {
     double reynolds = 2.0;
     int vertices = 613;
     std::string theta0 = "reference";  ///< membrane_sl's theta0 (the scan's THETA0: formula or degrees)
+    double lambda = 1.0;               ///< viscosity ratio cytoplasm/plasma (the scan's LAMBDA)
 };
 
 struct ShearResult {
@@ -117,11 +118,12 @@ modules:
     bending_modulus: %.10g J
     cell_density: %.10g kg/m^3
     theta0: %s
-  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald}
+  coupling: {type: fluid_membrane, membrane: cells, fluid: fluid, method: ald, viscosity_ratio: %g}
 output: {snapshots: 0, series: 0, checkpoints: 0}
 )",
                   Lx * 1e6, H * 1e6, W * 1e6, sc.dx_um, kMu * 1e3, steps, sc.reynolds, U, -U, sc.vertices,
-                  Lx * 1e6 / 2, W * 1e6 / 2, kGs * stiffness * 1e6, kKc * stiffness, rho_sim, sc.theta0.c_str());
+                  Lx * 1e6 / 2, W * 1e6 / 2, kGs * stiffness * 1e6, kKc * stiffness, rho_sim, sc.theta0.c_str(),
+                  sc.lambda);
     test_support::SceneRun r(deck, "hemoscale_rbc_shear");
     const double dt_run = r.sim->units().dt();
     EXPECT_NEAR(dt_run / dt, 1.0, 1e-9) << "the test's time step differs from the fluid's";
@@ -234,7 +236,7 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
 } // namespace
 
 // Opt-in scan behind the table of docs/fluid-membrane.md ("A red blood cell in shear"); no assertion:
-//   GAMMA=200 STIFF=1 STRAIN=20 FROM=6 DX=0.5 NX=32 NY=24 NZ=20 RE=2 NV=613 THETA0=reference
+//   GAMMA=200 STIFF=1 STRAIN=20 FROM=6 DX=0.5 NX=32 NY=24 NZ=20 RE=2 NV=613 THETA0=reference LAMBDA=1
 //     tests/test_rbc_shear (one line)
 //     --gtest_also_run_disabled_tests --gtest_filter='*DISABLED_Scan'
 TEST(RbcShear, DISABLED_Scan)
@@ -247,6 +249,7 @@ TEST(RbcShear, DISABLED_Scan)
     sc.reynolds = env_or("RE", sc.reynolds);
     sc.vertices = int(env_or("NV", sc.vertices));
     if (const char* t = std::getenv("THETA0")) sc.theta0 = t;
+    sc.lambda = env_or("LAMBDA", sc.lambda);
     run_rbc(env_or("GAMMA", 200), env_or("STIFF", 1), env_or("STRAIN", 20), env_or("FROM", 6), sc, true);
 }
 
