@@ -391,7 +391,7 @@ void ContactMorse::evaluate(long step)
     evaluations_ = 0;
     bool overflow = false;
     if (pf_) overflow = evaluate_particles(q, step) || overflow;
-    if (have_cells_ && (moved || (pf_ && on_pc_))) overflow = evaluate_vertices(q, step) || overflow;
+    if (have_cells_ && (moved || (pf_ && on_pc_))) overflow = evaluate_vertices(q, step, moved) || overflow;
     else if (have_cells_) merge_vertex_stats(); // forces and stiffnesses kept from the last evaluation
     if (pf_ && pf_->distributed) overflow = dec_.sum(long(overflow)) > 0; // every rank throws alike
     if (overflow)
@@ -494,7 +494,7 @@ void ContactMorse::particle_cell_reactions(const SurfaceQuery& q)
     }
 }
 
-bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/)
+bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool moved)
 {
     constexpr int C = max_cells_per_point;
     bool overflow = false;
@@ -515,15 +515,30 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/)
     }
     const auto rmin = vrmin_;
     const auto vcell = vcell_;
-    Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
-        const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
-        double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
-        point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
-        for (int d = 0; d < 3; ++d) f(v, d) = F[d];
-        for (int c = 0; c < 6; ++c) K(v, c) = Ks[c];
-        ve(v) = E;
-        rmin(v, 0) = rw;
-        rmin(v, 1) = rc;
+    if (long(vf_own_.extent(0)) != nv) {
+        vf_own_ = Kokkos::View<double* [3]>("contact::vertex_own_force", nv);
+        vk_own_ = Kokkos::View<double* [6]>("contact::vertex_own_stiffness", nv);
+    }
+    const auto fo = vf_own_;
+    const auto ko = vk_own_;
+    if (moved) {
+        // Each vertex's own contacts (cell-cell list, cell-wall) from its position; kept while the
+        // membrane's published positions stand (update_interval), with the list, energies and
+        // distances, so that a step without motion repeats only the particles' reactions.
+        Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
+            const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
+            double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
+            point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
+            for (int d = 0; d < 3; ++d) fo(v, d) = F[d];
+            for (int c = 0; c < 6; ++c) ko(v, c) = Ks[c];
+            ve(v) = E;
+            rmin(v, 0) = rw;
+            rmin(v, 1) = rc;
+        });
+    }
+    Kokkos::parallel_for("contact::vertex_start", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
+        for (int d = 0; d < 3; ++d) f(v, d) = fo(v, d);
+        for (int c = 0; c < 6; ++c) K(v, c) = ko(v, c);
     });
     Kokkos::fence();
     // Reactions on the triangles' vertices (SI), added sequentially in (particle id, contact) then
@@ -549,7 +564,7 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/)
         for (int c = 0; c < 6; ++c) K(v, c) = K(v, c) * ks;
     });
     Kokkos::fence();
-    evaluations_ += nv;
+    if (moved) evaluations_ += nv;
     return overflow;
 }
 

@@ -121,7 +121,9 @@ private:
     /// Particle-wall and particle-cell forces; true when a point touches too many cells.
     bool evaluate_particles(const SurfaceQuery& q, long step);
     /// Cell-wall and cell-cell forces plus the particle-cell reactions (then scaled to lattice units).
-    bool evaluate_vertices(const SurfaceQuery& q, long step);
+    bool evaluate_vertices(const SurfaceQuery& q, long step, bool moved = true);
+    Kokkos::View<double* [3]> vf_own_;  ///< each vertex's own contact force and stiffness (SI), kept
+    Kokkos::View<double* [6]> vk_own_;  ///< while the published positions stand
     /// The barycentric reactions of point i's contacts in L on vertex forces (SI).
     void react_list(const SurfaceQuery& q, const ContactList& L, long i);
     /// Reactions of the particle-cell contacts, gathered by particle id when distributed.
