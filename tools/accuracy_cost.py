@@ -499,6 +499,8 @@ def label(r):
         return "a %g %s x%d" % (r["a"], r["integrator"][:4], r["substeps"])
     if r["group"] == "spacing":
         return "dx %.2g" % r["dx_um"]
+    if r["group"] == "particle_tau":
+        return r["tag"].replace("ptau", "tau ")
     if r["group"] == "cells":
         return r["tag"].replace("cell_", "")
     if r["group"] == "wall":
@@ -540,13 +542,18 @@ def write_report(res, args):
             r["err_cell_velocity"] = abs(r["velocity_ratio"] / fine["velocity_ratio"] - 1.0)
             r["reference"] = r is fine
     mem = [r for r in rows if r["group"] == "membrane"]
+    # The particle statistics at each time step: |D_rr/D_B - 1| (D_B the reference, cell-free).
+    ptau = [r for r in rows if r["group"] == "particle_tau"]
+    for r in ptau:
+        r["err_drr"] = abs(r["drr_over_DB"] - 1.0)
     part = [r for r in rows if r["group"] == "particles"]
     plots = [("err_flow_rate", "tube Poiseuille: steady flow rate vs pi G R^4/(8 mu)", tube),
              ("err_centre_velocity", "tube Poiseuille: centre-line velocity vs gamma_w d/4", tube),
              ("err_startup", "tube start-up: Q at t = R^2 rho/(4 mu) vs the physical start-up", tube),
              ("err_stretch_vs_finest", "stretching: max |D/D_finest - 1| over the loads", mem),
              ("err_trap_variance", "particles in a harmonic trap: variance vs kT/k", part),
-             ("err_cell_velocity", "one RBC in a 10 um tube: v_cell/U_mean vs dx = 0.25 um", cell10)]
+             ("err_cell_velocity", "one RBC in a 10 um tube: v_cell/U_mean vs dx = 0.25 um", cell10),
+             ("err_drr", "cell-free tube, 100 nm particles: |D_rr/D_B - 1| at each time step", ptau)]
     for key, title, rs in plots:
         plot(rs, key, title, os.path.join(img, "accuracy_cost_%s.png" % key), label)
     L = []
@@ -690,7 +697,9 @@ def write_report(res, args):
           "inside flags and the contact every k steps; the vertices and the wall velocities every step): v/U %s, %s, "
           "%s, %s, %s at k = 1, 3, 10, 30, 100 (against k = 1: %s, %s, %s, %s), volume error %s, %s, %s, %s, %s, "
           "for %s, %s, %s, %s, %s s. One cell in a narrow tube is the case where the search costs least; at 20 %% "
-          "hematocrit it is the largest phase (`hemoscale bench cells`, docs/performance.md)."
+          "hematocrit it is the largest phase (`hemoscale bench cells`, docs/performance.md). A cell without "
+          "couplers or contact (the stretching rows) publishes to no one: the interval leaves its dynamics "
+          "unchanged, so there is no stretching row for it."
           % (cv("cell_ald", "velocity_ratio"), cv("cell_ald_every3", "velocity_ratio"), cv("cell_ald_every10", "velocity_ratio"),
              cv("cell_ald_every30", "velocity_ratio"), cv("cell_ald_every100", "velocity_ratio"),
              rel("cell_ald_every3", "cell_ald"), rel("cell_ald_every10", "cell_ald"), rel("cell_ald_every30", "cell_ald"),
@@ -744,7 +753,8 @@ def write_report(res, args):
               ("transients at the physical density (start-up, unsteady)", "start-up flow rate", tube, "err_startup"),
               ("single-cell deformation (stretching)", "diameters vs finest", mem, "err_stretch_vs_finest"),
               ("particles in a stiff potential (trap, contact layer)", "variance", part, "err_trap_variance"),
-              ("one cell in a 10 um tube (coupled)", "v_cell/U_mean vs dx 0.25 um", cell10, "err_cell_velocity")]
+              ("one cell in a 10 um tube (coupled)", "v_cell/U_mean vs dx 0.25 um", cell10, "err_cell_velocity"),
+              ("particles in a cell-free tube (Brownian statistics)", "D_rr vs D_B", ptau, "err_drr")]
     for name, obs, rs, key in scenes:
         cells = []
         for b in (0.01, 0.05, 0.10):
@@ -826,6 +836,8 @@ def write_report(res, args):
             w("| `%s` | %s | %d | %.2f | %.0f | %.3f +- %.3f | %.3f | %.1f | %.3f +- %.3f | %.3f +- %.3f |" % (
                 r["tag"], ch, r["steps"], r["wall_s"], r["rss_mib"], r["drr_over_DB"], r["drr_err_over_DB"],
                 r["cn_maxdiff"], r["cn_maxsig"], r["cn"][5], r["cn_err"][5], r["cn"][6], r["cn_err"][6]))
+        w("")
+        w("![drr](img/accuracy_cost_err_drr.png)")
         w("")
     w("## Not measured here (placeholders)")
     w("")
