@@ -34,9 +34,18 @@ using namespace hemoscale;
 
 using namespace hemoscale::test_tube;
 
+namespace {
+/// The deck's cell as it is, run once per process (two tests read it).
+const TubeCell& deck_cell()
+{
+    static const TubeCell c = run(1.0);
+    return c;
+}
+} // namespace
+
 TEST(RbcTube, DiscFoldsIntoAParachuteAndOutrunsTheMeanFlow)
 {
-    const TubeCell soft = run(1.0);
+    const TubeCell& soft = deck_cell();
     // Parachute: the disc's centre moves ahead of its rim by more than 1 um (a quarter of the
     // cell's radius; measured 1.87 um); at the start both are at the same x (a disc across the flow).
     EXPECT_GT(soft.cup, 1.0);
@@ -61,7 +70,7 @@ TEST(RbcTube, DiscFoldsIntoAParachuteAndOutrunsTheMeanFlow)
 // step (docs/fluid-membrane.md, "Membrane update interval").
 TEST(RbcTube, PositionsPublishedEveryTenStepsKeepTheParachuteAndItsSpeed)
 {
-    const TubeCell every = run(1.0);
+    const TubeCell& every = deck_cell();
     const TubeCell ten = run(1.0, {"modules.cells.update_interval=10"});
     // The interval acts: one search per 10 steps (6000 / 10), against one per step.
     EXPECT_EQ(every.link_searches, 6000.0);
