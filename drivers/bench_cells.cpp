@@ -10,9 +10,9 @@
 //   tube25: a 25 um tube, 50 um long, dx = 0.5 um, 36 cells of 642 vertices (~13 %).
 // Wall shear rate 1000 1/s (the paper's), fluid and cells as inputs/tube20_hct20.yaml (BGK tau 1,
 // Reynolds number relaxed to 0.5, the cells' density raised with the fluid's so that the vertex
-// mass stays ~1.2 fluid-node masses, above the coupler's vertex_mass_min), halfway links, the
+// mass stays ~1.2 fluid-node masses: one membrane sub-step), halfway links, the
 // membrane's default moduli (membrane mechanics every step), Morse contact between the cells and
-// with the wall. The cost per step hardly depends on tau, except the membrane's sub-steps.
+// with the wall. The cost per step hardly depends on tau.
 #include "bench.hpp"
 
 #include "core/deck.hpp"

@@ -9,7 +9,8 @@
 # (Ca < 0.1; try walls at +-1 mm/s, i.e. 166 1/s) it tumbles instead.
 # Time step: the Reynolds number U H/nu relaxed to 2 (a cell Reynolds number gamma a^2/nu = 0.4) makes
 # the simulated plasma 40000 kg/m^3 (dt = 1.4 us); the cell's density is raised with it, as
-# inputs/rbc_tube10.yaml does (light vertices in a dense fluid diverge: docs/fluid-membrane.md).
+# inputs/rbc_tube10.yaml does (a fictitious inertia: the membrane then needs 1 sub-step, not 2 as at
+# 1100 kg/m^3; docs/fluid-membrane.md, "Vertex mass").
 # 24 ms = 20 strain units = 17200 steps, about 70 s on 1 thread (the fluid starts at rest and
 # reaches the Couette profile within ~400 steps). Cells and fluid are in out/rbc_shear/ (ParaView:
 # scene.xmf). The inclination and the membrane's phase per snapshot, and 4 pi f/gamma from the last

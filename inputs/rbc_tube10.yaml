@@ -7,7 +7,8 @@
 # Time step: the Reynolds number relaxed to 0.5 (the tube scenes' choice, docs/fluid.md) raises the
 # simulated density to 24000 kg/m^3; the cell's density is raised with it so that the vertex mass
 # keeps its ratio to the fluid's (the paper's M is a fictitious inertia: docs/fluid-membrane.md,
-# "Vertex mass"); with 1100 kg/m^3 against the relaxed fluid's 24000 the run diverges in 5 steps.
+# "Vertex mass"). The physical 1100 kg/m^3 runs too (0.056 fluid-node masses per vertex: v/U 1.3954
+# against 1.3952 here); the heavier vertex keeps the membrane's stable step above dt in every scene.
 # 6000 steps (5 ms). Figures: `hemoscale run inputs/rbc_tube10.yaml` then
 # `/usr/bin/python3 tools/plot_cell_profile.py out/rbc_tube10` (side view and velocity ratio).
 scene:

@@ -5,8 +5,8 @@
 # toward the axis while the flow carries them. The paper's wall shear rate (1000 1/s, Ca = 0.55)
 # and plasma; the Reynolds number relaxed to 0.5 as in inputs/rbc_tube10.yaml, which raises the
 # fluid's simulated density to 6000 kg/m^3 in this tube; the cells' density is raised with it
-# (vertex mass 1.23 fluid-node masses; the coupler refuses below 0.5: docs/fluid-membrane.md,
-# "Light vertices"). 5 ms (24000 steps): about 10-20 min on 2 cores. Shorter: --steps N.
+# (vertex mass 1.23 fluid-node masses, a fictitious inertia that keeps the membrane at one sub-step:
+# docs/fluid-membrane.md, "Vertex mass"). 5 ms (24000 steps): about 10-20 min on 2 cores. Shorter: --steps N.
 # For random placement at a target hematocrit see issue 16's tube builder.
 scene:
   name: rbc_tube20_few

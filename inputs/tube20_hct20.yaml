@@ -9,8 +9,8 @@
 # Flow and time step as inputs/rbc_tube10.yaml: wall shear rate 1000 1/s (Ca = 0.55 with the
 # paper's a_RBC), the Reynolds number relaxed to 0.5 (simulated density 6000 kg/m^3 in this
 # 20 um tube: `hemoscale info` prints fluid.density_simulated) and the cells' density raised with
-# it, so that the vertex mass keeps its ratio to the fluid's (1.23 fluid-node masses; the coupler
-# refuses vertices under 0.5: docs/fluid-membrane.md, "Light vertices").
+# it, so that the vertex mass keeps its ratio to the fluid's (1.23 fluid-node masses; a fictitious
+# inertia that keeps the membrane at one sub-step: docs/fluid-membrane.md, "Vertex mass").
 scene:
   name: tube20_hct20
   description: red blood cells at 20 % tube hematocrit in a 20 um tube, wall shear rate 1000 1/s

@@ -401,7 +401,7 @@ def measure(args, commit):
     rows += mem
     # 6. One red blood cell in the 10 um tube (inputs/rbc_tube10.yaml): the coupling method and kernel,
     # and the time step (the relaxed Reynolds number, with the cell's density raised with the fluid's:
-    # the coupler refuses vertices under 0.5 fluid-node masses); the 12 um tube keeps the 4-point
+    # the same vertex inertia in fluid-node masses); the 12 um tube keeps the 4-point
     # kernel off the wall (its Reynolds number 0.72 = 0.5 (12/10)^2 keeps the simulated density).
     R = "modules.fluid.reynolds"
     dens = "modules.cells.cell_density"
@@ -413,7 +413,7 @@ def measure(args, commit):
                          ("cell_ibm4_D12", [R + "=0.72", "modules.coupling.method=ibm"], 12.0),
                          # lattice spacing at the deck's mesh (vertex mass 2.4 and 4.1 node masses) and
                          # membrane resolution at the deck's dx (2562 vertices: the cell 4.2x denser keeps
-                         # the vertex above the coupler's 0.5 node masses; steady flow, no inertia matters)
+                         # the vertex's inertia; steady flow, no inertia matters)
                          # a larger relaxation time (TRT, Lambda 3/16): 2.6x fewer steps; tau = 3 diverges
                          # at step 37 with this cell (by hand: --set modules.fluid.tau=3)
                          ("cell_ald_trt_tau1.8", ["modules.fluid.collision=trt", "modules.fluid.tau=1.8"], 10.0),

@@ -108,8 +108,9 @@ def deck(name, dv, phi, dp, n, studies):
     h.append("# same across the confinement study; 10 is the bound of `reynolds`, reached by the 40 um tube). dt =")
     h.append("# nu_lat dx^2 rho_sim/mu = %.4g s at tau = 1 (BGK)." % dt)
     if phi > 0:
-        h.append("# The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses; the")
-        h.append("# coupler refuses below 0.5: docs/fluid-membrane.md, \"Light vertices\").")
+        h.append("# The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses): a")
+        h.append("# fictitious inertia (the paper's M) that keeps the membrane at one sub-step (two at the physical")
+        h.append("# 1100 kg/m^3); the Stokes-flow results do not depend on it (docs/fluid-membrane.md, \"Vertex mass\").")
     h.append("# Duration: t gamma_w = 2000, the paper's equilibrium time: %.3g steps, far beyond the hour the" % steps)
     h.append("# issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).")
     h.append("# Shorter: tools/study.py run STUDY --set time.strain=20 (--steps N also works, but squeezes the")
@@ -143,7 +144,7 @@ def deck(name, dv, phi, dp, n, studies):
         else:
             y.append("    cells: {placement: random, hematocrit: %g, seed: 1, growth_from: 0.5}" % phi)
         y.append("    shear_modulus: 6.3 uN/m   # G (paper): Ca = mu gamma_w a_RBC/G = 0.55 with a_RBC = 2.9 um (`info`: dimensionless.Ca)")
-        y.append("    cell_density: %.0f kg/m^3     # the simulated fluid density (Light vertices)" % RHO_SIM)
+        y.append("    cell_density: %.0f kg/m^3     # the simulated fluid density (Vertex mass)" % RHO_SIM)
     y.append("  particles:")
     y.append("    type: brownian_ld")
     y.append("    count: %d" % n)

@@ -73,13 +73,6 @@ ParameterSchema FluidMembrane::schema()
              "uses the exchanged momentum as it is (exact momentum balance per step, stable only for a heavy membrane, "
              "dt zeta/M well below 1).")
         .default_value("implicit");
-    s.real("vertex_mass_min",
-           "ald: the lightest vertex mass accepted, in fluid-node masses (rho dx^3 at the fluid's simulated density). "
-           "Lighter vertices diverge within ~10-130 steps (measured, docs/fluid-membrane.md \"Light vertices\": "
-           "threshold 0.35-0.41 for the biconcave cell at three fluid densities and 16x in stiffness, 0.14-0.27 for a "
-           "sphere); the run is refused before its first step. 0 turns the check off (experiments).")
-        .default_value("0.5")
-        .min(0.0, true, "a mass bound is not negative");
     s.real("ibm_stability_max",
            "ibm: the largest stability number B = dt^2 m omega_max^2 sum(phi^2)/(rho dx^3) accepted (the membrane's "
            "stiffest mode against the fluid mass its kernel reaches; the explicit step needs B < 4 in this model; "
@@ -110,7 +103,6 @@ FluidMembrane::FluidMembrane(const std::string& name, const Parameters& p, const
     galilean_ = p.string("momentum_exchange") == "galilean";
     implicit_ = p.string("vertex_drag") == "implicit";
     ratio_ = p.real("viscosity_ratio");
-    mass_min_ = p.real("vertex_mass_min");
     ibm_max_ = p.real("ibm_stability_max");
     const std::string k = p.string("kernel");
     kernel_ = k == "peskin2" ? MapKernel::trilinear : (k == "peskin3" ? MapKernel::peskin3 : MapKernel::peskin4);
@@ -199,7 +191,6 @@ void FluidMembrane::connect(Context& ctx)
         mesh_->f_coupling = Vec3View("fluid_membrane::f_coupling", mesh_->nv);
         acc_ = Kokkos::View<std::int64_t* [9]>("fluid_membrane::vertex_sums", mesh_->nv);
         if (implicit_) mesh_->z_coupling = Kokkos::View<double* [6]>("fluid_membrane::z_coupling", mesh_->nv);
-        check_vertex_mass();
     } else {
         if (mesh_->f_coupling.extent(0) > 0 || mesh_->u_fluid.extent(0) > 0)
             throw Error("module '" + name() + "': membrane '" + membrane_ + "' is already coupled to a fluid by "
@@ -243,25 +234,6 @@ void FluidMembrane::check_ibm_step() const
                          "reaches; measured divergence at 3.4 with peskin4). Lower time.dt (B goes with dt^2: by a factor "
                          "of at least ", std::sqrt(B / ibm_max_), "), soften the membrane, or use method: ald, "
                          "which takes the link drag implicitly"));
-}
-
-void FluidMembrane::check_vertex_mass() const
-{
-    // Light vertices against a dense fluid diverge (measured, not derived: the threshold did not move
-    // with a 16x change of the membrane's stiffness per step, so it is a property of the link exchange,
-    // not of the elastic step; docs/fluid-membrane.md, "Light vertices"). Refused before the first step.
-    if (mass_min_ <= 0.0 || mesh_->mass.extent(0) == 0) return;
-    const auto hm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_->mass);
-    double mmin = 1e300;
-    for (long v = 0; v < long(hm.extent(0)); ++v) mmin = std::min(mmin, hm(v));
-    if (mmin >= mass_min_) return;
-    throw Error(log::fmt("module '", name(), "': the lightest vertex of membrane '", membrane_, "' weighs ", mmin,
-                         " fluid-node masses (M = cell_density V0/Nv against rho dx^3 at the fluid's simulated density), "
-                         "below vertex_mass_min = ", mass_min_, ": such light vertices make the link exchange diverge "
-                         "within tens of steps. Raise the membrane's cell_density by a factor of at least ",
-                         mass_min_ / mmin, " (the vertex mass is the paper's fictitious inertia: raising it with the "
-                         "fluid's relaxed density keeps the Stokes-flow results; hemoscale info prints "
-                         "fluid.density_simulated), or relax the Reynolds number less"));
 }
 
 void FluidMembrane::refresh_inside()
@@ -524,19 +496,10 @@ void FluidMembrane::gather()
     int bad_all = bad;
     MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
     if (bad_all) {
-        // The lightest vertex against a fluid node's mass (1 in lattice units): measured, light
-        // vertices in a dense fluid (the Reynolds relaxation raises the fluid's density, not the
-        // cells') diverge within ~30 steps (docs/fluid-membrane.md, "Vertex mass and stability").
-        double mmin = 1e300;
-        const auto hm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_->mass);
-        for (long v = 0; v < long(hm.extent(0)); ++v) mmin = std::min(mmin, hm(v));
         throw Error(log::fmt("module '", name(), "' (step ", step_, "): a link's momentum is not finite or above 1 "
-                             "in lattice units: the fluid diverged near a membrane. The lightest vertex weighs ",
-                             mmin, " fluid-node masses: below ~0.3 (a cell density far under the fluid's simulated "
-                             "density, e.g. after the Reynolds relaxation) raise the membrane's cell_density by the "
-                             "factor the fluid's density was raised (hemoscale info: fluid.density_simulated). "
-                             "Otherwise lower the shear rate or the membrane's stiffness per step (smaller time.dt "
-                             "or dx), or check the capillary number"));
+                             "in lattice units: the fluid diverged near a membrane. Lower the shear rate or the "
+                             "membrane's stiffness per step (smaller time.dt or dx), check the capillary number, or "
+                             "look for a membrane that crossed another or the wall (coupling.wall_links_skipped)"));
     }
     if (dec_.size() > 1) {
         Kokkos::fence();

@@ -95,7 +95,6 @@ public:
     }
 
 private:
-    void check_vertex_mass() const;
     void refresh_inside();
     void wrap_positions();
     void check_ibm_step() const;
@@ -111,7 +110,6 @@ private:
     std::string membrane_, fluid_;
     Method method_ = Method::Ald;
     bool interpolated_ = false, galilean_ = false, implicit_ = true;
-    double mass_min_ = 0.5; // vertex_mass_min, fluid-node masses
     double ibm_max_ = 2.5;  // ibm_stability_max
     bool correction_ = true, subtract_p0_ = true;
     double ratio_ = 1.0;

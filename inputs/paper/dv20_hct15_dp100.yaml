@@ -13,8 +13,9 @@
 # 0.0854; the cell-scale Re = rho_sim gamma_w a^2/mu = 0.21 in every deck, so the cells' inertia is the
 # same across the confinement study; 10 is the bound of `reynolds`, reached by the 40 um tube). dt =
 # nu_lat dx^2 rho_sim/mu = 1.042e-06 s at tau = 1 (BGK).
-# The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses; the
-# coupler refuses below 0.5: docs/fluid-membrane.md, "Light vertices").
+# The cells' density is the simulated fluid density (vertex mass 1.23 fluid-node masses): a
+# fictitious inertia (the paper's M) that keeps the membrane at one sub-step (two at the physical
+# 1100 kg/m^3); the Stokes-flow results do not depend on it (docs/fluid-membrane.md, "Vertex mass").
 # Duration: t gamma_w = 2000, the paper's equilibrium time: 1.92e+06 steps, far beyond the hour the
 # issue aims at (the cost per step of the coupled run: docs/reproduction.md, Cost).
 # Shorter: tools/study.py run STUDY --set time.strain=20 (--steps N also works, but squeezes the
@@ -41,7 +42,7 @@ modules:
     type: membrane_sl
     cells: {placement: random, hematocrit: 0.15, seed: 1, growth_from: 0.5}
     shear_modulus: 6.3 uN/m   # G (paper): Ca = mu gamma_w a_RBC/G = 0.55 with a_RBC = 2.9 um (`info`: dimensionless.Ca)
-    cell_density: 30000 kg/m^3     # the simulated fluid density (Light vertices)
+    cell_density: 30000 kg/m^3     # the simulated fluid density (Vertex mass)
   particles:
     type: brownian_ld
     count: 1000

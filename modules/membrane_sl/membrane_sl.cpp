@@ -529,6 +529,9 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     safety_ = p.real("stability_safety");
     interval_ = int(p.integer("update_interval"));
     dt_bound_ = safety_ * dt_linear_;
+    // Coupled to a fluid, the drag (which stands in for it) goes: the bound is the elastic one alone
+    // (the link drag is taken implicitly by eqn:sl2's update, the immersed boundary advects).
+    dt_bound_free_ = safety_ * stable_time_step(integrator_, omega_max_, 0.0);
 
     set_load(load_);
 }
@@ -666,10 +669,16 @@ void MembraneSL::setup(Context& ctx)
         const std::string why = log::fmt("the time step ", dt_, " s is ", ratio, " x the membrane's stable step ",
                                          dt_bound_, " s (omega_max = ", omega_max_, " 1/s, drag rate ", gamma_,
                                          " 1/s)");
-        if (stability_ == "refuse")
-            params_.fail("stability", why + "; lower time.dt, or set stability: substep");
-        if (stability_ == "substep") substeps_ = int(std::ceil(ratio * (1.0 + 1e-12)));
-        if (stability_ == "unchecked") log::warn("module '" + name() + "': " + why + "; running unchecked");
+        // Above the drag's bound but not the elastic one: a fluid coupler (known at the first step)
+        // removes the drag, so the refusal waits for it.
+        // Nobody reading the mesh: no coupler can come, so refuse now.
+        const bool elastic = dt_ > dt_bound_free_ || !ctx.is_needed(name() + ".mesh");
+        if (stability_ == "refuse") {
+            if (elastic) params_.fail("stability", why + "; lower time.dt, or set stability: substep");
+            deferred_refusal_ = why + "; lower time.dt, or set stability: substep";
+        }
+        if (stability_ == "substep") substeps_ = substeps_for(dt_bound_);
+        if (stability_ == "unchecked" && elastic) log::warn("module '" + name() + "': " + why + "; running unchecked");
     }
     fscale_ = ctx.units().scale(dim::force);
     kscale_ = ctx.units().scale(dim::tension);
@@ -855,7 +864,13 @@ void MembraneSL::detect_coupling()
         throw Error("module '" + name() + "': two fluid couplers fill this membrane's mesh (a link bounce-back and an "
                     "immersed boundary); keep one");
     coupling_ = ald ? Coupling::Links : (ibm ? Coupling::Advected : Coupling::None);
-    if (coupling_ == Coupling::None) return;
+    if (coupling_ == Coupling::None) {
+        if (!deferred_refusal_.empty()) params_.fail("stability", deferred_refusal_);
+        if (stability_ == "unchecked" && dt_ > dt_bound_)
+            log::warn(log::fmt("module '", name(), "': the time step ", dt_, " s is above the stable step ", dt_bound_,
+                               " s (drag rate ", gamma_, " 1/s); running unchecked"));
+        return;
+    }
     // The fluid replaces the drag that stands in for it: both would count the plasma twice.
     if (params_.given("drag") && zeta_ > 0.0)
         params_.fail("drag", "stands in for the fluid and must not be set when a fluid coupler moves the cells "
@@ -868,6 +883,17 @@ void MembraneSL::detect_coupling()
                                         "without fluid; with the immersed boundary set it to 1");
     zeta_ = 0.0;
     gamma_ = 0.0;
+    // Without the drag the bound is the elastic one (the stand-alone drag made rbc_tube10 sub-step
+    // twice at omega_max dt = 0.15).
+    dt_linear_ = stable_time_step(integrator_, omega_max_, 0.0);
+    dt_bound_ = dt_bound_free_;
+    substeps_ = substeps_for(dt_bound_);
+}
+
+int MembraneSL::substeps_for(double bound) const
+{
+    if (stability_ != "substep" || !(dt_ > bound)) return 1;
+    return int(std::ceil(dt_ / bound * (1.0 + 1e-12)));
 }
 
 void MembraneSL::run(Phase phase, const StepInfo& step)
@@ -907,7 +933,12 @@ void MembraneSL::run(Phase phase, const StepInfo& step)
         ++steps_;
         update_growth();
     }
-    const bool publish = !holding() || (step.substep + 1 == step.substeps && steps_ % interval_ == 0);
+    // The mirror is refreshed once per step, after the last sub-step: the link coupling's implicit
+    // drag, f_c - Z (v' - V), needs V = the velocities the links were built with (the step's start)
+    // in every sub-step. Refreshed in between, sub-step 2 took f_c - Z (v' - v_1), an explicit error
+    // Z (v_1 - V) that made light vertices diverge (docs/fluid-membrane.md, "Light vertices").
+    if (step.substep + 1 != step.substeps) return;
+    const bool publish = !holding() || steps_ % interval_ == 0;
     if (holding() && publish) check_publish_lag();
     refresh_mesh(publish);
 }
@@ -1159,8 +1190,11 @@ void MembraneSL::report(Report& r) const
     r.add(m, "area_compression_modulus", K, "N/m", "K = 2 mu0 + k_a + k_d");
     r.add(m, "young_modulus", 4.0 * K * mu0_ / (K + mu0_), "N/m", "Y = 4 K mu0/(K + mu0)");
     r.add(m, "vertex_mass", mass_[0], "kg", "M = cell mass / Nv");
-    r.add(m, "drag", zeta_, "N s/m", "per vertex");
-    r.add(m, "drag_rate", gamma_, "1/s", "drag / M");
+    // A fluid coupler replaces the drag (detect_coupling, at the first step; info sees the coupler's slot).
+    const bool fluid = !coupling_checked_ && fluid_coupled();
+    const double zeta = fluid ? 0.0 : zeta_, gamma = fluid ? 0.0 : gamma_;
+    r.add(m, "drag", zeta, "N s/m", fluid || coupling_ != Coupling::None ? "per vertex; 0: the fluid replaces it" : "per vertex");
+    r.add(m, "drag_rate", gamma, "1/s", "drag / M");
     for (const auto& [t, w] : omega_terms_) r.add(m, "omega_" + t, w, "1/s", "largest frequency of this term alone");
     std::string stiffest;
     double wmax = -1.0;
@@ -1169,11 +1203,12 @@ void MembraneSL::report(Report& r) const
     r.text(m, "stiffest_term", stiffest);
     r.add(m, "omega_max", omega_max_, "1/s", "all terms, all cells (power iteration; the larger of reference and start)");
     if (omega_start_ > 0) r.add(m, "omega_max_start", omega_start_, "1/s", "at the perturbed start");
-    r.add(m, "dt_linear_limit", dt_linear_, "s", "linear stability limit with the drag, reference state");
-    r.add(m, "dt_stable", dt_bound_, "s", "stability_safety x the linear limit: the bound sub-stepping uses");
+    r.add(m, "dt_linear_limit", fluid ? stable_time_step(integrator_, omega_max_, 0.0) : dt_linear_, "s",
+          "linear stability limit with the drag (none once a fluid coupler replaces it), reference state");
+    r.add(m, "dt_stable", fluid ? dt_bound_free_ : dt_bound_, "s", "stability_safety x the linear limit: the bound sub-stepping uses");
     r.text(m, "integrator", integrator_ == Integrator::SymplecticEuler ? "symplectic_euler" : "velocity_verlet");
     r.text(m, "stability", stability_);
-    if (setup_done_) r.add(m, "substeps", substeps_, "", "Integrate sub-steps per step");
+    if (setup_done_) r.add(m, "substeps", substeps(), "", "Integrate sub-steps per step");
     r.add(m, "update_interval", interval_, "", "positions published to couplers and contact every k steps");
     if (placement_ != "given") r.text(m, "placement", placement_);
     if (tube_.radius > 0.0 && placement_ != "given") {

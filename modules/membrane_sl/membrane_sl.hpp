@@ -52,7 +52,9 @@ public:
     void setup(Context& ctx) override;
     void connect(Context& ctx) override;
     void run(Phase phase, const StepInfo& step) override;
-    int substeps() const override { return substeps_; }
+    /// Before the first step a fluid coupler may already have sized its slot of the mesh (its
+    /// connect runs after this module's): the schedule then shows the coupled count.
+    int substeps() const override { return !coupling_checked_ && fluid_coupled() ? substeps_for(dt_bound_free_) : substeps_; }
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     void write_output(OutputWriter& out, const StepInfo& step) override;
@@ -161,6 +163,10 @@ private:
     int max_inner_ = 1;
     std::vector<std::pair<std::string, double>> omega_terms_;
     int substeps_ = 1;
+    double dt_bound_free_ = 0;  ///< dt_stable without the stand-alone drag (a fluid coupler replaces it)
+    std::string deferred_refusal_; ///< dt above the drag's bound only: refused if no fluid coupler attaches
+    bool fluid_coupled() const { return mesh_.f_coupling.extent(0) > 0 || mesh_.u_fluid.extent(0) > 0; }
+    int substeps_for(double bound) const;
     int interval_ = 1;        ///< update_interval: positions published every k fluid steps
     double lag_max_ = 0.0;    ///< largest lag of a published vertex (dx), over the run
     static constexpr double kLagLimit = 0.5;

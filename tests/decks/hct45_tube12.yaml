@@ -16,8 +16,8 @@
 #   fluid.density_simulated), dt = 5.79e-7 s, viscous time R^2/nu = 0.5 ms = 864 steps.
 # - cell_density 16667 kg/m^3, raised with the fluid's simulated density (the same ratio to it as
 #   tube20_hct20's 6000): a vertex weighs 16667 x 91.1/162 um^3 over a fluid node's 16667 x 0.125
-#   um^3 = 4.5 fluid-node masses. At the physical 1100 kg/m^3 it would be 0.30, and the coupler
-#   refuses vertices under 0.5 (docs/fluid-membrane.md, "Light vertices").
+#   um^3 = 4.5 fluid-node masses (0.30 at the physical 1100 kg/m^3, which also runs since the
+#   mirror fix of 2026-12-18; docs/fluid-membrane.md, "Vertex mass").
 # - cell_wall r0 = 0.75 um = 1.5 dx, the pack stage's wall margin (cells.wall_gap) kept in the run:
 #   a link from a fluid node into a wall node lies within sqrt(2) dx = 0.71 um of the wall, so
 #   cells held beyond it cut no such link (the coupler would leave those to the wall and count them,

@@ -235,48 +235,42 @@ TEST(StabilityCells, TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
     expect_invariants(s, w);
 }
 
-TEST(StabilityCells, LightVerticesInTheRelaxedFluidAreRefusedBeforeTheFirstStep)
+TEST(StabilityCells, LightVerticesAtThePhysicalDensityStayStableWhenTheMembraneSubSteps)
 {
     // inputs/rbc_tube10.yaml's scene (relaxed Re 0.5: the fluid's simulated density is 24000 kg/m^3)
-    // with the cell's density left at a physical value. Measured (docs/fluid-membrane.md, "Light
-    // vertices"): the biconcave cell diverges below 0.35-0.41 fluid-node masses per vertex at three
-    // fluid densities (6000, 24000, 96000 kg/m^3, a 16x range of stiffness per step); the coupler's
-    // bound vertex_mass_min = 0.5 refuses before the first step.
-    auto deck = [](double density, bool check) {
-        std::string d = tube_deck("cells: {centres: [10, 0, 0], axis: x}", 10);
-        const std::string from = "cell_density: 24000 kg/m^3", to = "cell_density: " + std::to_string(density) + " kg/m^3";
-        d.replace(d.find(from), from.size(), to);
-        if (!check) d.replace(d.find("method: ald}"), 12, "method: ald, vertex_mass_min: 0}");
+    // with the cell at the physical 1100 kg/m^3: M = 1100 x 93.3 um^3 / 613 / (24000 x 0.125 um^3)
+    // = 0.056 fluid-node masses per vertex. The link drag is taken implicitly (eqn:sl2 with
+    // f_c - Z (v' - V)), which is stable for any vertex mass if V is the velocity the links were built
+    // with. Until 2026-12-18 the membrane refreshed that mirror after every sub-step, so sub-step 2
+    // onwards carried an explicit error Z (v_1 - V): the cell diverged at step 5 with its 29 sub-steps
+    // (measured at 7ddd846), which was documented as a light-vertex threshold and refused below 0.5
+    // node masses. Also measured after the fix: 6000 steps give v/U 1.3954 against 1.3952 at
+    // 24000 kg/m^3 (docs/fluid-membrane.md, "Vertex mass").
+    auto deck = [](const std::string& extra) {
+        std::string d = tube_deck("cells: {centres: [10, 0, 0], axis: x}" + extra, 10);
+        const std::string from = "cell_density: 24000 kg/m^3";
+        d.replace(d.find(from), from.size(), "cell_density: 1100 kg/m^3");
         return d;
     };
-    // 1100 kg/m^3: M = 1100 x 93.3 um^3 / 613 / (24000 x 0.125 um^3) = 0.056 fluid-node masses.
-    const std::string msg = refusal(deck(1100.0, true));
-    EXPECT_NE(msg.find("the lightest vertex of membrane 'cells' weighs 0.05"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("below vertex_mass_min = 0.5"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("Raise the membrane's cell_density by a factor of at least 8.9"), std::string::npos) << msg;
-    // Negative controls: the check off, the same cell diverges (measured at step 5), and so does a cell
-    // at 0.36 node masses (7000 kg/m^3, measured at step 126): the bound guards a real divergence.
-    for (const double density : {1100.0, 7000.0}) {
-        std::string err;
-        try {
-            SceneRun s(deck(density, false), "hemoscale_stab_light");
-            s.sim->advance(400);
-        } catch (const Error& e) {
-            err = e.what();
-        }
-        // whichever guard trips first: the coupler's (a link's momentum above 1) or the membrane's
-        // (a link at its maximum length, or too far from the reference to sub-step); 7000 kg/m^3
-        // stops at step 126 either way (the coupler's guard before the two-sheet links' mean u_w)
-        const bool diverged = err.find("the fluid diverged near a membrane") != std::string::npos ||
-                              err.find("reached its maximum length") != std::string::npos ||
-                              err.find("inner sub-steps") != std::string::npos;
-        EXPECT_TRUE(diverged) << "cell_density " << density << " with vertex_mass_min 0 ran 400 steps: " << err;
+    {
+        // Coupled, the stand-alone drag is gone and the elastic bound alone sets the sub-steps: 1.
+        SceneRun s(deck(""), "hemoscale_stab_light");
+        auto* cells = s.module<membrane_sl::MembraneSL>("cells");
+        ASSERT_TRUE(cells);
+        const Watch w = run(s, 600, 3, "RBC at 0.056 fluid-node masses per vertex, 1 sub-step");
+        EXPECT_EQ(cells->substeps(), 1) << "omega_max dt = " << cells->omega_max() * 8.333e-7;
+        expect_invariants(s, w);
     }
-    // Above the bound (12000 kg/m^3, 0.61 node masses): accepted and stable for 600 steps.
-    EXPECT_EQ(refusal(deck(12000.0, true)), "");
-    SceneRun s(deck(12000.0, true), "hemoscale_stab_light");
-    const Watch w = run(s, 600, 3, "RBC at 0.61 fluid-node masses per vertex");
-    expect_invariants(s, w);
+    {
+        // The hard case of the fix: ~30 membrane sub-steps per fluid step (stability_safety 0.0118 of
+        // the linear limit), each taking the links' drag about the same V.
+        SceneRun s(deck(", stability_safety: 0.0118"), "hemoscale_stab_light_sub");
+        auto* cells = s.module<membrane_sl::MembraneSL>("cells");
+        ASSERT_TRUE(cells);
+        const Watch w = run(s, 400, 2, "RBC at 0.056 fluid-node masses per vertex, 30 sub-steps");
+        EXPECT_GE(cells->substeps(), 20) << "the case must sub-step many times to test the mirror";
+        expect_invariants(s, w);
+    }
 }
 
 TEST(StabilityCells, AStiffCapsuleUnderTheImmersedBoundaryIsRefusedBeforeTheFirstStep)

@@ -153,15 +153,6 @@ TEST(StabilityHct45, FortyFivePercentHematocritPackedThenCoupledToThePlasma)
     const std::string from_file =
         replaced(deck_text, "placement: random", "placement: file, file: " + file);
     const long steps = std::stol(Deck::from_string(deck_text).scalar("time.steps"));
-    // The deck's cell density is needed: at the physical 1100 kg/m^3 a vertex weighs 0.30 fluid-node
-    // masses of this relaxed fluid (16667 kg/m^3) and the coupler refuses it before the first step.
-    try {
-        SceneRun light(replaced(from_file, "cell_density: 16667 kg/m^3", "cell_density: 1100 kg/m^3"),
-                       "hemoscale_stab_hct45_light");
-        ADD_FAILURE() << "cells at 1100 kg/m^3 accepted in the relaxed fluid";
-    } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("below vertex_mass_min = 0.5"), std::string::npos) << e.what();
-    }
     const auto t_run = std::chrono::steady_clock::now();
     SceneRun s(from_file, "hemoscale_stab_hct45_run");
     auto* cells = s.module<membrane_sl::MembraneSL>("cells");
