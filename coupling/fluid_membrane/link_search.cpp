@@ -116,6 +116,20 @@ struct NodeMap {
         if (solid.extent(0) > 0 && solid(c)) return -1;
         return c;
     }
+
+    /// Whether unwrapped node planes [a, b] along x hold a plane of this rank's slab: a triangle whose
+    /// links reach none of them emits nothing (every end -2 or -1), so its search is skipped.
+    KOKKOS_INLINE_FUNCTION bool reaches_slab(long a, long b) const
+    {
+        if (n0 >= nxg || b - a + 1 >= nxg) return true;
+        if (px) {
+            const long s = ((a % nxg) + nxg) % nxg;
+            b = s + (b - a);
+            a = s;
+        }
+        // the slab [x0, x0 + n0) and its periodic image one lattice length up
+        return (a < x0 + n0 && b >= x0) || (px && a < x0 + n0 + nxg && b >= x0 + nxg);
+    }
 };
 
 NodeMap node_map(const LatticeLayout& L)
@@ -271,6 +285,12 @@ struct LinkKernel {
             lo[d] = lo[d] < V[2][d] ? lo[d] : V[2][d];
             hi[d] = V[0][d] > V[1][d] ? V[0][d] : V[1][d];
             hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
+        }
+        // Links start at nodes [ceil(lo) - 1, floor(hi) + 1] along x and end within one plane of it.
+        if (!map.reaches_slab(floor_fp(lo[0]) - 1, ceil_fp(hi[0]) + 1)) {
+            count(t) = 0;
+            wall_count(t) = 0;
+            return;
         }
         const bool fast = ties && walk && hi[0] - lo[0] < kFastExtent && hi[1] - lo[1] < kFastExtent && hi[2] - lo[2] < kFastExtent;
         // fast path: vertices relative to the node O below the box (|R| < 2^27), the plane normal n

@@ -124,6 +124,8 @@ public:
     std::array<long, 3> n() const { return n_; }       ///< owned nodes (x: this slab's planes)
     long x_offset() const { return x0_; }              ///< global index of the first owned plane
     const SlabDecomposition& decomposition() const { return decomp_; }
+    /// The per-population stride: px py pz nodes, padded to an odd number of cache lines (the
+    /// nodes beyond px py pz are never indexed and hold zeros).
     long padded() const { return padded_; }
     long fluid_nodes() const { return fluid_nodes_; }
     long rows_total() const { return long(rows_bulk_.extent(0) + rows_boundary_.extent(0)); }
