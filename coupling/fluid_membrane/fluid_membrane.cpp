@@ -451,6 +451,9 @@ void FluidMembrane::gather()
     Kokkos::parallel_reduce(
         "fluid_membrane::triangle_force", Kokkos::RangePolicy<ExecSpace>(0, nt),
         KOKKOS_LAMBDA(const long t, int& err) {
+            // A triangle without crossings on this rank (most of them on several ranks) adds zeros:
+            // it writes nothing, and the vertex pass skips it (the sums' bits are the same).
+            if (none || toff(t) == toff(t + 1)) return;
             std::int64_t s[27];
             for (int kk = 0; kk < 27; ++kk) s[kk] = 0;
             for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
@@ -488,6 +491,7 @@ void FluidMembrane::gather()
             std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
             for (long e = none ? 0 : vts(v); !none && e < vts(v + 1); ++e) {
                 const long t = vtl(e) / 3, a = vtl(e) % 3;
+                if (toff(t) == toff(t + 1)) continue;
                 for (int kk = 0; kk < 9; ++kk) s[kk] += ta(t, 9 * a + kk);
             }
             for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];

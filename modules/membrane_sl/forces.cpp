@@ -303,6 +303,7 @@ struct ForceKernel {
     ScratchLayout sl;
     double ks = 0, m = 2, kb = 0, ka = 0, kd = 0, kv = 0, cos0u = 1, sin0u = 0;
     bool do_links = false, do_dih = false, do_tri = false, has_ext = false, uniform0 = true;
+    int c0 = 0; ///< the first cell of the range (team t evaluates cell c0 + t)
 
     /// Positions of the cell's vertices in scratch: x at X[v], y at X[n + v], z at X[2n + v].
     struct CellX {
@@ -500,7 +501,7 @@ struct ForceKernel {
 
     KOKKOS_INLINE_FUNCTION void operator()(const Member& team, Kokkos::MinMaxScalar<double>& mm) const
     {
-        const int ci = team.league_rank();
+        const int ci = c0 + team.league_rank();
         double* scr = static_cast<double*>(team.team_scratch(1).get_shmem(sizeof(double) * sl.total));
         double *LF = scr, *TF = scr + sl.tf, *DF = scr + sl.df, *TA = scr + sl.ta, *TV = scr + sl.tv, *XS = scr + sl.xs;
         const TopologySection S(topo.data() + ctopo(ci));
@@ -621,7 +622,10 @@ ForceStats run_force_kernel(const Cells& c, const Moduli& mod, Workspace& w, uns
     k.do_dih = terms & Bending;
     k.do_tri = terms & (AreaGlobal | AreaLocal | Volume);
     k.has_ext = f_ext.extent(0) > 0;
-    Kokkos::TeamPolicy<Exec> policy(exec, c.ncells, threads_per_cell(c, w, exec));
+    const int cb = std::max(0, w.cell_begin), ce = w.cell_end < 0 ? c.ncells : std::min(w.cell_end, c.ncells);
+    k.c0 = cb;
+    if (ce <= cb) return ForceStats{};
+    Kokkos::TeamPolicy<Exec> policy(exec, ce - cb, threads_per_cell(c, w, exec));
     check_scratch<Exec>(k.sl);
     const std::size_t bytes = sizeof(double) * std::size_t(k.sl.total);
     policy.set_scratch_size(1, Kokkos::PerTeam(bytes));

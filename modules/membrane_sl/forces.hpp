@@ -72,6 +72,9 @@ struct Workspace {
     /// Threads per cell in compute_forces (0: one if there are >= 4 cells per thread, else all).
     /// The forces do not depend on it (bitwise); the unit test sets it to check that.
     int team_size = 0;
+    /// compute_forces evaluates cells [cell_begin, cell_end) only (cell_end < 0: all): a rank's share
+    /// of replicated cells (MembraneSL::compute_all_forces); the other cells' forces are untouched.
+    int cell_begin = 0, cell_end = -1;
     Kokkos::View<double*> tri_area, tri_vol, e_link, e_tri, e_dih, theta; ///< compute_energy, cell_area_volume
     Kokkos::View<double*> cell_area, cell_vol;
     Kokkos::View<double*> lm, kp;       ///< per link: l0/x0 and the force-balance POW coefficient

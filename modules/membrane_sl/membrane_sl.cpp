@@ -16,6 +16,7 @@
 #include <cstring>
 #include <numeric>
 #include <random>
+#include <type_traits>
 
 namespace hemoscale {
 
@@ -682,6 +683,16 @@ void MembraneSL::setup(Context& ctx)
     }
     fscale_ = ctx.units().scale(dim::force);
     kscale_ = ctx.units().scale(dim::tension);
+    comm_ = ctx.comm();
+    MPI_Comm_size(comm_, &ranks_);
+    MPI_Comm_rank(comm_, &rank_);
+    force_counts_.assign(ranks_, 0);
+    force_displs_.assign(ranks_, 0);
+    for (int r = 0; r < ranks_; ++r) {
+        const long c0 = long(cells_.ncells) * r / ranks_, c1 = long(cells_.ncells) * (r + 1) / ranks_;
+        force_displs_[r] = 3 * cells_.vert_off[c0];
+        force_counts_[r] = 3 * (cells_.vert_off[c1] - cells_.vert_off[c0]);
+    }
     const long nv = cells_.nv;
     mesh_.x = Vec3View("membrane_sl::mesh_x", nv);
     mesh_.v = Vec3View("membrane_sl::mesh_v", nv);
@@ -745,7 +756,28 @@ std::vector<Access> MembraneSL::access() const
 
 void MembraneSL::compute_all_forces(Positions x, Positions f)
 {
-    stats_ = compute_forces(cells_, mod_, *work_, AllTerms, x, f, f_ext_);
+    if (ranks_ <= 1 || cells_.ncells < 2) {
+        stats_ = compute_forces(cells_, mod_, *work_, AllTerms, x, f, f_ext_);
+        return;
+    }
+    // Every rank holds every cell (SurfaceMesh::distributed false) and integrates it from the same
+    // forces: each evaluates the cells [c_r, c_r+1) of an even split by index, and the vertex forces
+    // are gathered in vertex order. A cell's forces are the same bits on any rank (one kernel, the
+    // same inputs), so the result does not depend on the rank count; the stats are a min / max.
+    work_->cell_begin = int(long(cells_.ncells) * rank_ / ranks_);
+    work_->cell_end = int(long(cells_.ncells) * (rank_ + 1) / ranks_);
+    ForceStats s = compute_forces(cells_, mod_, *work_, AllTerms, x, f, f_ext_);
+    if (work_->cell_end <= work_->cell_begin) s.min_extension = 1e300; // the identities of the min / max
+    work_->cell_begin = 0;
+    work_->cell_end = -1;
+    static_assert(std::is_same_v<Positions::array_layout, Kokkos::LayoutRight>, "f rows contiguous in vertex order");
+    Kokkos::fence();
+    MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, f.data(), force_counts_.data(), force_displs_.data(),
+                   MPI_DOUBLE, comm_);
+    double mx[2] = {s.max_extension, -s.min_extension};
+    MPI_Allreduce(MPI_IN_PLACE, mx, 2, MPI_DOUBLE, MPI_MAX, comm_);
+    stats_.max_extension = mx[0];
+    stats_.min_extension = -mx[1];
 }
 
 void MembraneSL::check_state(const char* where) const

@@ -163,6 +163,10 @@ private:
     int max_inner_ = 1;
     std::vector<std::pair<std::string, double>> omega_terms_;
     int substeps_ = 1;
+    /// Replicated cells, their forces split over ranks by cell index (compute_all_forces).
+    MPI_Comm comm_ = MPI_COMM_NULL;
+    int ranks_ = 1, rank_ = 0;
+    std::vector<int> force_counts_, force_displs_; ///< per rank: doubles of f it evaluates, and where
     double dt_bound_free_ = 0;  ///< dt_stable without the stand-alone drag (a fluid coupler replaces it)
     std::string deferred_refusal_; ///< dt above the drag's bound only: refused if no fluid coupler attaches
     bool fluid_coupled() const { return mesh_.f_coupling.extent(0) > 0 || mesh_.u_fluid.extent(0) > 0; }
