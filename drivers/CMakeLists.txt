@@ -15,7 +15,8 @@ target_compile_options(hemoscale_pack PRIVATE -ffp-contract=off)
 add_library(hemoscale_all INTERFACE)
 target_link_libraries(hemoscale_all INTERFACE hemoscale_registry hemoscale_experiments hemoscale_pack)
 
-add_executable(hemoscale hemoscale.cpp bench.cpp bench_particles.cpp bench_membrane.cpp bench_contact.cpp bench_cells.cpp analyze.cpp)
+add_executable(hemoscale hemoscale.cpp bench.cpp bench_particles.cpp bench_membrane.cpp bench_contact.cpp bench_cells.cpp analyze.cpp
+               mpi_bytes.cpp)
 target_link_libraries(hemoscale PRIVATE hemoscale_all)
 
 # Studies (not tests): the mesh-resolution and relaxed-shape studies of docs/membrane.md.

@@ -14,6 +14,7 @@
 // membrane's default moduli (membrane mechanics every step), Morse contact between the cells and
 // with the wall. The cost per step hardly depends on tau.
 #include "bench.hpp"
+#include "mpi_bytes.hpp"
 
 #include "core/deck.hpp"
 #include "core/environment.hpp"
@@ -67,12 +68,15 @@ std::map<std::string, double> time_phases(const std::string& text, int steps, in
         MPI_Barrier(comm);
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = cpu_seconds();
+        const long long b0 = mpi_bytes::sent();
         sim.advance(steps);
+        const double bytes = double(mpi_bytes::sent() - b0) / steps;
         MPI_Barrier(comm);
         const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / steps;
         std::map<std::string, double> sec;
         sec["wall"] = wall;
         sec["cpu"] = (cpu_seconds() - c0) / steps;
+        sec["bytes"] = bytes; // this rank's MPI payload per step (drivers/mpi_bytes.hpp)
         for (const auto& t : sim.scheduler().timings())
             sec[t.phase + "/" + t.module] = (t.seconds - before[t.phase + "/" + t.module]) / steps;
         if (r == 0 || wall < best["wall"]) best = sec; // the repeat with the best wall time, whole
@@ -203,13 +207,17 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         auto a1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm);
         const double alone0 = a0["fluid/fluid"], alone1 = a1["fluid/fluid"];
         const double alone = std::min(alone0, alone1), alone_cpu = std::min(a0["cpu"], a1["cpu"]);
+        // Each rank's MPI payload per step, coupled and fluid alone (gathered after the timing).
+        const double mine[2] = {c["bytes"], a0["bytes"]};
+        std::vector<double> bytes(2 * ranks);
+        MPI_Gather(mine, 2, MPI_DOUBLE, bytes.data(), 2, MPI_DOUBLE, 0, comm);
         if (rank != 0) continue;
         const double fluid = c["fluid/fluid"] + c["correct/fluid"];
         const double forces = c["forces/cells"], integrate = c["integrate/cells"];
         const double search = c["spread/coupling"], gather = c["interpolate/coupling"] + c["correct/coupling"];
         double total = 0.0, contact = 0.0;
         for (const auto& [k, v] : c) {
-            if (k != "wall" && k != "cpu") total += v;
+            if (k != "wall" && k != "cpu" && k != "bytes") total += v;
             if (k.size() > 8 && k.compare(k.size() - 8, 8, "/contact") == 0) contact += v; // every phase of module 'contact'
         }
         const double nodes = M_PI * 0.25 * s.diameter * s.diameter * s.length / 0.125; // fluid nodes, about
@@ -235,6 +243,10 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
                     total / alone, 1e3 * c["wall"], 1e3 * c["cpu"], 1e3 * alone_cpu, c["cpu"] / alone_cpu);
         std::printf("  membrane forces: %.2f M vertex evaluations/s (%ld vertices per step)\n",
                     double(s.cells) * s.vertices / forces * 1e-6, long(s.cells) * s.vertices);
+        if (ranks > 1)
+            for (int r = 0; r < ranks; ++r)
+                std::printf("  rank %d sends %.1f kB per step to MPI (fluid alone: %.1f kB)\n", r, bytes[2 * r] / 1e3,
+                            bytes[2 * r + 1] / 1e3);
     }
     return 0;
 }

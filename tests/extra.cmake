@@ -270,6 +270,12 @@ add_test(NAME bench_cells_smoke
          COMMAND sh -c "out=$($0 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells failed'; exit 1; }; echo \"$out\"; for row in 'phase (coupled run)' 'link search + inside flags (spread)' 'membrane forces ' 'integrate (eqn:sl2)' 'contact (Morse' 'coupled step (sum of phases)' 'M vertex evaluations/s'; do echo \"$out\" | grep -qF \"$row\" || { echo \"no row '$row'\"; exit 1; }; done"
                  $<TARGET_FILE:hemoscale>)
 set_tests_properties(bench_cells_smoke PROPERTIES TIMEOUT 120 LABELS "unit" ENVIRONMENT "${test_env}")
+# On 2 ranks the bench also prints each rank's MPI payload per step (drivers/mpi_bytes.cpp, PMPI
+# wrappers): both rows present and non-zero for the coupled run and the fluid alone.
+add_test(NAME bench_cells_smoke_np2
+         COMMAND sh -c "out=$($0 -np 2 --oversubscribe $1 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells on 2 ranks failed'; exit 1; }; echo \"$out\"; for r in 0 1; do echo \"$out\" | grep -E \"rank $r sends [1-9][0-9.]* kB per step to MPI \\(fluid alone: [1-9][0-9.]* kB\\)\" > /dev/null || { echo \"no byte count of rank $r\"; exit 1; }; done"
+                 ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hemoscale>)
+set_tests_properties(bench_cells_smoke_np2 PROPERTIES TIMEOUT 180 LABELS "unit;mpi" ENVIRONMENT "${test_env}")
 add_test(NAME bench_cells_bad_options
          COMMAND sh -c "for a in 'nosuch|unknown scene .nosuch. (known: both, hct20, tube25)' 'hct20 5|vertices .5. must be a whole number from 12 to 100000'; do args=\${a%%|*}; want=\${a#*|}; if out=$($0 bench cells $args --threads 1 2>&1); then echo \"bench cells $args exited 0\"; exit 1; fi; echo \"$out\" | grep -q \"$want\" || { echo \"bench cells $args: '$out' lacks '$want'\"; exit 1; }; done; echo refused"
                  $<TARGET_FILE:hemoscale>)
