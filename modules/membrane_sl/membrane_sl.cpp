@@ -1130,6 +1130,35 @@ std::pair<double, double> MembraneSL::area_volume_errors()
     return {ea, ev};
 }
 
+double MembraneSL::reach() const
+{
+    Kokkos::fence();
+    double r = 0.0;
+    for (int c = 0; c < cells_.ncells; ++c) { // host, vertex order: the same bits on every rank
+        const int v0 = cells_.vert_off[c], v1 = cells_.vert_off[c + 1];
+        double m[3] = {0, 0, 0};
+        for (int v = v0; v < v1; ++v)
+            for (int k = 0; k < 3; ++k) m[k] += x_(v, k);
+        for (double& q : m) q /= double(v1 - v0);
+        for (int v = v0; v < v1; ++v)
+            r = std::max(r, std::hypot(x_(v, 0) - m[0], x_(v, 1) - m[1], x_(v, 2) - m[2]));
+    }
+    return r;
+}
+
+double MembraneSL::reach_reference() const
+{
+    double r = 0.0;
+    for (const TriMesh& mesh : meshes_um_) {
+        double m[3] = {0, 0, 0};
+        for (const auto& p : mesh.x)
+            for (int k = 0; k < 3; ++k) m[k] += p[k];
+        for (double& q : m) q /= double(mesh.nv());
+        for (const auto& p : mesh.x) r = std::max(r, std::hypot(p[0] - m[0], p[1] - m[1], p[2] - m[2]));
+    }
+    return r * 1e-6;
+}
+
 void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
 {
     const auto [ea, ev] = area_volume_errors();
@@ -1162,6 +1191,8 @@ void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values
     units.push_back("m/s");
     values.push_back({m + ".inner_substeps", double(max_inner_)});
     units.push_back("1");
+    values.push_back({m + ".reach_max", reach()}); // largest vertex distance from its cell's centroid
+    units.push_back("m");
     if (interval_ > 1) {
         values.push_back({m + ".publish_lag_max", lag_max_}); // update_interval: dx
         units.push_back("dx");
@@ -1242,6 +1273,8 @@ void MembraneSL::report(Report& r) const
     r.text(m, "stability", stability_);
     if (setup_done_) r.add(m, "substeps", substeps(), "", "Integrate sub-steps per step");
     r.add(m, "update_interval", interval_, "", "positions published to couplers and contact every k steps");
+    r.add(m, "reach_reference", reach_reference(), "m",
+          "largest vertex distance from its cell's centroid, undeformed (series: reach_max, deformed)");
     if (placement_ != "given") r.text(m, "placement", placement_);
     if (tube_.radius > 0.0 && placement_ != "given") {
         auto V0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells_.V0_cell);

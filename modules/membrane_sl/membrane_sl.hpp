@@ -88,6 +88,12 @@ public:
     TriMesh cell_mesh(int c) const;
     /// Extents of cell c along the load axis and the in-plane transverse axis (m).
     std::pair<double, double> diameters(int c) const;
+    /// A cell's reach: the largest distance of one of its vertices from its centroid (the mean of
+    /// its vertices, in vertex order), m; the largest over all cells. How far a cell acts from its
+    /// centre, before the couplings' halo (docs/architecture.md, "Cells over ranks").
+    double reach() const;
+    /// The same for the reference meshes (the undeformed cells), m.
+    double reach_reference() const;
     /// Largest |A/A0 - 1| and |V/V0 - 1| over the cells.
     std::pair<double, double> area_volume_errors();
     /// Re-select loaded vertices and set a total force per side (N), e.g. to step a stretching test.

@@ -35,6 +35,7 @@ struct Watch {
     long beyond_wall = 0;             ///< vertices beyond the wall (largest count at a sample)
     bool finite = true;
     double mass0 = 0.0, mass = 0.0, mass_drift = 0.0;  ///< fluid mass, its largest relative change
+    double reach = 0.0, reach0 = 0.0; ///< largest vertex distance from its cell's centroid (m): deformed, undeformed
 };
 
 inline double fluid_mass(SceneRun& s, bool& finite)
@@ -114,6 +115,8 @@ inline void sample(SceneRun& s, Watch& w)
             }
         }
     w.beyond_wall = std::max(w.beyond_wall, beyond);
+    w.reach = std::max(w.reach, cells->reach());
+    w.reach0 = cells->reach_reference();
     w.crossed = std::max(w.crossed, crossed);
     const auto [ea, ev] = cells->area_volume_errors();
     w.finite = w.finite && std::isfinite(ea) && std::isfinite(ev);
@@ -152,10 +155,11 @@ inline Watch run(SceneRun& s, long steps, int chunks, const std::string& what,
     if (rank == 0)
     std::printf("[ measured ] %s: %ld steps, area error max %.4f (start %.4f), volume error max %.4f (start %.4f), min vertex-wall %.3f um, "
                 "min vertex-vertex between cells %.3f um, contact min cell-wall %.3f um, cell-cell %.3f um, "
-                "vertices inside another cell %ld, beyond the wall %ld, fluid mass drift %.2e, finite %d\n",
+                "vertices inside another cell %ld, beyond the wall %ld, fluid mass drift %.2e, reach %.3f um "
+                "(%.4f x undeformed), finite %d\n",
                 what.c_str(), steps, w.area, w.area0, w.volume, w.volume0, w.min_wall * 1e6, w.min_cc_vertex < 1e299 ? w.min_cc_vertex * 1e6 : -1.0,
                 w.min_cw < 1e299 ? w.min_cw * 1e6 : -1.0, w.min_cc < 1e299 ? w.min_cc * 1e6 : -1.0, w.crossed,
-                w.beyond_wall, w.mass_drift, int(w.finite));
+                w.beyond_wall, w.mass_drift, w.reach * 1e6, w.reach / w.reach0, int(w.finite));
     return w;
 }
 
@@ -169,6 +173,13 @@ inline void expect_invariants(SceneRun& s, const Watch& w, const std::vector<std
     EXPECT_LT(w.area, 0.03);
     EXPECT_LT(w.volume, 0.02);
     EXPECT_EQ(w.crossed, 0) << "a vertex of one cell inside another";
+    // A cell's reach (its farthest vertex from its centroid) against the undeformed one: the set-up
+    // estimate of how far a cell's ghosts must reach over ranks is 1.3 x undeformed plus the
+    // couplings' halo (docs/architecture.md, "Cells over ranks"). Measured 2026-12-18 in these cases:
+    // 1.000-1.003 for the RBCs in the 10 um tube, 1.045 brushing the wall, 1.057 for the capsule across
+    // the slab face, 1.120 for the capsules head on, 1.178 at 45 % packing,
+    // 1.198 / 1.247 for the capsule squeezed with / without contact. A case beyond 1.3 breaks the estimate.
+    EXPECT_LT(w.reach, 1.3 * w.reach0) << "reach " << w.reach << " m, undeformed " << w.reach0 << " m";
     EXPECT_EQ(w.beyond_wall, 0) << "a vertex beyond the wall";
     EXPECT_GT(w.min_wall, 0.0);
     if (w.min_cc < 1e299) {

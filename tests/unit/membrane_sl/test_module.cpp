@@ -96,6 +96,35 @@ TEST(MembraneModule, RegisteredWithDerivedNumbers)
     EXPECT_NE(r.sim->info(false).find("stiffest_term"), std::string::npos);
 }
 
+TEST(MembraneModule, ReachOfTheUndeformedCellIsTheEvansFungRadius)
+{
+    // The paper's RBC (Evans-Fung profile, R0 = 3.91 um): its farthest vertex from the centroid is a
+    // rim vertex. The 613-vertex mesh places rim vertices on the equator: within 0.5 % of R0 (its
+    // chords cut inside the circle by at most 1 - cos(pi/n) at n ~ 40 rim vertices, 0.3 %), and not
+    // below. At the start the vertices are the reference's, so the live reach equals it; moving one
+    // vertex 1 um outwards along x shows reach() is measured, not copied from the reference.
+    Scene r(deck("    mesh: {vertices: 613}\n"));
+    r.sim->setup();
+    const double R = r.m->reach_reference();
+    EXPECT_GT(R, 3.91e-6 * (1.0 - 0.005));
+    EXPECT_LT(R, 3.91e-6 * (1.0 + 0.005));
+    EXPECT_NEAR(r.m->reach(), R, 1e-12 * R);
+    const Report rep = r.sim->report();
+    ASSERT_NE(rep.find("rbc", "reach_reference"), nullptr);
+    EXPECT_DOUBLE_EQ(rep.find("rbc", "reach_reference")->value, R);
+    // The vertex farthest along +x, 1 um further out: the centroid moves by 1 um / 613. The reach is
+    // then at most R + 1 um (1 - 1/613) and at least that vertex's x-distance, >= 0.995 R + 0.998 um
+    // (the rim within 0.5 % of R, above); the reference stays.
+    const Positions x = r.m->positions();
+    int far = 0;
+    for (int v = 1; v < int(x.extent(0)); ++v)
+        if (x(v, 0) > x(far, 0)) far = v;
+    x(far, 0) += 1e-6;
+    EXPECT_LE(r.m->reach(), R + 1e-6 * (1.0 - 1.0 / 613) + 1e-15);
+    EXPECT_GE(r.m->reach(), 0.995 * R + 1e-6 * (1.0 - 1.0 / 613));
+    EXPECT_EQ(r.m->reach_reference(), R);
+}
+
 TEST(MembraneModule, BadInputNamesTheKey)
 {
     EXPECT_NE(error_of(deck("    theta0: steep\n")).find("theta0"), std::string::npos);
