@@ -52,7 +52,8 @@ def main():
     p.add_argument("--dx-um", type=float, default=0.5)
     p.add_argument("--hematocrit", type=float, default=0.2)
     p.add_argument("--vertices", type=int, default=613)
-    p.add_argument("--reach-um", type=float, default=5.0, help="a cell's reach: its extent from the centroid + halo")
+    p.add_argument("--reach-um", type=float, default=6.0,
+                   help="a cell's reach: its extent from the centroid + halo (1.3 R0 = 5.1 um, measured bound, + ~0.9 um)")
     p.add_argument("--ns-per-node", type=float, default=22.0)
     p.add_argument("--us-per-vertex-held", type=float, default=0.35, help="membrane forces + integrate, per held vertex")
     p.add_argument("--us-per-vertex-split", type=float, default=4.9,
