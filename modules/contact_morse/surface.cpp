@@ -132,8 +132,7 @@ void Surface::update(Kokkos::View<double* [3]> x)
     // Bin range of each triangle: its bounding box grown by the search radius.
     const auto range = range_;
     const auto count = bin_count_, fill = bin_fill_;
-    Kokkos::deep_copy(count, 0);
-    Kokkos::parallel_for("contact::bin_count", Kokkos::RangePolicy<>(0, nt_), KOKKOS_LAMBDA(const int t) {
+    Kokkos::parallel_for("contact::bin_range", Kokkos::RangePolicy<>(0, nt_), KOKKOS_LAMBDA(const int t) {
         for (int k = 0; k < 3; ++k) {
             const double a = q.anchor(t, k);
             const double b = a + x(q.tri(t, 1), k) - x(q.tri(t, 0), k), c = a + x(q.tri(t, 2), k) - x(q.tri(t, 0), k);
@@ -152,52 +151,36 @@ void Surface::update(Kokkos::View<double* [3]> x)
             range(t, 2 * k) = int(i0);
             range(t, 2 * k + 1) = int(n);
         }
-        for (int cz = 0; cz < range(t, 5); ++cz)
-            for (int cy = 0; cy < range(t, 3); ++cy)
-                for (int cx = 0; cx < range(t, 1); ++cx) {
-                    const int bx = (range(t, 0) + cx) % q.nb[0], by = (range(t, 2) + cy) % q.nb[1],
-                              bz = (range(t, 4) + cz) % q.nb[2];
-                    Kokkos::atomic_increment(&count((bz * q.nb[1] + by) * q.nb[0] + bx));
-                }
     });
     Kokkos::fence();
+    // A counting sort in triangle order (host): every bin's list comes out in ascending triangle id,
+    // with no atomics and no per-bin sort (they took ~5 ms per update on the 20-cell tube).
     const long nb = long(q.nb[0]) * q.nb[1] * q.nb[2];
-    const auto off = q_.bin_off;
-    Kokkos::parallel_scan(
-        "contact::bin_scan", Kokkos::RangePolicy<>(0, nb), KOKKOS_LAMBDA(const long b, int& acc, const bool final) {
-            if (final) off(b) = acc;
-            acc += count(b);
-            if (final && b == nb - 1) off(nb) = acc;
-        });
-    Kokkos::fence();
-    const int total = off(nb);
-    if (long(q_.bin_tri.extent(0)) < total) q_.bin_tri = Kokkos::View<int*>("contact::bin_tri", total + total / 4 + 16);
-    q = q_;
-    Kokkos::deep_copy(fill, 0);
-    const auto bt = q_.bin_tri;
-    Kokkos::parallel_for("contact::bin_fill", Kokkos::RangePolicy<>(0, nt_), KOKKOS_LAMBDA(const int t) {
-        for (int cz = 0; cz < range(t, 5); ++cz)
-            for (int cy = 0; cy < range(t, 3); ++cy)
-                for (int cx = 0; cx < range(t, 1); ++cx) {
-                    const int bx = (range(t, 0) + cx) % q.nb[0], by = (range(t, 2) + cy) % q.nb[1],
-                              bz = (range(t, 4) + cz) % q.nb[2];
-                    const int b = (bz * q.nb[1] + by) * q.nb[0] + bx;
-                    bt(off(b) + Kokkos::atomic_fetch_add(&fill(b), 1)) = t;
-                }
-    });
-    // The fill order depends on the threads: sort each bin (short lists) into ascending ids.
-    Kokkos::parallel_for("contact::bin_sort", Kokkos::RangePolicy<>(0, nb), KOKKOS_LAMBDA(const long b) {
-        for (int i = off(b) + 1; i < off(b + 1); ++i) {
-            const int v = bt(i);
-            int j = i - 1;
-            while (j >= off(b) && bt(j) > v) {
-                bt(j + 1) = bt(j);
-                --j;
+    const int nbx = q.nb[0], nby = q.nb[1], nbz = q.nb[2];
+    auto each_bin = [&](const int t, auto&& f) {
+        const int x0 = range(t, 0), y0 = range(t, 2), z0 = range(t, 4);
+        for (int cz = 0; cz < range(t, 5); ++cz) {
+            const int bz = z0 + cz < nbz ? z0 + cz : z0 + cz - nbz;
+            for (int cy = 0; cy < range(t, 3); ++cy) {
+                const int by = y0 + cy < nby ? y0 + cy : y0 + cy - nby;
+                const int row = (bz * nby + by) * nbx;
+                for (int cx = 0; cx < range(t, 1); ++cx) f(row + (x0 + cx < nbx ? x0 + cx : x0 + cx - nbx));
             }
-            bt(j + 1) = v;
         }
-    });
-    Kokkos::fence();
+    };
+    for (long b = 0; b < nb; ++b) count(b) = 0;
+    for (int t = 0; t < nt_; ++t) each_bin(t, [&](const int b) { ++count(b); });
+    const auto off = q_.bin_off;
+    int acc = 0;
+    for (long b = 0; b < nb; ++b) {
+        off(b) = acc;
+        fill(b) = acc;
+        acc += count(b);
+    }
+    off(nb) = acc;
+    if (long(q_.bin_tri.extent(0)) < acc) q_.bin_tri = Kokkos::View<int*>("contact::bin_tri", acc + acc / 4 + 16);
+    const auto bt = q_.bin_tri;
+    for (int t = 0; t < nt_; ++t) each_bin(t, [&](const int b) { bt(fill(b)++) = t; });
 }
 
 double Surface::mean_candidates() const
