@@ -507,7 +507,19 @@ void FluidMembrane::gather()
     }
     if (dec_.size() > 1) {
         Kokkos::fence();
-        MPI_Allreduce(MPI_IN_PLACE, acc.data(), int(acc.span()), MPI_INT64_T, MPI_SUM, dec_.comm());
+        if (geom) {
+            MPI_Allreduce(MPI_IN_PLACE, acc.data(), int(acc.span()), MPI_INT64_T, MPI_SUM, dec_.comm());
+        } else {
+            // A reused link set (update_interval) keeps its drag matrices: only the 3 force columns
+            // change, so only they are summed over ranks (a third of the bytes; integers: same bits).
+            const long nv = mesh_->nv;
+            acc_force_.resize(std::size_t(3 * nv));
+            for (long v = 0; v < nv; ++v)
+                for (int k = 0; k < 3; ++k) acc_force_[std::size_t(3 * v + k)] = acc(v, k);
+            MPI_Allreduce(MPI_IN_PLACE, acc_force_.data(), int(3 * nv), MPI_INT64_T, MPI_SUM, dec_.comm());
+            for (long v = 0; v < nv; ++v)
+                for (int k = 0; k < 3; ++k) acc(v, k) = acc_force_[std::size_t(3 * v + k)];
+        }
     }
     const auto f = mesh_->f_coupling;
     const auto Z = mesh_->z_coupling;

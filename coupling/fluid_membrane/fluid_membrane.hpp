@@ -26,6 +26,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 namespace hemoscale {
 class Registry;
@@ -126,6 +127,7 @@ private:
     LatticeMap map_;
     Vec3View xw_;  ///< ibm: vertex positions wrapped into the periodic box
     Kokkos::View<std::int64_t* [9]> acc_;  ///< fixed-point vertex sums (force, drag bound, drag matrix)
+    std::vector<std::int64_t> acc_force_;  ///< the force columns of acc_, packed for a reused link set's reduction
     Kokkos::View<std::int64_t* [27]> tri_acc_; ///< the same per triangle corner (the gather's first pass)
     Kokkos::View<double* [5]> ent_rec_;   ///< per link entry: momentum terms, direction, drag factor
     long step_ = 0;
