@@ -3,6 +3,7 @@
 
 #include "core/error.hpp"
 #include "core/log.hpp"
+#include "core/work_split.hpp"
 #include "core/registry.hpp"
 
 #include <algorithm>
@@ -272,6 +273,7 @@ void ContactMorse::connect(Context& ctx)
         ve_ = Kokkos::View<double*>("contact::vertex_energy", nv);
         const int ncells = int(sm_->vert_off.size()) - 1;
         if (ncells < 2) on_cc_ = false; // one cell: nothing to touch
+        share_cells_ = even_share(ncells, dec_.rank(), dec_.size());
         if (on_cc_) vcl_.resize(nv);
     }
     setup_done_ = true;
@@ -525,7 +527,11 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
         // Each vertex's own contacts (cell-cell list, cell-wall) from its position; kept while the
         // membrane's published positions stand (update_interval), with the list, energies and
         // distances, so that a step without motion repeats only the particles' reactions.
-        Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
+        // The cells are on every rank: each rank queries the vertices of its share of the cells
+        // (the membrane's split, core/work_split.hpp) and the results are gathered in vertex order.
+        const int c0 = int(share_cells_.first), c1 = int(share_cells_.second);
+        const long v0 = sm_->vert_off[c0], v1 = sm_->vert_off[c1];
+        Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(v0, v1), KOKKOS_LAMBDA(const long v) {
             const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
             double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
             point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
@@ -535,6 +541,8 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
             rmin(v, 0) = rw;
             rmin(v, 1) = rc;
         });
+        Kokkos::fence();
+        gather_vertex_contacts(v0, v1);
     }
     Kokkos::parallel_for("contact::vertex_start", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
         for (int d = 0; d < 3; ++d) f(v, d) = fo(v, d);
@@ -551,11 +559,11 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
             if (cl.count(v) > C) overflow = true;
             vstats_.cell_cell += cl.count(v);
         }
-        vstats_.energy += ve(v);
-        vstats_.min_cell_wall = std::min(vstats_.min_cell_wall, rmin(v, 0));
-        vstats_.min_cell_cell = std::min(vstats_.min_cell_cell, rmin(v, 1));
-        if (rmin(v, 0) <= cw_.r0) ++vstats_.cell_wall;
+        vstats_.energy += ve(v); // in vertex order; zero for a vertex without contacts
     }
+    vstats_.min_cell_wall = share_stats_.min_cell_wall; // a min and a count: exact over ranks
+    vstats_.min_cell_cell = share_stats_.min_cell_cell;
+    vstats_.cell_wall = share_stats_.cell_wall;
     merge_vertex_stats();
     // Published in lattice units like every seam (core/entity_forces.hpp); the membrane converts back.
     const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
@@ -566,6 +574,90 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
     Kokkos::fence();
     if (moved) evaluations_ += nv;
     return overflow;
+}
+
+void ContactMorse::gather_vertex_contacts(long v0, long v1)
+{
+    constexpr int C = max_cells_per_point;
+    const auto fo = vf_own_;
+    const auto ko = vk_own_;
+    const auto ve = ve_;
+    const auto rmin = vrmin_;
+    const auto cl = vcl_;
+    const bool cc = on_cc_;
+    // The distance minima and the wall count of the share: a min and an integer sum are exact in
+    // any order, so they are reduced over ranks without records.
+    ContactStats s;
+    for (long v = v0; v < v1; ++v) {
+        s.min_cell_wall = std::min(s.min_cell_wall, rmin(v, 0));
+        s.min_cell_cell = std::min(s.min_cell_cell, rmin(v, 1));
+        if (rmin(v, 0) <= cw_.r0) ++s.cell_wall;
+    }
+    if (dec_.size() > 1) {
+        double m[2] = {s.min_cell_wall, s.min_cell_cell};
+        MPI_Allreduce(MPI_IN_PLACE, m, 2, MPI_DOUBLE, MPI_MIN, dec_.comm());
+        s.min_cell_wall = m[0];
+        s.min_cell_cell = m[1];
+        s.cell_wall = dec_.sum(s.cell_wall);
+    }
+    share_stats_ = s;
+    if (dec_.size() == 1) return;
+    // A record per vertex of the share that has any contact (a bit of force, stiffness or energy
+    // set, or a cell-cell contact): vertex, force[3], stiffness[6], energy, count, then per contact
+    // triangle, w[3], F[3], k, m[3]. The shares are consecutive vertex ranges in rank order, so the
+    // concatenation in rank order is in vertex order; every vertex not in a record has all zeros.
+    const auto set = [](double a) { return a != 0.0 || std::signbit(a); };
+    std::vector<double> mine;
+    for (long v = v0; v < v1; ++v) {
+        const int n = cc ? cl.count(v) : 0;
+        bool any = n > 0 || set(ve(v));
+        for (int d = 0; d < 3 && !any; ++d) any = set(fo(v, d));
+        for (int e = 0; e < 6 && !any; ++e) any = set(ko(v, e));
+        if (!any) continue;
+        mine.push_back(double(v));
+        for (int d = 0; d < 3; ++d) mine.push_back(fo(v, d));
+        for (int e = 0; e < 6; ++e) mine.push_back(ko(v, e));
+        mine.push_back(ve(v));
+        mine.push_back(double(n));
+        for (int c = 0; c < std::min(n, C); ++c) {
+            mine.push_back(double(cl.tri(v, c)));
+            for (int j = 0; j < 3; ++j) mine.push_back(cl.w(v, c, j));
+            for (int d = 0; d < 3; ++d) mine.push_back(cl.F(v, c, d));
+            mine.push_back(cl.k(v, c));
+            for (int d = 0; d < 3; ++d) mine.push_back(cl.m(v, c, d));
+        }
+    }
+    const std::vector<double> all = dec_.gather(mine, true);
+    // Every vertex outside the share starts from zero, then takes its record.
+    const long nv = long(fo.extent(0));
+    for (long v = 0; v < nv; ++v) {
+        if (v == v0) v = v1;
+        if (v >= nv) break;
+        for (int d = 0; d < 3; ++d) fo(v, d) = 0.0;
+        for (int e = 0; e < 6; ++e) ko(v, e) = 0.0;
+        ve(v) = 0.0;
+        if (cc) cl.count(v) = 0;
+    }
+    for (std::size_t p = 0; p < all.size();) {
+        const long v = long(all[p]);
+        const int n = int(all[p + 11]);
+        const std::size_t next = p + 12 + 11 * std::size_t(std::min(n, C));
+        if (v < v0 || v >= v1) {
+            for (int d = 0; d < 3; ++d) fo(v, d) = all[p + 1 + d];
+            for (int e = 0; e < 6; ++e) ko(v, e) = all[p + 4 + e];
+            ve(v) = all[p + 10];
+            if (cc) cl.count(v) = n;
+            const double* e = &all[p + 12];
+            for (int c = 0; c < std::min(n, C); ++c, e += 11) {
+                cl.tri(v, c) = int(e[0]);
+                for (int j = 0; j < 3; ++j) cl.w(v, c, j) = e[1 + j];
+                for (int d = 0; d < 3; ++d) cl.F(v, c, d) = e[4 + d];
+                cl.k(v, c) = e[7];
+                for (int d = 0; d < 3; ++d) cl.m(v, c, d) = e[8 + d];
+            }
+        }
+        p = next;
+    }
 }
 
 long ContactMorse::particles_inside() const

@@ -122,6 +122,12 @@ private:
     bool evaluate_particles(const SurfaceQuery& q, long step);
     /// Cell-wall and cell-cell forces plus the particle-cell reactions (then scaled to lattice units).
     bool evaluate_vertices(const SurfaceQuery& q, long step, bool moved = true);
+    /// The cells whose vertices this rank queries (even_share of the replicated cells; all on one rank).
+    std::pair<long, long> share_cells_{0, 0};
+    ContactStats share_stats_;     ///< cell-wall minimum, cell-cell minimum and wall count over all vertices
+    /// After the share's vertex queries: reduce its stats and, on several ranks, gather every
+    /// vertex's own contacts (force, stiffness, energy, cell-cell list) in vertex order.
+    void gather_vertex_contacts(long v0, long v1);
     Kokkos::View<double* [3]> vf_own_;  ///< each vertex's own contact force and stiffness (SI), kept
     Kokkos::View<double* [6]> vk_own_;  ///< while the published positions stand
     /// The barycentric reactions of point i's contacts in L on vertex forces (SI).
