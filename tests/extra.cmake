@@ -46,7 +46,7 @@ foreach(scene particles_box particles_tube)
   set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
   add_test(NAME ${scene}_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r "" "--threads 1" "${mpi_launch}" "--threads 1"
-           particles.rank_changes)
+           ${layout_${scene}})
   set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 
@@ -132,14 +132,20 @@ set_tests_properties(packed_tube_keeps_mass PROPERTIES TIMEOUT 180 LABELS "verif
 # Contact (contact_morse with particles, cells and walls): bitwise 1 vs 2 threads and 1 vs 2 ranks.
 set(deck_contact_tube ${PROJECT_SOURCE_DIR}/inputs/contact_tube.yaml)
 set(deck_contact_cells ${CMAKE_CURRENT_SOURCE_DIR}/decks/contact_cells.yaml)
-foreach(scene contact_tube contact_cells)
+# Every effect at once (issue 15): cells coupled to the fluid, particles two-way coupled, contact;
+# the cells cross the slab face (cells.owner_changes > 0 on 2 ranks), their vertex queries split.
+set(deck_cells_all_tube ${CMAKE_CURRENT_SOURCE_DIR}/decks/cells_all_tube.yaml)
+set(layout_contact_tube particles.rank_changes)
+set(layout_contact_cells particles.rank_changes,cells.owner_changes)
+set(layout_cells_all_tube cells.owner_changes)
+foreach(scene contact_tube contact_cells cells_all_tube)
   set(deck ${deck_${scene}})
   add_test(NAME ${scene}_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_t "" "--threads 1" "" "--threads 2")
   set_tests_properties(${scene}_threads_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
   add_test(NAME ${scene}_ranks_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
            ${CMAKE_CURRENT_BINARY_DIR}/out/${scene}_r "" "--threads 1" "${mpi_launch}" "--threads 1"
-           particles.rank_changes)
+           ${layout_${scene}})
   set_tests_properties(${scene}_ranks_1_vs_2 PROPERTIES TIMEOUT 300 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 endforeach()
 

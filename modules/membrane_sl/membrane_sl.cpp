@@ -9,6 +9,7 @@
 #include "core/log.hpp"
 #include "core/output.hpp"
 #include "core/registry.hpp"
+#include "core/work_split.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -263,7 +264,7 @@ double stable_time_step(Integrator integ, double omega, double gamma)
 }
 
 MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domain& domain)
-    : Module(name), params_(p), origin_(domain.origin()), dx_(domain.dx())
+    : Module(name), params_(p), origin_(domain.origin()), dx_(domain.dx()), nx_(domain.nodes()[0])
 {
     // ---- meshes (um): one reference per cell --------------------------------------------------
     TriMesh ref;
@@ -686,10 +687,11 @@ void MembraneSL::setup(Context& ctx)
     comm_ = ctx.comm();
     MPI_Comm_size(comm_, &ranks_);
     MPI_Comm_rank(comm_, &rank_);
+    slabs_ = SlabDecomposition(comm_, nx_, 1);
     force_counts_.assign(ranks_, 0);
     force_displs_.assign(ranks_, 0);
     for (int r = 0; r < ranks_; ++r) {
-        const long c0 = long(cells_.ncells) * r / ranks_, c1 = long(cells_.ncells) * (r + 1) / ranks_;
+        const auto [c0, c1] = even_share(cells_.ncells, r, ranks_);
         force_displs_[r] = 3 * cells_.vert_off[c0];
         force_counts_[r] = 3 * (cells_.vert_off[c1] - cells_.vert_off[c0]);
     }
@@ -764,8 +766,9 @@ void MembraneSL::compute_all_forces(Positions x, Positions f)
     // forces: each evaluates the cells [c_r, c_r+1) of an even split by index, and the vertex forces
     // are gathered in vertex order. A cell's forces are the same bits on any rank (one kernel, the
     // same inputs), so the result does not depend on the rank count; the stats are a min / max.
-    work_->cell_begin = int(long(cells_.ncells) * rank_ / ranks_);
-    work_->cell_end = int(long(cells_.ncells) * (rank_ + 1) / ranks_);
+    const auto share = even_share(cells_.ncells, rank_, ranks_);
+    work_->cell_begin = int(share.first);
+    work_->cell_end = int(share.second);
     ForceStats s = compute_forces(cells_, mod_, *work_, AllTerms, x, f, f_ext_);
     if (work_->cell_end <= work_->cell_begin) s.min_extension = 1e300; // the identities of the min / max
     work_->cell_begin = 0;
@@ -1130,20 +1133,45 @@ std::pair<double, double> MembraneSL::area_volume_errors()
     return {ea, ev};
 }
 
-double MembraneSL::reach() const
+std::vector<std::array<double, 3>> MembraneSL::centroids() const
 {
     Kokkos::fence();
-    double r = 0.0;
+    std::vector<std::array<double, 3>> m(cells_.ncells, {0.0, 0.0, 0.0});
     for (int c = 0; c < cells_.ncells; ++c) { // host, vertex order: the same bits on every rank
         const int v0 = cells_.vert_off[c], v1 = cells_.vert_off[c + 1];
-        double m[3] = {0, 0, 0};
         for (int v = v0; v < v1; ++v)
-            for (int k = 0; k < 3; ++k) m[k] += x_(v, k);
-        for (double& q : m) q /= double(v1 - v0);
-        for (int v = v0; v < v1; ++v)
-            r = std::max(r, std::hypot(x_(v, 0) - m[0], x_(v, 1) - m[1], x_(v, 2) - m[2]));
+            for (int k = 0; k < 3; ++k) m[c][k] += x_(v, k);
+        for (double& q : m[c]) q /= double(v1 - v0);
     }
+    return m;
+}
+
+double MembraneSL::reach() const
+{
+    const auto m = centroids();
+    double r = 0.0;
+    for (int c = 0; c < cells_.ncells; ++c)
+        for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v)
+            r = std::max(r, std::hypot(x_(v, 0) - m[c][0], x_(v, 1) - m[c][1], x_(v, 2) - m[c][2]));
     return r;
+}
+
+long MembraneSL::count_owner_changes()
+{
+    // The rank whose slab holds a cell's centroid (the owner distributed cells would have, #15):
+    // plane floor((x - origin) / dx), wrapped on the periodic flow axis.
+    const auto m = centroids();
+    long changes = 0;
+    owner_.resize(cells_.ncells, -1);
+    for (int c = 0; c < cells_.ncells; ++c) {
+        const long nx = slabs_.nx_global();
+        long i = long(std::floor((m[c][0] - origin_[0]) / dx_)) % nx;
+        if (i < 0) i += nx;
+        const int o = slabs_.owner(i);
+        if (owner_[c] >= 0 && owner_[c] != o) ++changes;
+        owner_[c] = o;
+    }
+    return changes;
 }
 
 double MembraneSL::reach_reference() const
@@ -1193,6 +1221,11 @@ void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values
     units.push_back("1");
     values.push_back({m + ".reach_max", reach()}); // largest vertex distance from its cell's centroid
     units.push_back("m");
+    // Cells whose centroid moved to another rank's slab since the start of the run, counted at each
+    // sample: the migrations that distributed cells would make (0 on one rank by construction).
+    owner_changes_ += count_owner_changes();
+    values.push_back({m + ".owner_changes", double(owner_changes_)});
+    units.push_back("1");
     if (interval_ > 1) {
         values.push_back({m + ".publish_lag_max", lag_max_}); // update_interval: dx
         units.push_back("dx");

@@ -15,10 +15,12 @@
 #include "packing.hpp"
 
 #include "core/context.hpp"
+#include "core/decomposition.hpp"
 #include "core/entity_forces.hpp"
 #include "core/module.hpp"
 #include "core/seams.hpp"
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -173,6 +175,12 @@ private:
     MPI_Comm comm_ = MPI_COMM_NULL;
     int ranks_ = 1, rank_ = 0;
     std::vector<int> force_counts_, force_displs_; ///< per rank: doubles of f it evaluates, and where
+    long nx_ = 1;                  ///< lattice planes along the flow axis
+    SlabDecomposition slabs_;      ///< the fluid's slabs, for the owner a cell's centroid would give it
+    std::vector<int> owner_;       ///< per cell: that owner at the last sample (-1: none yet)
+    long owner_changes_ = 0;
+    long count_owner_changes();
+    std::vector<std::array<double, 3>> centroids() const; ///< per cell (m)
     double dt_bound_free_ = 0;  ///< dt_stable without the stand-alone drag (a fluid coupler replaces it)
     std::string deferred_refusal_; ///< dt above the drag's bound only: refused if no fluid coupler attaches
     bool fluid_coupled() const { return mesh_.f_coupling.extent(0) > 0 || mesh_.u_fluid.extent(0) > 0; }
