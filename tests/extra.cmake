@@ -241,6 +241,11 @@ add_test(NAME restart_cells_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells "${mpi_launch}")
 set_tests_properties(restart_cells_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# Every effect (cells, particles, contact, both couplers): 2 -> 1 and 1 -> 2 ranks (issue 15).
+add_test(NAME restart_cells_all_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells_all.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells_all "${mpi_launch}")
+set_tests_properties(restart_cells_all_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 add_test(NAME restart_cells_interval_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells_interval.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells_interval "${mpi_launch}")
