@@ -243,31 +243,20 @@ void RadialAnalysis::connect(Context& ctx)
         lattice_ = ctx.fields().get<LatticeFields*>(fluid_ + ".lattice");
         t.pressure_gradient = ctx.units().to_si(lattice_->body_force[0], dim::pressure_gradient);
         const LatticeLayout& lay = lattice_->layout;
-        const double dr = c.radius / bins_;
-        node_bin_.assign(lay.nodes(), -1);
-        std::vector<long> mine(bins_, 0), fluid;
-        for (long k = 0; k < lay.n[2]; ++k)
-            for (long j = 0; j < lay.n[1]; ++j)
-                for (long i = 0; i < lay.n[0]; ++i) {
-                    const long n = lay.index(i, j, k);
-                    if (lay.solid(n)) continue;
-                    const auto p = domain_.position(lay.x_offset + i, j, k);
-                    const int b = std::min(bins_ - 1, int(std::sqrt(p[1] * p[1] + p[2] * p[2]) / dr));
-                    node_bin_[n] = b;
-                    ++mine[b];
-                    fluid.push_back(n);
-                }
-        std::sort(fluid.begin(), fluid.end());
+        const auto o = domain_.origin();
+        fluid_bins_ = FluidBins(c.radius, bins_, lay.n, o[1], o[2], domain_.dx(), [&](long n) { return lay.solid(n) != 0; });
+        const std::vector<long> fluid = fluid_bins_.fluid_nodes();
         fluid_nodes_ = Kokkos::View<long*>("radial_analysis::fluid_nodes", fluid.size());
         auto h = Kokkos::create_mirror_view(fluid_nodes_);
         for (std::size_t q = 0; q < fluid.size(); ++q) h(q) = fluid[q];
         Kokkos::deep_copy(fluid_nodes_, h);
         bin_nodes_.assign(bins_, 0);
-        MPI_Allreduce(mine.data(), bin_nodes_.data(), bins_, MPI_LONG, MPI_SUM, comm_); // integers: exact
+        MPI_Allreduce(fluid_bins_.nodes_per_bin().data(), bin_nodes_.data(), bins_, MPI_LONG, MPI_SUM,
+                      comm_); // integers: exact
         for (int b = 0; b < bins_; ++b)
             if (bin_nodes_[b] == 0)
                 throw Error(log::fmt("module '", name(), "': radial bin ", b, " holds no fluid node (", bins_,
-                                     " bins of ", dr, " m at dx = ", domain_.dx(), " m); use fewer bins"));
+                                     " bins of ", c.radius / bins_, " m at dx = ", domain_.dx(), " m); use fewer bins"));
         velocity_nodes_.nodes = fluid_nodes_;
         velocity_nodes_.n = 0;
     }
@@ -284,34 +273,23 @@ void RadialAnalysis::sample_fluid(const StepInfo& step, TubeSample& s)
     const LatticeLayout& lay = lf.layout;
     const auto u = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), lf.u);
     // Per owned plane and bin, the sum of u_x in a fixed (k, j) order; rank 0 gathers the planes by
-    // global index and sums them in plane order: the same bits for any rank or thread count.
+    // global index and sums them in plane order: the same bits for any rank or thread count, and
+    // the sums `hemoscale analyze` forms from the fields snapshots (FluidBins, fluid_sample).
     const int nb = bins_;
+    const std::vector<double> sums = fluid_bins_.plane_sums([&](long n) { return u(n, 0); });
     std::vector<double> rows;
     rows.reserve(std::size_t(lay.n[0]) * (nb + 1));
     for (long i = 0; i < lay.n[0]; ++i) {
-        std::vector<double> sum(nb, 0.0);
-        for (long k = 0; k < lay.n[2]; ++k)
-            for (long j = 0; j < lay.n[1]; ++j) {
-                const long n = lay.index(i, j, k);
-                if (node_bin_[n] >= 0) sum[node_bin_[n]] += u(n, 0);
-            }
         rows.push_back(double(lay.x_offset + i));
-        rows.insert(rows.end(), sum.begin(), sum.end());
+        rows.insert(rows.end(), sums.begin() + i * nb, sums.begin() + (i + 1) * nb);
     }
     const std::vector<double> all = gather_by_id(comm_, rows, nb + 1, false);
     if (rank_ != 0) return;
-    std::vector<double> tot(nb, 0.0);
+    std::vector<double> planes;
+    planes.reserve(all.size() / (nb + 1) * nb);
     for (std::size_t r = 0; r + nb < all.size(); r += nb + 1)
-        for (int b = 0; b < nb; ++b) tot[b] += all[r + 1 + b];
-    s.u.resize(nb);
-    double q = 0.0;
-    for (int b = 0; b < nb; ++b) {
-        s.u[b] = tot[b] / double(bin_nodes_[b]) * vel_unit_;
-        q += tot[b];
-    }
-    // Q = sum over the fluid nodes of u_x dx^3 / L: the mean volume flux through a cross-section.
-    const double dx = domain_.dx();
-    s.flow_rate = q * vel_unit_ * dx * dx * dx / domain_.length();
+        planes.insert(planes.end(), all.begin() + r + 1, all.begin() + r + 1 + nb);
+    fluid_sample(planes, bin_nodes_, vel_unit_, domain_.dx(), domain_.length(), s);
 }
 
 void RadialAnalysis::sample_mesh(TubeSample& s)

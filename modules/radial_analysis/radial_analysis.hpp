@@ -78,9 +78,12 @@ public:
     const TubeAccumulator* tube() const { return tube_.get(); }
     /// Write the result files into `dir` (rank 0); returns their paths.
     std::vector<std::string> write(const std::string& dir) const;
-    /// For `hemoscale analyze`: the deck's membrane (empty: none), phi(r) lines per bin width, the
-    /// cell-free layer's axial slices and angular sectors, and the closing summary of tube results.
+    /// For `hemoscale analyze`: the deck's membrane and fluid (empty: none), the plasma viscosity
+    /// (Pa s; 0: physics.viscosity), phi(r) lines per bin width, the cell-free layer's axial slices
+    /// and angular sectors, and the closing summary of tube results.
     const std::string& membrane() const { return membrane_; }
+    const std::string& fluid() const { return fluid_; }
+    double plasma_viscosity() const { return plasma_viscosity_; }
     int phi_lines() const { return phi_lines_; }
     int cfl_slices() const { return cfl_slices_; }
     int cfl_sectors() const { return cfl_sectors_; }
@@ -114,7 +117,7 @@ private:
     const LatticeFields* lattice_ = nullptr;
     NodeList velocity_nodes_;           ///< all fluid nodes on the step before a sample, else none
     Kokkos::View<long*> fluid_nodes_;   ///< compact indices of this rank's fluid nodes (sorted)
-    std::vector<int> node_bin_;         ///< radial bin per compact node (-1: solid)
+    FluidBins fluid_bins_;              ///< radial bin per compact node of this rank's slab
     std::vector<long> bin_nodes_;       ///< fluid nodes per bin over all ranks
     std::unique_ptr<HematocritLines> lines_;
     std::unique_ptr<TubeAccumulator> tube_;

@@ -343,4 +343,36 @@ CellSnapshot read_cell_snapshot(const std::string& path)
     return s;
 }
 
+FluidSnapshot read_fluid_snapshot(const std::string& path, const std::string& fluid)
+{
+    FluidSnapshot s;
+    H5Id file = open_snapshot(path, &s.step);
+    const hid_t f = file.get();
+    auto number = [&](const std::string& name, double* v) {
+        if (H5Aexists(f, name.c_str()) <= 0)
+            throw Error("analyze: '" + path + "' has no attribute '" + name + "' (not a fields snapshot of fluid_lbm '" +
+                        fluid + "')");
+        H5Id a(check_id(H5Aopen(f, name.c_str(), H5P_DEFAULT), path + ": " + name), H5Aclose);
+        check(H5Aread(a.get(), H5T_NATIVE_DOUBLE, v), path + ": " + name);
+    };
+    number("time", &s.time);
+    number(fluid + ".pressure_gradient", &s.pressure_gradient);
+    if (H5Lexists(f, "velocity", H5P_DEFAULT) <= 0)
+        throw Error("analyze: '" + path + "' has no dataset 'velocity' (not a fields snapshot of fluid_lbm '" + fluid + "')");
+    H5Id d(check_id(H5Dopen2(f, "velocity", H5P_DEFAULT), path + ": velocity"), H5Dclose);
+    H5Id sp(check_id(H5Dget_space(d.get()), path + ": velocity"), H5Sclose);
+    hsize_t dims[4] = {0, 0, 0, 0};
+    if (H5Sget_simple_extent_ndims(sp.get()) != 4 || H5Sget_simple_extent_dims(sp.get(), dims, nullptr) != 4 || dims[3] != 3)
+        throw Error("analyze: dataset 'velocity' of '" + path + "' is not [nz][ny][nx][3]");
+    s.nodes = {long(dims[2]), long(dims[1]), long(dims[0])};
+    // Only the x component: a third of the field in memory.
+    const hsize_t off[4] = {0, 0, 0, 0}, cnt[4] = {dims[0], dims[1], dims[2], 1};
+    s.ux.resize(std::size_t(dims[0] * dims[1] * dims[2]));
+    if (s.ux.empty()) return s;
+    check(H5Sselect_hyperslab(sp.get(), H5S_SELECT_SET, off, nullptr, cnt, nullptr), path + ": velocity");
+    H5Id mem(check_id(H5Screate_simple(4, cnt, nullptr), path + ": velocity"), H5Sclose);
+    check(H5Dread(d.get(), H5T_NATIVE_DOUBLE, mem.get(), sp.get(), H5P_DEFAULT, s.ux.data()), path + ": velocity");
+    return s;
+}
+
 } // namespace hemoscale::radial

@@ -1,7 +1,8 @@
 // hemoscale — modules/radial_analysis/radial_io.hpp
 /// \file
 /// \brief Result files of the radial analysis (HDF5 + CSV, rank 0 / serial), and the reader of the
-/// Langevin module's particle snapshots for `hemoscale analyze`.
+/// Langevin module's particle snapshots, the membrane's cell snapshots and the fluid's fields
+/// snapshots for `hemoscale analyze`.
 ///
 /// Files, for a stem such as `radial_analysis` (the module `radial` writes `<name>_analysis*`; the
 /// fluid's own `radial_<step>.h5` are its velocity profiles):
@@ -19,6 +20,7 @@
 #include "radial_stats.hpp"
 #include "tube_stats.hpp"
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -61,5 +63,19 @@ struct CellSnapshot {
     HostMesh mesh;
 };
 CellSnapshot read_cell_snapshot(const std::string& path);
+
+/// The fluid's part of a fields snapshot `fields_<step>.h5` (core/output.hpp; fluid_lbm writes its
+/// grid datasets): the axial velocity u_x of every lattice node (m/s, the x component of
+/// `velocity` [nz][ny][nx][3], which is 0 at solid nodes), compact index (k ny + j) nx + i, and
+/// the driving pressure gradient G from the run attribute `<fluid>.pressure_gradient` (Pa/m, the
+/// fluid module's report).
+struct FluidSnapshot {
+    long step = 0;
+    double time = 0.0;                  ///< s
+    std::array<long, 3> nodes{0, 0, 0}; ///< nx, ny, nz
+    std::vector<double> ux;             ///< [nz][ny][nx], m/s
+    double pressure_gradient = 0.0;     ///< Pa/m
+};
+FluidSnapshot read_fluid_snapshot(const std::string& path, const std::string& fluid);
 
 } // namespace hemoscale::radial

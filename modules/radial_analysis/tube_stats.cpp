@@ -204,6 +204,55 @@ std::vector<double> shear_rate_profile(const std::vector<double>& u, double dr)
     return g;
 }
 
+FluidBins::FluidBins(double radius, int bins, const std::array<long, 3>& n, double y0, double z0, double dx,
+                     const std::function<bool(long)>& solid)
+    : n_(n), nb_(bins)
+{
+    if (!(radius > 0.0) || bins < 1 || n[0] < 0 || n[1] < 1 || n[2] < 1)
+        throw Error("tube statistics: the fluid's bins need a positive radius, bins >= 1 and a non-empty lattice");
+    const double dr = radius / bins;
+    bin_.assign(std::size_t(n[0] * n[1] * n[2]), -1);
+    per_bin_.assign(bins, 0);
+    for (long k = 0; k < n[2]; ++k)
+        for (long j = 0; j < n[1]; ++j) {
+            const double y = y0 + j * dx, z = z0 + k * dx;
+            const int b = std::min(bins - 1, int(std::sqrt(y * y + z * z) / dr));
+            for (long i = 0; i < n[0]; ++i) {
+                const long c = (k * n[1] + j) * n[0] + i;
+                if (solid(c)) continue;
+                bin_[c] = b;
+                ++per_bin_[b];
+            }
+        }
+}
+
+std::vector<long> FluidBins::fluid_nodes() const
+{
+    std::vector<long> f;
+    for (long c = 0; c < long(bin_.size()); ++c)
+        if (bin_[c] >= 0) f.push_back(c);
+    return f;
+}
+
+void fluid_sample(const std::vector<double>& plane_sums, const std::vector<long>& nodes_per_bin, double unit,
+                  double dx, double length, TubeSample& s)
+{
+    const std::size_t nb = nodes_per_bin.size();
+    if (nb == 0 || plane_sums.size() % nb != 0)
+        throw Error(log::fmt("tube statistics: ", plane_sums.size(), " per-plane sums do not fill planes of ", nb, " bins"));
+    std::vector<double> tot(nb, 0.0);
+    for (std::size_t r = 0; r < plane_sums.size(); r += nb)
+        for (std::size_t b = 0; b < nb; ++b) tot[b] += plane_sums[r + b];
+    s.u.resize(nb);
+    double q = 0.0;
+    for (std::size_t b = 0; b < nb; ++b) {
+        if (nodes_per_bin[b] <= 0) throw Error(log::fmt("tube statistics: radial bin ", b, " holds no fluid node"));
+        s.u[b] = tot[b] / double(nodes_per_bin[b]) * unit;
+        q += tot[b];
+    }
+    s.flow_rate = q * unit * dx * dx * dx / length;
+}
+
 TubeAccumulator::TubeAccumulator(const TubeConfig& c) : c_(c)
 {
     if (!(c.radius > 0.0) || !(c.length > 0.0)) throw Error("tube statistics: the tube radius and length must be positive");

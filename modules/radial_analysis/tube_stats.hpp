@@ -11,7 +11,9 @@
 #pragma once
 #include "radial_stats.hpp"
 
+#include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -108,6 +110,55 @@ struct TubeSample {
     double flow_rate = 0.0;           ///< Q (m^3/s)
     std::vector<double> particle_r;   ///< radii of the particles by id (m)
 };
+
+/// The radial bins of a tube lattice's fluid nodes, shared by the in-run sample (a rank's slab of
+/// the fluid's lattice) and `hemoscale analyze` (the whole lattice of a fields snapshot) so that
+/// both sum the same nodes in the same order. Node (i, j, k) of n[0] x n[1] x n[2] has the compact
+/// index (k n[1] + j) n[0] + i (LatticeLayout::index, and the [z][y][x] order of the snapshots'
+/// grid datasets) and sits at y = y0 + j dx, z = z0 + k dx (m, axis at y = z = 0); its bin is
+/// min(bins - 1, floor(r / dr)), dr = R / bins, or -1 where `solid(node)`.
+class FluidBins {
+public:
+    FluidBins() = default;
+    FluidBins(double radius, int bins, const std::array<long, 3>& n, double y0, double z0, double dx,
+              const std::function<bool(long)>& solid);
+    int bins() const { return nb_; }
+    /// This lattice's fluid nodes per bin.
+    const std::vector<long>& nodes_per_bin() const { return per_bin_; }
+    /// Compact indices of the fluid nodes, ascending.
+    std::vector<long> fluid_nodes() const;
+    /// Per plane i (ascending) and bin, the sum of ux(node) (any velocity unit) over the plane's
+    /// fluid nodes of the bin, in (k, j) order: [n[0]][bins]. A fixed order: the same bits for any
+    /// thread count, and for a rank's slab as for those planes of the whole lattice.
+    template <class U>
+    std::vector<double> plane_sums(const U& ux) const
+    {
+        std::vector<double> sum(std::size_t(n_[0]) * nb_, 0.0);
+        for (long i = 0; i < n_[0]; ++i) {
+            double* row = sum.data() + i * nb_;
+            for (long k = 0; k < n_[2]; ++k)
+                for (long j = 0; j < n_[1]; ++j) {
+                    const long c = (k * n_[1] + j) * n_[0] + i;
+                    if (bin_[c] >= 0) row[bin_[c]] += ux(c);
+                }
+        }
+        return sum;
+    }
+
+private:
+    std::array<long, 3> n_{0, 0, 0};
+    int nb_ = 0;
+    std::vector<int> bin_;      ///< per node, -1: solid
+    std::vector<long> per_bin_;
+};
+
+/// The fluid part of a sample (u, flow_rate) from FluidBins::plane_sums of every plane of the tube
+/// ([planes][bins], planes in global order, added in that order) and the fluid nodes per bin over
+/// the whole tube: u_b = sum_b / nodes_b x unit (m/s), Q = sum over the nodes x unit dx^3 / L
+/// (m^3/s, the mean volume flux through a cross-section). `unit` turns the summed velocities into
+/// m/s (dx/dt for lattice units, 1 for m/s); dx and L in m.
+void fluid_sample(const std::vector<double>& plane_sums, const std::vector<long>& nodes_per_bin, double unit,
+                  double dx, double length, TubeSample& s);
 
 struct TubeResults {
     TubeConfig config;
