@@ -119,13 +119,18 @@ int run_analyze(const AnalyzeOptions& o, const Registry& /*registry*/, MPI_Comm 
         }
         acc.add(s.time, yz);
     }
-    // The tube statistics of the cells (phi(r), H_T, delta_CFL, margination, region D_rr) from the
-    // membrane's snapshots at the particles' steps, as the run computes them in-run (the fluid's
-    // part, u(r), Q, mu_app and H_D, needs the fluid at every sample: in-run only for now).
+    // The tube statistics as the run computes them in-run, at the particles' snapshot steps: the
+    // cells' part (phi(r), H_T, delta_CFL, margination, region D_rr) from the membrane's snapshots,
+    // the fluid's (u(r), gamma(r), Q, mu_app and, with cells, H_D) from the fields snapshots.
     std::unique_ptr<radial::TubeAccumulator> tube;
     std::string cells_note;
-    if (ra && !ra->membrane().empty() && rank == 0) {
-        const std::string mem = ra->membrane();
+    if (ra && (!ra->membrane().empty() || !ra->fluid().empty()) && rank == 0) {
+        const std::string mem = ra->membrane(), fluid = ra->fluid();
+        auto snapshot_path = [&](const std::string& prefix, long step) {
+            char num[16];
+            std::snprintf(num, sizeof num, "%09ld", step);
+            return o.dir + "/" + prefix + "_" + num + ".h5";
+        };
         radial::TubeConfig t;
         t.radius = c.radius;
         t.length = c.length;
@@ -133,29 +138,61 @@ int run_analyze(const AnalyzeOptions& o, const Registry& /*registry*/, MPI_Comm 
         t.blocks = c.blocks;
         t.lag = c.lag;
         t.average_from = c.average_from;
-        t.viscosity = phys.real("viscosity");
-        t.mesh = true;
-        t.fluid = false;
+        t.viscosity = ra->plasma_viscosity() > 0 ? ra->plasma_viscosity() : phys.real("viscosity");
+        t.mesh = !mem.empty();
+        t.fluid = !fluid.empty();
         t.particles = true;
-        tube = std::make_unique<radial::TubeAccumulator>(t);
-        const radial::HematocritLines lines(c.radius, c.bins, ra->phi_lines());
-        for (const auto& s : snaps) {
-            char num[16];
-            std::snprintf(num, sizeof num, "%09ld", s.step);
-            const std::string path = o.dir + "/" + mem + "_" + num + ".h5";
+        std::unique_ptr<radial::HematocritLines> lines;
+        if (t.mesh) lines = std::make_unique<radial::HematocritLines>(c.radius, c.bins, ra->phi_lines());
+        // The fluid's nodes in the run's bins over the whole lattice (the fluid's solid mask is the
+        // domain's), summed per plane as each rank sums its slab in-run.
+        radial::FluidBins bins;
+        if (t.fluid) {
+            const auto n = domain.nodes();
+            const auto org = domain.origin();
+            bins = radial::FluidBins(c.radius, c.bins, n, org[1], org[2], domain.dx(), [&](long q) {
+                return domain.solid(q % n[0], (q / n[0]) % n[1], q / (n[0] * n[1]));
+            });
+        }
+        auto fluid_snapshot = [&](long step) {
+            const std::string path = snapshot_path("fields", step);
             if (!fs::exists(path))
-                throw Error(log::fmt("analyze: the run's radial analysis has `membrane: ", mem, "` but '", path,
-                                     "' is missing: the tube statistics need the cells' snapshot at every particle "
-                                     "snapshot step (both are written at output.snapshots)"));
-            const radial::CellSnapshot cs = radial::read_cell_snapshot(path);
+                throw Error(log::fmt("analyze: the run's radial analysis has `fluid: ", fluid, "` but '", path,
+                                     "' is missing: the tube statistics need the fluid's fields snapshot at every "
+                                     "particle snapshot step (both are written at output.snapshots)"));
+            radial::FluidSnapshot snap = radial::read_fluid_snapshot(path, fluid);
+            if (snap.nodes != domain.nodes())
+                throw Error(log::fmt("analyze: '", path, "' holds ", snap.nodes[0], " x ", snap.nodes[1], " x ", snap.nodes[2],
+                                     " nodes; the run's domain has ", domain.nodes()[0], " x ", domain.nodes()[1],
+                                     " x ", domain.nodes()[2]));
+            return snap;
+        };
+        // G as the fluid reported it (drive.pressure_gradient, or from drive.wall_shear_rate).
+        if (t.fluid) t.pressure_gradient = fluid_snapshot(snaps[0].step).pressure_gradient;
+        tube = std::make_unique<radial::TubeAccumulator>(t);
+        for (const auto& s : snaps) {
             radial::TubeSample ts;
-            const radial::MeshSample ms = radial::mesh_sample(cs.mesh, lines, c.radius, c.length, ra->cfl_slices(),
-                                                              ra->cfl_sectors());
-            ts.phi = ms.phi;
-            ts.phi_lumen = ms.phi_lumen;
-            ts.hematocrit_tube = ms.hematocrit_tube;
-            ts.cell_flux = ms.cell_flux;
-            ts.cfl = ms.cfl;
+            if (t.mesh) {
+                const std::string path = snapshot_path(mem, s.step);
+                if (!fs::exists(path))
+                    throw Error(log::fmt("analyze: the run's radial analysis has `membrane: ", mem, "` but '", path,
+                                         "' is missing: the tube statistics need the cells' snapshot at every particle "
+                                         "snapshot step (both are written at output.snapshots)"));
+                const radial::CellSnapshot cs = radial::read_cell_snapshot(path);
+                const radial::MeshSample ms = radial::mesh_sample(cs.mesh, *lines, c.radius, c.length, ra->cfl_slices(),
+                                                                  ra->cfl_sectors());
+                ts.phi = ms.phi;
+                ts.phi_lumen = ms.phi_lumen;
+                ts.hematocrit_tube = ms.hematocrit_tube;
+                ts.cell_flux = ms.cell_flux;
+                ts.cfl = ms.cfl;
+            }
+            if (t.fluid) {
+                const radial::FluidSnapshot fl = fluid_snapshot(s.step);
+                // The snapshot's velocities are in m/s already: unit 1.
+                radial::fluid_sample(bins.plane_sums([&](long q) { return fl.ux[q]; }), bins.nodes_per_bin(), 1.0,
+                                     domain.dx(), c.length, ts);
+            }
             ts.particle_r.assign(c.count, 0.0);
             for (long i = 0; i < c.count; ++i) {
                 const long id = long(s.id[i]);
@@ -163,7 +200,9 @@ int run_analyze(const AnalyzeOptions& o, const Registry& /*registry*/, MPI_Comm 
             }
             tube->add(s.time, ts);
         }
-        cells_note = log::fmt("; tube statistics from the snapshots of '", mem, "'");
+        cells_note = "; tube statistics from the snapshots of " +
+                     (t.mesh ? "'" + mem + "'" + (t.fluid ? " and " : "") : std::string()) +
+                     (t.fluid ? "the fluid '" + fluid + "' (fields_<step>.h5)" : std::string());
     }
     if (rank != 0) return 0;
     const std::string out = o.out.empty() ? o.dir + "/analyze" : o.out;
