@@ -3,6 +3,7 @@
 
 #include "link_search.hpp"
 
+#include "core/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
 #include "core/log.hpp"
@@ -356,7 +357,8 @@ void FluidMembrane::build()
     }
     built_version_ = mesh_->position_version;
     reused_ = false;
-    ++searches_;
+    if (!rebuild_after_restart_) ++searches_;
+    rebuild_after_restart_ = false;
     refresh_inside();
     if (method_ == Method::Ald) {
         // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
@@ -650,6 +652,72 @@ void FluidMembrane::report(Report& r) const
     if (method_ == Method::Ald)
         r.add(name(), "wall_links_skipped", double(wall_skipped_total_), "",
               "crossed fluid-wall links, left to the wall's bounce-back (a membrane within a spacing of the wall)");
+}
+
+namespace {
+/// The owned nodes' inside flags as a compact [nz][ny][nx_owned] block (x fastest) and back.
+std::vector<std::int64_t> pack_flags(const LatticeLayout& lay, const Kokkos::View<int*>& flags)
+{
+    auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flags);
+    std::vector<std::int64_t> out(std::size_t(lay.n[0]) * lay.n[1] * lay.n[2]);
+    for (long k = 0, c = 0; k < lay.n[2]; ++k)
+        for (long j = 0; j < lay.n[1]; ++j)
+            for (long i = 0; i < lay.n[0]; ++i, ++c) out[c] = f(lay.index(i, j, k));
+    return out;
+}
+} // namespace
+
+void FluidMembrane::write_checkpoint(CheckpointWriter& w)
+{
+    // The links are rebuilt from the vertices; what the next step needs of the last one is the
+    // inside flags (the swept nodes are those that change side), global [nz][ny][nx] so that any
+    // rank count reads them. Then the running diagnostics (maxima, totals).
+    const LatticeLayout& lay = ff_->layout;
+    const long nxg = dec_.nx_global();
+    Kokkos::fence();
+    const auto flags = pack_flags(lay, inside_);
+    w.slab(name(), "inside", flags.data(), {lay.n[2], lay.n[1], nxg}, {0, 0, lay.x_offset}, {lay.n[2], lay.n[1], lay.n[0]});
+    w.attribute(name(), "links_current", method_ == Method::Ald && built_version_ == mesh_->position_version ? 1.0 : 0.0);
+    w.attribute(name(), "drag_rate_max", drag_rate_max_);
+    w.attribute(name(), "coverage_max", coverage_max_);
+    w.attribute(name(), "stability_margin", margin_);
+    w.attribute(name(), "swept_nodes", double(dec_.sum(swept_total_))); // over ranks: any rank count reads it
+    w.attribute(name(), "wall_links_skipped", double(wall_skipped_total_));
+    w.attribute(name(), "link_mass_source", wall_mass_total_);
+    w.attribute(name(), "link_searches", double(searches_));
+}
+
+void FluidMembrane::read_checkpoint(const CheckpointReader& r)
+{
+    // Checkpoints before 2026-12-18 have none of these: the flags then come from the restored
+    // vertices at the first step (continuing bitwise; only the first step's swept count differs),
+    // and the diagnostics start again.
+    if (r.has(name(), "inside")) {
+        const LatticeLayout& lay = ff_->layout;
+        std::vector<std::int64_t> flags(std::size_t(lay.n[0]) * lay.n[1] * lay.n[2]);
+        r.slab(name(), "inside", flags.data(), {lay.n[2], lay.n[1], dec_.nx_global()}, {0, 0, lay.x_offset},
+               {lay.n[2], lay.n[1], lay.n[0]});
+        auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), inside_);
+        for (long k = 0, c = 0; k < lay.n[2]; ++k)
+            for (long j = 0; j < lay.n[1]; ++j)
+                for (long i = 0; i < lay.n[0]; ++i, ++c) f(lay.index(i, j, k)) = int(flags[c]);
+        Kokkos::deep_copy(inside_, f);
+        Kokkos::deep_copy(inside_old_, inside_);
+    }
+    try {
+        rebuild_after_restart_ = r.attribute_real(name(), "links_current") != 0.0;
+        drag_rate_max_ = r.attribute_real(name(), "drag_rate_max");
+        coverage_max_ = r.attribute_real(name(), "coverage_max");
+        margin_ = r.attribute_real(name(), "stability_margin");
+        swept_total_ = dec_.rank() == 0 ? long(r.attribute_real(name(), "swept_nodes")) : 0;
+        wall_skipped_total_ = long(r.attribute_real(name(), "wall_links_skipped"));
+        wall_mass_total_ = r.attribute_real(name(), "link_mass_source");
+        searches_ = long(r.attribute_real(name(), "link_searches"));
+    } catch (const Error&) {
+        log::warn("module '" + name() + "': checkpoint '" + r.path() +
+                  "' holds no running diagnostics of the coupler (written before 2026-12-18); its maxima and "
+                  "totals in the series start again at the restart");
+    }
 }
 
 std::uint64_t FluidMembrane::state_hash()

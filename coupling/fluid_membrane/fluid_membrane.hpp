@@ -60,6 +60,9 @@ public:
     void report(Report& r) const override;
     void diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units) override;
     std::uint64_t state_hash() override;
+    /// The run's running diagnostics (maxima, totals): a continued run's series goes on from them.
+    void write_checkpoint(CheckpointWriter& w) override;
+    void read_checkpoint(const CheckpointReader& r) override;
     /// Link search, inside flags, gather and correction: ~1.6 us per vertex and step on 2 threads
     /// (the 20-cell tube of docs/scenes.md).
     double nominal_step_seconds() const override { return mesh_ ? 1.6e-6 * double(mesh_->nv) : 0.0; }
@@ -132,9 +135,12 @@ private:
     Kokkos::View<double* [5]> ent_rec_;   ///< per link entry: momentum terms, direction, drag factor
     long step_ = 0;
     void refresh_wall_velocity(const Vec3View& uw); ///< uw of every link from the vertex velocities (LinkSet::vert_far)
-    long built_version_ = -1;
-    long searches_ = 0;
-    bool reused_ = false;       ///< this step's links are the last build's: the drag matrices stand         ///< link searches and inside-flag refreshes run (ald)   ///< mesh position_version the links and flags were built from (ald)
+    long built_version_ = -1;   ///< mesh position_version the links and flags were built from (ald)
+    long searches_ = 0;         ///< link searches and inside-flag refreshes run (ald)
+    bool reused_ = false;       ///< this step's links are the last build's: the drag matrices stand
+    /// After a restart whose checkpoint was written while the links stood (update_interval): the
+    /// first build only restores the link set the checkpoint does not hold, and is not counted.
+    bool rebuild_after_restart_ = false;
     long swept_total_ = 0;
     long wall_skipped_total_ = 0; ///< crossed links into wall nodes, summed over ranks and steps
     /// Mass the links' wall terms put into the fluid (eqn:fsi1's -6 w_q rho0 c_q.u_w summed over the

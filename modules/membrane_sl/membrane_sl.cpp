@@ -1350,6 +1350,7 @@ void MembraneSL::write_checkpoint(CheckpointWriter& w)
         // update_interval: the published positions (lattice units) of the last k-th step, so that
         // a restart between two publications continues bit for bit
         w.attribute(name(), "update_interval", double(interval_));
+        w.attribute(name(), "publish_lag_max", lag_max_); // a maximum over the whole run (series)
         Kokkos::fence();
         auto X = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_.x);
         w.slab(name(), "published_position", X.data(), {nv, 3}, {0, 0}, {mine, 3});
@@ -1379,6 +1380,12 @@ void MembraneSL::read_checkpoint(const CheckpointReader& r)
         if (!r.has(name(), "published_position") || long(r.attribute_real(name(), "update_interval")) != interval_)
             throw Error(log::fmt("checkpoint '", r.path(), "' was not written with update_interval ", interval_,
                                  " for '", name(), "': restart with the interval it was written with"));
+        // The run's largest lag so far (checkpoints before 2026-12-18 lack it: it starts again).
+        try {
+            lag_max_ = r.attribute_real(name(), "publish_lag_max");
+        } catch (const Error&) {
+            lag_max_ = 0.0;
+        }
         refresh_mesh(true);
         // (control: without this read the continuation differs from the uninterrupted run)
         auto X = Kokkos::create_mirror_view(mesh_.x);

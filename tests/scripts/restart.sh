@@ -15,6 +15,26 @@ check() { # name, launcher, checkpoint
   got=$($2 $exe run "$deck" --quiet --state-hash --out "$out/$1" --threads 1 --restart "$3" | hash)
   echo "$1: $got"
   [ "$got" = "$ref" ] || { echo "FAIL: $1 differs from the uninterrupted run"; exit 1; }
+  # The continuation's series (series_from_<step>.csv) row by row against the uninterrupted run's,
+  # to 1e-12 relative: a diagnostic that runs over the whole run (a maximum, a sum) must be in the
+  # checkpoint too. Left out: the migration counters (rank_changes, owner_changes), which count
+  # the moves of this run's own layout.
+  /usr/bin/python3 - "$out/one/series.csv" "$out/$1"/series_from_*.csv <<'PY' || exit 1
+import csv, re, sys
+ref, got = list(csv.reader(open(sys.argv[1]))), list(csv.reader(open(sys.argv[2])))
+if ref[0] != got[0]: sys.exit("FAIL: the continuation's series has other columns: %s" % sys.argv[2])
+rows = {r[0]: r for r in ref[1:]}
+skip = [i for i, c in enumerate(ref[0]) if re.search(r"\.(rank|owner)_changes ", c)]
+bad = 0
+for r in got[1:]:
+    if r[0] not in rows: continue
+    for i, (a, b) in enumerate(zip(rows[r[0]], r)):
+        if i in skip: continue
+        x, y = float(a), float(b)
+        if abs(x - y) > 1e-12 * max(abs(x), abs(y)) + 1e-300:
+            print("FAIL: %s at step %s: %s (uninterrupted) vs %s (continued)" % (ref[0][i], r[0], a, b)); bad = 1
+sys.exit(bad)
+PY
 }
 check same_ranks_odd "" "$out/one/checkpoint_000000101.h5"
 check same_ranks_even "" "$out/one/checkpoint_000000202.h5"
