@@ -24,9 +24,12 @@ namespace {
 
 using clk = std::chrono::steady_clock;
 
-/// STREAM triad a = b + s c over 3 x 2^26 doubles; bytes counted the STREAM way (24 per element).
-double triad_bandwidth(int repeats)
+} // namespace
+
+double triad_bandwidth(MPI_Comm comm, int repeats)
 {
+    int ranks = 1;
+    MPI_Comm_size(comm, &ranks);
     const long n = 1L << 26;
     Kokkos::View<double*> a("bench::a", n), b("bench::b", n), c("bench::c", n);
     Kokkos::parallel_for("bench::init", n, KOKKOS_LAMBDA(const long i) {
@@ -37,14 +40,18 @@ double triad_bandwidth(int repeats)
     Kokkos::fence();
     double best = 0.0;
     for (int r = 0; r < repeats; ++r) {
+        MPI_Barrier(comm); // every rank streams at once: the bandwidth they share
         const auto t0 = clk::now();
         Kokkos::parallel_for("bench::triad", n, KOKKOS_LAMBDA(const long i) { a(i) = b(i) + 3.0 * c(i); });
         Kokkos::fence();
-        const double s = std::chrono::duration<double>(clk::now() - t0).count();
-        best = std::max(best, 24.0 * n / s);
+        double s = std::chrono::duration<double>(clk::now() - t0).count();
+        MPI_Allreduce(MPI_IN_PLACE, &s, 1, MPI_DOUBLE, MPI_MAX, comm); // until the last rank is done
+        best = std::max(best, 24.0 * n * ranks / s);
     }
     return best;
 }
+
+namespace {
 
 struct Result {
     double best, median, worst;
@@ -166,10 +173,7 @@ int run_bench(const BenchOptions& o, MPI_Comm comm)
     int ranks = 1, rank = 0;
     MPI_Comm_size(comm, &ranks);
     MPI_Comm_rank(comm, &rank);
-    // Triad on every rank at once: the bandwidth the ranks share (summed).
-    MPI_Barrier(comm);
-    double bw = triad_bandwidth(o.repeats);
-    if (ranks > 1) MPI_Allreduce(MPI_IN_PLACE, &bw, 1, MPI_DOUBLE, MPI_SUM, comm);
+    const double bw = triad_bandwidth(comm, o.repeats);
     const double roof = bw / 304.0 * 1e-6; // MLUPS at 304 B per node update
     const Domain box = Domain::make(Shape::Box, 1.0, o.box, o.box, o.box);
     const Domain tube = Domain::make(Shape::Tube, 0.5e-6, 64e-6, 20e-6, 20e-6);

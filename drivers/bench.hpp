@@ -44,6 +44,11 @@ int run_bench_particles(const BenchOptions& o, MPI_Comm comm);
 /// process (docs/performance.md, "Coupled cells").
 int run_bench_cells(const BenchOptions& o, MPI_Comm comm);
 
+/// STREAM triad a = b + s c over 3 x 2^26 doubles per rank, every rank of `comm` at once (barrier
+/// before each repeat, the time of the slowest rank): the memory bandwidth they share, in B/s, best
+/// of `repeats`; bytes counted the STREAM way (24 per element).
+double triad_bandwidth(MPI_Comm comm, int repeats);
+
 /// `hemoscale bench fluid`: STREAM-like triad bandwidth, then MLUPS of the fluid on a periodic
 /// box and on the 20 um tube, best of `repeats`, with the roofline fraction at 304 B per node update.
 int run_bench(const BenchOptions& o, MPI_Comm comm);

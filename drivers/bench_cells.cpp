@@ -207,6 +207,22 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
         auto a1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, comm);
         const double alone0 = a0["fluid/fluid"], alone1 = a1["fluid/fluid"];
         const double alone = std::min(alone0, alone1), alone_cpu = std::min(a0["cpu"], a1["cpu"]);
+        // Strong scaling measured in this run (the machine is shared: ratios of one run only): the
+        // same coupled scene and fluid on rank 0 alone while the others wait, and the memory
+        // bandwidth of rank 0 alone against all ranks at once, the ceiling of a memory-bound phase.
+        double one_wall = 0.0, one_alone = 0.0, bw_one = 0.0, bw_all = 0.0;
+        if (ranks > 1) {
+            MPI_Comm one = MPI_COMM_NULL;
+            MPI_Comm_split(comm, rank == 0 ? 0 : MPI_UNDEFINED, 0, &one);
+            if (rank == 0) {
+                one_wall = time_phases(coupled, o.steps, o.repeats, one)["wall"];
+                one_alone = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, one)["fluid/fluid"];
+                bw_one = triad_bandwidth(one, 3);
+                MPI_Comm_free(&one);
+            }
+            MPI_Barrier(comm);
+            bw_all = triad_bandwidth(comm, 3);
+        }
         // Each rank's MPI payload per step, coupled and fluid alone (gathered after the timing).
         const double mine[2] = {c["bytes"], a0["bytes"]};
         std::vector<double> bytes(2 * ranks);
@@ -243,10 +259,18 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
                     total / alone, 1e3 * c["wall"], 1e3 * c["cpu"], 1e3 * alone_cpu, c["cpu"] / alone_cpu);
         std::printf("  membrane forces: %.2f M vertex evaluations/s (%ld vertices per step)\n",
                     double(s.cells) * s.vertices / forces * 1e-6, long(s.cells) * s.vertices);
-        if (ranks > 1)
+        if (ranks > 1) {
             for (int r = 0; r < ranks; ++r)
                 std::printf("  rank %d sends %.1f kB per step to MPI (fluid alone: %.1f kB)\n", r, bytes[2 * r] / 1e3,
                             bytes[2 * r + 1] / 1e3);
+            std::printf("  strong scaling in this run, 1 -> %d ranks: coupled step %.3f -> %.3f ms (wall), speed-up "
+                        "%.2fx; fluid alone %.3f -> %.3f ms, %.2fx\n",
+                        ranks, 1e3 * one_wall, 1e3 * c["wall"], one_wall / c["wall"], 1e3 * one_alone, 1e3 * alone,
+                        one_alone / alone);
+            std::printf("  memory bandwidth (STREAM triad) %.1f GB/s on 1 rank, %.1f GB/s on %d at once: %.2fx, "
+                        "the most a memory-bound phase can speed up here\n",
+                        bw_one * 1e-9, bw_all * 1e-9, ranks, bw_all / bw_one);
+        }
     }
     return 0;
 }

@@ -284,7 +284,7 @@ set_tests_properties(bench_cells_smoke PROPERTIES TIMEOUT 120 LABELS "unit" ENVI
 # On 2 ranks the bench also prints each rank's MPI payload per step (drivers/mpi_bytes.cpp, PMPI
 # wrappers): both rows present and non-zero for the coupled run and the fluid alone.
 add_test(NAME bench_cells_smoke_np2
-         COMMAND sh -c "out=$($0 -np 2 --oversubscribe $1 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells on 2 ranks failed'; exit 1; }; echo \"$out\"; for r in 0 1; do echo \"$out\" | grep -E \"rank $r sends [1-9][0-9.]* kB per step to MPI \\(fluid alone: [1-9][0-9.]* kB\\)\" > /dev/null || { echo \"no byte count of rank $r\"; exit 1; }; done"
+         COMMAND sh -c "out=$($0 -np 2 --oversubscribe $1 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells on 2 ranks failed'; exit 1; }; echo \"$out\"; for r in 0 1; do echo \"$out\" | grep -E \"rank $r sends [1-9][0-9.]* kB per step to MPI \\(fluid alone: [1-9][0-9.]* kB\\)\" > /dev/null || { echo \"no byte count of rank $r\"; exit 1; }; done; echo \"$out\" | grep -E \"strong scaling in this run, 1 -> 2 ranks: coupled step [0-9.]+ -> [0-9.]+ ms\" > /dev/null || { echo 'no strong-scaling line'; exit 1; }"
                  ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hemoscale>)
 set_tests_properties(bench_cells_smoke_np2 PROPERTIES TIMEOUT 180 LABELS "unit;mpi" ENVIRONMENT "${test_env}")
 add_test(NAME bench_cells_bad_options
