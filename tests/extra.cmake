@@ -306,16 +306,18 @@ set_tests_properties(test_rbc_shear PROPERTIES TIMEOUT 420 PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;${test_env}")
 
 # The study driver (issue 16, tools/study.py) on a tiny study (tests/decks/study_table.json: two
-# particle tubes, a tube with 2 packed cells and particles among them, a RESID twin; 200-300 steps):
+# particle tubes, a tube with 2 packed cells and particles among them, two RESID twins, the one of
+# the cell tube starting from its packed cells; 200-300 steps):
 # a finished case is skipped on resume, partial ones restart from their checkpoints and end on the
 # uninterrupted runs' state hashes, SIGTERM stops the sweep with a checkpoint it resumes from,
 # `figures` writes the PNGs and the table; negative controls: a bad deck fails the sweep naming the
 # case and its log, a folder of other --set values, an unknown study and a missing binary are
-# refused. 35 s on 2 loaded cores (one thread per case).
+# refused. 35 s on 2 loaded cores (one thread per case) before the second twin; 80 s on the ninth
+# session's slower machine with the twin, under a concurrent test suite.
 add_test(NAME study_driver_resume
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/study_driver.sh $<TARGET_FILE:hemoscale>
                  ${PROJECT_SOURCE_DIR}/tools/study.py ${CMAKE_CURRENT_SOURCE_DIR}/decks ${CMAKE_CURRENT_BINARY_DIR}/out/study_driver)
-set_tests_properties(study_driver_resume PROPERTIES TIMEOUT 150 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
+set_tests_properties(study_driver_resume PROPERTIES TIMEOUT 300 LABELS "verification" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # inputs/paper/ is what tools/paper_decks.py writes (one deck per case of the paper's studies).
 add_test(NAME paper_decks_are_current COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/paper_decks.py --check)
 set_tests_properties(paper_decks_are_current PROPERTIES TIMEOUT 30 LABELS "unit")

@@ -15,7 +15,9 @@ Each case runs as `hemoscale run DECK --out DIR/<case>` in its own folder (defau
 its output in DIR/<case>/run.log. Resuming: a case is done when DIR/<case>/study_done.json exists
 (written only after a zero exit) for the same target step count; a partial case restarts from its
 newest complete checkpoint_<step>.h5 (`--restart`), a case without one starts over. A folder made
-from another deck (or other --set values) is refused. Exit status: 0 when every case is done, 1
+from another deck (or other --set values) is refused. A RESID twin of a case with packed cells
+starts from that case's packed file (`--set modules.<m>.cells.file=...`) instead of packing again,
+and waits for the packing when both are in the sweep. Exit status: 0 when every case is done, 1
 when a case failed (named, with its log), 2 on a bad command line, 130 when interrupted.
 """
 import argparse
@@ -331,10 +333,50 @@ def deck_steps(exe, deck, sets):
 
 
 class Job:
-    def __init__(self, case, folder, cmd, log, target, restart_step):
+    def __init__(self, case, folder, cmd, log, target, restart_step, packs=False):
         self.case, self.folder, self.cmd, self.log = case, folder, cmd, log
         self.target, self.restart_step = target, restart_step
+        self.packs = packs      # the deck packs cells (cells.placement: random) before it runs
         self.proc, self.start = None, None
+
+
+def deck_packs(deck):
+    """Whether a deck has a membrane placed at random (the tube scene builder packs it first)."""
+    try:
+        return re.search(r"placement:\s*random", open(deck).read()) is not None
+    except OSError:
+        return False
+
+
+def packed_files(folder):
+    """{membrane: file} of a case folder's complete packed cells: `<membrane>_packed.h5` once the
+    run logged the pack's end ("packed '<m>' -> FILE") or its reuse on a restart."""
+    try:
+        text = open(os.path.join(folder, LOG_FILE)).read()
+    except OSError:
+        return {}
+    out = {}
+    for m in re.finditer(r"^packed '([^']+)' -> (\S+_packed\.h5):", text, re.M):
+        out[m.group(1)] = m.group(2)
+    for m in re.finditer(r"^pack: restarting; reusing (\S+_packed\.h5)$", text, re.M):
+        out[os.path.basename(m.group(1))[:-len("_packed.h5")]] = m.group(1)
+    return {k: v for k, v in out.items() if os.path.isfile(v)}
+
+
+def twin_sets(job, folder_of):
+    """A RESID twin runs from its thermal case's packed cells (the same deck and seed would pack the
+    same cells again): --set values that start it from that file, unless the twin packed its own."""
+    base = job.case.get("resid_of")
+    if not base or not job.packs:
+        return [], {}
+    own = glob.glob(os.path.join(job.folder, "*_packed.h5"))
+    if own:
+        return [], {}
+    files = packed_files(folder_of(base))
+    sets = []
+    for m, f in sorted(files.items()):
+        sets += ["--set", "modules.%s.cells.placement=file" % m, "--set", "modules.%s.cells.file=%s" % (m, os.path.abspath(f))]
+    return sets, files
 
 
 def cmd_run(a, studies, base):
@@ -414,7 +456,7 @@ def cmd_run(a, studies, base):
         if a.state_hash:
             cmd.append("--state-hash")
         ident["target_steps"] = target
-        jobs.append((Job(c, folder, cmd, log, target, restart_step), ident))
+        jobs.append((Job(c, folder, cmd, log, target, restart_step, deck_packs(deck)), ident))
 
     if not jobs:
         return report(failed, skipped, [], a)
@@ -446,7 +488,21 @@ def cmd_run(a, studies, base):
                     report(failed, skipped, finished, a)
                 return 130
             while pending and len(running) < a.jobs:
-                j, ident = pending.pop(0)
+                # A RESID twin whose thermal case packs cells waits for that packing (then reuses it),
+                # while the thermal case is still to run or running; every other case starts in order.
+                active = {x.case["name"] for x, _ in pending} | {x.case["name"] for x in running}
+
+                def ready(x):
+                    b = x.case.get("resid_of")
+                    return not (b and x.packs and b in active and not packed_files(os.path.join(a.out, b)))
+                k = next((i for i, (x, _) in enumerate(pending) if ready(x)), None)
+                if k is None:
+                    break
+                j, ident = pending.pop(k)
+                sets, files = twin_sets(j, lambda b: os.path.join(a.out, b))
+                if sets:
+                    j.cmd = j.cmd + sets
+                    ident["packed_from"] = files
                 os.makedirs(j.folder, exist_ok=True)
                 ident["attempts"] = (read_json(os.path.join(j.folder, CASE_FILE)) or {}).get("attempts", [])
                 ident["started"] = now()

@@ -2,12 +2,14 @@
 # study_driver.sh HEMOSCALE STUDY_PY DECKS_DIR OUTDIR
 # Requirement (issue 16, "A study driver runs a sweep ..., resumes an interrupted sweep from its
 # checkpoints without redoing finished cases, and draws the paper's figures"): tools/study.py on the
-# tiny study of tests/decks/study_table.json (two particle tubes, a tube with 2 packed cells, a RESID
-# twin; 200-300 steps each):
+# tiny study of tests/decks/study_table.json (two particle tubes, a tube with 2 packed cells, RESID
+# twins of b and c; 200-300 steps each):
 #  1. case a runs to the end; cases b and c are interrupted: a first pass to step 100 (--steps), and
 #     the run of the whole study then skips a (done), restarts b and c from checkpoint_000000100.h5
 #     (c reusing its packed cells) and ends on the state hashes (fluid, particles, cells) of
 #     uninterrupted runs; status reports done/partial;
+#     The RESID twin of c starts from c's packed cells (no pack stage of its own) and ends on the
+#     state hashes of the twin's deck run alone, which packs them itself (same seed: same cells);
 #  2. SIGTERM to the driver while a case steps: exit 130, the case wrote a checkpoint, and the next
 #     run resumes it from that checkpoint to a zero exit;
 #  3. figures: the PNGs and the summary table exist, the table has a row per case;
@@ -22,10 +24,12 @@ S() { $py "$study" --table "$decks/study_table.json" "$@"; }
 failx() { echo "FAIL: $*"; exit 1; }
 H="--hemoscale $exe --threads 1 --progress-every 2"
 
-# Reference: cases b and c uninterrupted.
+# Reference: cases b and c uninterrupted, and c's RESID twin packing its own cells.
 for c in b c; do
   $exe run "$decks/study_$c.yaml" --quiet --state-hash --threads 1 --out "$out/ref_$c" > "$out/ref_$c.log" 2>&1
 done
+$exe run "$decks/study_c.yaml" --quiet --state-hash --threads 1 --out "$out/ref_c_resid" --set modules.particles.noise=false \
+  > "$out/ref_c_resid.log" 2>&1
 hashes() { grep -E '^state hash (fluid|particles|cells):' "$1" | sort; }
 [ -n "$(hashes "$out/ref_b.log")" ] || failx "no state hash in the reference run"
 
@@ -51,8 +55,17 @@ for c in b c; do
 done
 grep -q "pack: restarting; reusing $out/O/study_c/cells_packed.h5" "$out/O/study_c/run.log" || failx "c's restart did not reuse its packed cells"
 [ -f "$out/O/study_a/study_done.json" ] && [ -f "$out/O/study_b_resid/study_done.json" ] || failx "done markers missing"
+# c's RESID twin: from c's packed file, no packing of its own, the bits of packing again.
+grep -q -- "--set modules.cells.cells.file=$out/O/study_c/cells_packed.h5" "$out/O/study_c_resid/run.log" \
+  || failx "the RESID twin of c did not start from c's packed cells"
+[ ! -e "$out/O/study_c_resid/pack_cells" ] && ! grep -q "^packed 'cells'" "$out/O/study_c_resid/run.log" \
+  || failx "the RESID twin of c packed its cells again"
+ref=$(hashes "$out/ref_c_resid.log"); got=$(hashes "$out/O/study_c_resid/run.log")
+echo "c_resid packing itself: $ref"; echo "c_resid reusing c's:    $got"
+[ -n "$ref" ] && [ "$got" = "$ref" ] || failx "the RESID twin from c's packed cells differs from the twin packing its own"
+[ "$ref" != "$(hashes "$out/ref_c.log")" ] || failx "control: the twin's hashes equal the thermal case's (noise off had no effect)"
 S status tiny --out "$out/O" | tee "$out/status2.txt"
-[ "$(grep -cE ' done ' "$out/status2.txt")" = 4 ] || failx "status: not all four cases done"
+[ "$(grep -cE ' done ' "$out/status2.txt")" = 5 ] || failx "status: not all five cases done"
 
 # 2. SIGTERM to the driver while case a steps (a long run in another folder).
 set -m
@@ -78,7 +91,7 @@ S figures tiny --out "$out/O"
 for f in tiny_concentration.png tiny_drr.png tiny_bulk_drr.png tiny_summary.csv tiny_summary.md; do
   [ -s "$out/O/figures/$f" ] || failx "figures: $f missing"
 done
-[ "$(wc -l < "$out/O/figures/tiny_summary.csv")" = 5 ] || failx "summary.csv: expected a header and 4 rows"
+[ "$(wc -l < "$out/O/figures/tiny_summary.csv")" = 6 ] || failx "summary.csv: expected a header and 5 rows"
 grep -q '^study_b,8,done,300,100,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_b row (300 steps, analysis from 100)"
 grep -qE '^study_c,12,done,200,100,([^,]*,){4}[0-9.e+]+,' "$out/O/figures/tiny_summary.csv" || failx "summary.csv: study_c row without vertex updates/s"
 
