@@ -217,11 +217,11 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
             if (rank == 0) {
                 one_wall = time_phases(coupled, o.steps, o.repeats, one)["wall"];
                 one_alone = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, one)["fluid/fluid"];
-                bw_one = triad_bandwidth(one, 3);
+                bw_one = triad_bandwidth(one, std::min(3, o.repeats));
                 MPI_Comm_free(&one);
             }
             MPI_Barrier(comm);
-            bw_all = triad_bandwidth(comm, 3);
+            bw_all = triad_bandwidth(comm, std::min(3, o.repeats));
         }
         // Each rank's MPI payload per step, coupled and fluid alone (gathered after the timing).
         const double mine[2] = {c["bytes"], a0["bytes"]};

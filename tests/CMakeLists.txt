@@ -35,9 +35,19 @@ function(hemoscale_add_test name)
   else()
     add_test(NAME ${test_name} COMMAND $<TARGET_FILE:${name}> ${T_ARGS})
   endif()
+  # Threads bound (spread) only for multi-thread tests, which have the machine to themselves
+  # (PROCESSORS): a bound single thread sits on the first core of the process's mask, so two
+  # one-thread tests that ctest runs side by side shared one core and left the other idle
+  # (test_rbc_shear 173 s alone, over 420 s in the suite; ninth session).
+  if(T_THREADS GREATER 1 AND T_RANKS EQUAL 1)
+    set(bind "OMP_PROC_BIND=spread;OMP_PLACES=threads")
+  else()
+    set(bind "OMP_PROC_BIND=false")
+  endif()
+  math(EXPR procs "${T_THREADS} * ${T_RANKS}") # every rank's threads
   set_tests_properties(${test_name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT}
-    PROCESSORS ${T_THREADS}
-    ENVIRONMENT "OMP_NUM_THREADS=${T_THREADS};OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
+    PROCESSORS ${procs}
+    ENVIRONMENT "OMP_NUM_THREADS=${T_THREADS};${bind};OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
 endfunction()
 
 # Each unit test links only the library of its directory (tests/unit/fluid_lbm -> hemoscale_fluid_lbm,
@@ -90,7 +100,7 @@ endforeach()
 # on a loaded machine.
 set_tests_properties(test_rbc_tube_methods PROPERTIES TIMEOUT 900)
 # The tube scene builder's packings (docs/scenes.md): several short packings, ~30 s on 2 cores.
-set_tests_properties(test_packing PROPERTIES TIMEOUT 180)
+set_tests_properties(test_packing PROPERTIES TIMEOUT 400)
 
 # The seam rule (cmake/check_includes.cmake): the real tree passes; a fixture tree with one stray
 # include must fail, naming the file and line (negative control: the check can fail).
@@ -117,14 +127,15 @@ foreach(src ${stability_sources})
   # One thread: the lattices and particle sets are small, and on the shared machine a 2-thread run of
   # test_stability_fluid took 94 s against 6.5 s on one (load 8-10); thread independence is tested
   # bitwise elsewhere (tests/extra.cmake).
-  hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 120 THREADS 1)
+  hemoscale_add_test(${base} SOURCES ${src} LABELS ${labels} LIBS hemoscale_all TIMEOUT 400 THREADS 1)
 endforeach()
 # The 45 % packed tube (pack 6500 steps, coupled run 1000 steps, control 600): ~56 s on one thread at
-# load 2; the suite's 120 s would not cover a machine shared at load 4.
-set_tests_properties(test_stability_hct45 PROPERTIES TIMEOUT 300)
+# load 2, 125 s on the ninth session's slower machine; the suite's timeout would not cover that
+# machine shared.
+set_tests_properties(test_stability_hct45 PROPERTIES TIMEOUT 600)
 # The cell at the slab boundary under 2 ranks (issue 14 hard cases): the same binary, that case only.
 hemoscale_add_test(test_stability_cells SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/stability/test_stability_cells.cpp
-                   LABELS stability LIBS hemoscale_all TIMEOUT 120 THREADS 1 RANKS 2
+                   LABELS stability LIBS hemoscale_all TIMEOUT 400 THREADS 1 RANKS 2
                    ARGS --gtest_filter=StabilityCells.TheCapsuleAcrossTheSlabBoundaryUnderTwoRanks)
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/extra.cmake OPTIONAL)

@@ -3,7 +3,9 @@
 # at CTest's default 1500 s.
 set(compare ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_runs.sh)
 set(mpi_launch "${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe")
-set(test_env "OMP_PROC_BIND=spread;OMP_PLACES=threads;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
+# Threads unbound: the driver tests mostly run one thread per process side by side with other
+# tests, and bound single threads all sit on the first core (tests/CMakeLists.txt).
+set(test_env "OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
 set(deck_bitwise_tube ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_tube.yaml)
 set(deck_bitwise_box ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_box.yaml)
 set(deck_membrane_bitwise ${PROJECT_SOURCE_DIR}/inputs/membrane_bitwise.yaml)
@@ -286,7 +288,9 @@ set_tests_properties(bench_cells_smoke PROPERTIES TIMEOUT 120 LABELS "unit" ENVI
 add_test(NAME bench_cells_smoke_np2
          COMMAND sh -c "out=$($0 -np 2 --oversubscribe $1 bench cells hct20 --steps 2 --repeats 1 --threads 1 2>&1) || { echo \"$out\"; echo 'bench cells on 2 ranks failed'; exit 1; }; echo \"$out\"; for r in 0 1; do echo \"$out\" | grep -E \"rank $r sends [1-9][0-9.]* kB per step to MPI \\(fluid alone: [1-9][0-9.]* kB\\)\" > /dev/null || { echo \"no byte count of rank $r\"; exit 1; }; done; echo \"$out\" | grep -E \"strong scaling in this run, 1 -> 2 ranks: coupled step [0-9.]+ -> [0-9.]+ ms\" > /dev/null || { echo 'no strong-scaling line'; exit 1; }"
                  ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:hemoscale>)
-set_tests_properties(bench_cells_smoke_np2 PROPERTIES TIMEOUT 180 LABELS "unit;mpi" ENVIRONMENT "${test_env}")
+# Label smoke, not unit: the sanitizer build runs the unit label only, and this one sets up the
+# 20-cell scene five times (36 s of Release on the ninth session's slower machine).
+set_tests_properties(bench_cells_smoke_np2 PROPERTIES TIMEOUT 600 LABELS "smoke;mpi" ENVIRONMENT "${test_env}")
 add_test(NAME bench_cells_bad_options
          COMMAND sh -c "for a in 'nosuch|unknown scene .nosuch. (known: both, hct20, tube25)' 'hct20 5|vertices .5. must be a whole number from 12 to 100000'; do args=\${a%%|*}; want=\${a#*|}; if out=$($0 bench cells $args --threads 1 2>&1); then echo \"bench cells $args exited 0\"; exit 1; fi; echo \"$out\" | grep -q \"$want\" || { echo \"bench cells $args: '$out' lacks '$want'\"; exit 1; }; done; echo refused"
                  $<TARGET_FILE:hemoscale>)
@@ -300,9 +304,9 @@ set_tests_properties(decks_in_inputs_are_accepted PROPERTIES TIMEOUT 600 LABELS 
 
 # The red blood cell in shear (issue 14): three coupled runs of 10, 19 and 10 strain units, 860 steps
 # each: 55-90 s of one core, 81-86 s wall at load 4.5, 148 s at load 7.4. A 16640-node lattice, so one
-# thread, as the stability suite (two threads took 350 s at load 7: they spin at barriers); a hang
-# fails in 7 min.
-set_tests_properties(test_rbc_shear PROPERTIES TIMEOUT 420 PROCESSORS 1
+# thread, as the stability suite (two threads took 350 s at load 7: they spin at barriers); 173 s
+# alone on the ninth session's slower machine (a fifth of the memory bandwidth), so a hang fails in 15 min.
+set_tests_properties(test_rbc_shear PROPERTIES TIMEOUT 900 PROCESSORS 1
   ENVIRONMENT "OMP_NUM_THREADS=1;${test_env}")
 
 # The study driver (issue 16, tools/study.py) on a tiny study (tests/decks/study_table.json: two
