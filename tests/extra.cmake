@@ -41,6 +41,8 @@ set_tests_properties(restart_bitwise PROPERTIES TIMEOUT 600 LABELS "verification
 
 # Particles (brownian_ld + particle_fluid): bitwise 1 vs 2 threads and 1 vs 2 ranks; on 2 ranks
 # particles must have moved between the slabs (the series column particles.rank_changes > 0).
+set(layout_particles_box particles.rank_changes)
+set(layout_particles_tube particles.rank_changes)
 foreach(scene particles_box particles_tube)
   set(deck ${PROJECT_SOURCE_DIR}/inputs/${scene}.yaml)
   add_test(NAME ${scene}_threads_1_vs_2 COMMAND ${compare} $<TARGET_FILE:hemoscale> ${deck}
@@ -243,6 +245,12 @@ add_test(NAME restart_cells_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
                  ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells "${mpi_launch}")
 set_tests_properties(restart_cells_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
+# A cytoplasm 5x as viscous (issue 14's viscosity ratio): the viscosity field follows the restored
+# inside flags (control, by hand: without that, same_ranks_odd differs).
+add_test(NAME restart_cells_visc_bitwise
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>
+                 ${CMAKE_CURRENT_SOURCE_DIR}/decks/restart_cells_visc.yaml ${CMAKE_CURRENT_BINARY_DIR}/out/restart_cells_visc "${mpi_launch}")
+set_tests_properties(restart_cells_visc_bitwise PROPERTIES TIMEOUT 600 LABELS "verification;mpi" PROCESSORS 2 ENVIRONMENT "${test_env}")
 # Every effect (cells, particles, contact, both couplers): 2 -> 1 and 1 -> 2 ranks (issue 15).
 add_test(NAME restart_cells_all_bitwise
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/scripts/restart.sh $<TARGET_FILE:hemoscale>

@@ -247,16 +247,20 @@ void FluidMembrane::refresh_inside()
     search_->inside_flags(*mesh_, ff_->layout, inside_, inside_old_, &swept);
     // Swept nodes (the membrane passed them): the rule is "keep" (Aidun group, validation-data.md
     // section 7): the populations stay and the node changes side. Counted for the mass diagnostics.
-    const auto a = inside_;
     swept_total_ += swept;
-    if (ratio_ != 1.0 && (swept > 0 || visc_.version == 0)) {
-        const auto r = visc_.ratio;
-        const double lam = ratio_;
-        Kokkos::parallel_for("fluid_membrane::viscosity", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
-                             KOKKOS_LAMBDA(const long i) { r(i) = a(i) >= 0 ? lam : 1.0; });
-        Kokkos::fence();
-        ++visc_.version;
-    }
+    if (ratio_ != 1.0 && (swept > 0 || visc_.version == 0)) set_viscosity_ratio();
+}
+
+void FluidMembrane::set_viscosity_ratio()
+{
+    // The cytoplasm's viscosity ratio on the nodes inside a cell, 1 outside, from the flags.
+    const auto a = inside_;
+    const auto r = visc_.ratio;
+    const double lam = ratio_;
+    Kokkos::parallel_for("fluid_membrane::viscosity", Kokkos::RangePolicy<ExecSpace>(0, long(a.extent(0))),
+                         KOKKOS_LAMBDA(const long i) { r(i) = a(i) >= 0 ? lam : 1.0; });
+    Kokkos::fence();
+    ++visc_.version;
 }
 
 void FluidMembrane::run(Phase phase, const StepInfo& step)
@@ -357,13 +361,17 @@ void FluidMembrane::build()
     }
     built_version_ = mesh_->position_version;
     reused_ = false;
-    if (!rebuild_after_restart_) ++searches_;
+    // A rebuild after a restart that only restores the link set the checkpoint lacks is not a new
+    // search: its searches and skipped wall links were counted before the checkpoint.
+    const bool restored = rebuild_after_restart_;
     rebuild_after_restart_ = false;
+    if (!restored) ++searches_;
     refresh_inside();
     if (method_ == Method::Ald) {
         // eqn:fsi1's links from the vertices of the step's start; the fluid applies them in its step.
         search_->build_links(*mesh_, ff_->layout, links_, step_);
-        wall_skipped_total_ += dec_.sum(search_->wall_links_skipped());
+        const long skipped = dec_.sum(search_->wall_links_skipped()); // collective on every rank
+        if (!restored) wall_skipped_total_ += skipped;
         links_.interpolated = interpolated_;
         if (!correction_) add_wall_mass(links_.uw);
         velocity_nodes_.n = 0; // the link exchange reads no macroscopic field
@@ -703,26 +711,31 @@ void FluidMembrane::read_checkpoint(const CheckpointReader& r)
                 for (long i = 0; i < lay.n[0]; ++i, ++c) f(lay.index(i, j, k)) = int(flags[c]);
         Kokkos::deep_copy(inside_, f);
         Kokkos::deep_copy(inside_old_, inside_);
+        // connect() set the cytoplasm's viscosity from the deck's initial cells: now from the flags
+        // of the checkpoint (the field the uninterrupted run has at this step).
+        if (ratio_ != 1.0) set_viscosity_ratio();
     }
-    try {
-        rebuild_after_restart_ = r.attribute_real(name(), "links_current") != 0.0;
-        drag_rate_max_ = r.attribute_real(name(), "drag_rate_max");
-        coverage_max_ = r.attribute_real(name(), "coverage_max");
-        margin_ = r.attribute_real(name(), "stability_margin");
-        swept_total_ = dec_.rank() == 0 ? long(r.attribute_real(name(), "swept_nodes")) : 0;
-        wall_skipped_total_ = long(r.attribute_real(name(), "wall_links_skipped"));
-        wall_mass_total_ = r.attribute_real(name(), "link_mass_source");
-        searches_ = long(r.attribute_real(name(), "link_searches"));
-    } catch (const Error&) {
+    if (!r.has(name(), "link_searches")) {
         log::warn("module '" + name() + "': checkpoint '" + r.path() +
                   "' holds no running diagnostics of the coupler (written before 2026-12-18); its maxima and "
                   "totals in the series start again at the restart");
+        return;
     }
+    rebuild_after_restart_ = r.attribute_real(name(), "links_current") != 0.0;
+    drag_rate_max_ = r.attribute_real(name(), "drag_rate_max");
+    coverage_max_ = r.attribute_real(name(), "coverage_max");
+    margin_ = r.attribute_real(name(), "stability_margin");
+    swept_total_ = dec_.rank() == 0 ? long(r.attribute_real(name(), "swept_nodes")) : 0;
+    wall_skipped_total_ = long(r.attribute_real(name(), "wall_links_skipped"));
+    wall_mass_total_ = r.attribute_real(name(), "link_mass_source");
+    searches_ = long(r.attribute_real(name(), "link_searches"));
 }
 
 std::uint64_t FluidMembrane::state_hash()
 {
-    // The coupler carries nothing between steps: links and flags are rebuilt from the vertices.
+    // What the coupler carries between steps, the inside flags (in the checkpoint), acts through
+    // the swept count and the viscosity field only: the fluid's and the membrane's hashes see it.
+    // The links are rebuilt from the vertices.
     return 0;
 }
 

@@ -63,6 +63,7 @@ public:
     /// The run's running diagnostics (maxima, totals): a continued run's series goes on from them.
     void write_checkpoint(CheckpointWriter& w) override;
     void read_checkpoint(const CheckpointReader& r) override;
+    void set_viscosity_ratio(); ///< viscosity_ratio inside the cells from the inside flags
     /// Link search, inside flags, gather and correction: ~1.6 us per vertex and step on 2 threads
     /// (the 20-cell tube of docs/scenes.md).
     double nominal_step_seconds() const override { return mesh_ ? 1.6e-6 * double(mesh_->nv) : 0.0; }
