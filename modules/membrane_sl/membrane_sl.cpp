@@ -1342,6 +1342,13 @@ void MembraneSL::write_checkpoint(CheckpointWriter& w)
     w.attribute(name(), "steps", double(steps_));
     w.attribute(name(), "cells", double(cells_.ncells));
     w.attribute(name(), "vertices", double(nv));
+    // The migration count so far, and each cell's owner at the last sample when the next run has
+    // the same ranks (another split starts the owners afresh: no spurious change at its first sample).
+    w.attribute(name(), "owner_changes", double(owner_changes_));
+    w.attribute(name(), "owner_ranks", double(ranks_));
+    std::vector<double> owner(cells_.ncells, -1.0);
+    for (std::size_t c = 0; c < owner_.size() && c < owner.size(); ++c) owner[c] = owner_[c];
+    w.slab(name(), "owner", owner.data(), {long(cells_.ncells)}, {0}, {rank == 0 ? long(cells_.ncells) : 0});
     Kokkos::fence();
     w.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {mine, 3});
     w.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {mine, 3});
@@ -1376,16 +1383,22 @@ void MembraneSL::read_checkpoint(const CheckpointReader& r)
     r.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {nv, 3});
     steps_ = long(r.attribute_real(name(), "steps"));
     forces_current_ = false; // recomputed from the restored positions: the same bits as before
+    owner_.assign(cells_.ncells, -1); // set-up sampled the deck's start, not this state
+    owner_changes_ = 0;
+    if (r.has(name(), "owner_changes")) {
+        owner_changes_ = long(r.attribute_real(name(), "owner_changes"));
+        if (long(r.attribute_real(name(), "owner_ranks")) == ranks_) {
+            std::vector<double> owner(cells_.ncells);
+            r.slab(name(), "owner", owner.data(), {long(cells_.ncells)}, {0}, {long(cells_.ncells)});
+            for (int c = 0; c < cells_.ncells; ++c) owner_[c] = int(owner[c]);
+        }
+    }
     if (interval_ > 1) {
         if (!r.has(name(), "published_position") || long(r.attribute_real(name(), "update_interval")) != interval_)
             throw Error(log::fmt("checkpoint '", r.path(), "' was not written with update_interval ", interval_,
                                  " for '", name(), "': restart with the interval it was written with"));
         // The run's largest lag so far (checkpoints before 2026-12-18 lack it: it starts again).
-        try {
-            lag_max_ = r.attribute_real(name(), "publish_lag_max");
-        } catch (const Error&) {
-            lag_max_ = 0.0;
-        }
+        lag_max_ = r.has(name(), "publish_lag_max") ? r.attribute_real(name(), "publish_lag_max") : 0.0;
         refresh_mesh(true);
         // (control: without this read the continuation differs from the uninterrupted run)
         auto X = Kokkos::create_mirror_view(mesh_.x);
