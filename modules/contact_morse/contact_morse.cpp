@@ -572,7 +572,7 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
         for (int c = 0; c < 6; ++c) K(v, c) = K(v, c) * ks;
     });
     Kokkos::fence();
-    if (moved) evaluations_ += nv;
+    if (moved) evaluations_ += long(sm_->vert_off[share_cells_.second] - sm_->vert_off[share_cells_.first]); // this rank's share
     return overflow;
 }
 

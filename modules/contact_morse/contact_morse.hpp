@@ -77,7 +77,7 @@ public:
     Morse cell_cell() const { return cc_; }
     Morse cell_wall() const { return cw_; }
     std::vector<std::string> active_pairs() const;
-    long evaluations() const { return evaluations_; } ///< point-surface / point-wall tests of the last call
+    long evaluations() const { return evaluations_; } ///< point-surface / point-wall tests of the last call on this rank
 
 private:
     bool has_walls() const { return domain_.shape() != Shape::Box; }

@@ -26,8 +26,12 @@ if ref[0] != got[0]: sys.exit("FAIL: the continuation's series has other columns
 rows = {r[0]: r for r in ref[1:]}
 skip = [i for i, c in enumerate(ref[0]) if re.search(r"\.(rank|owner)_changes ", c)]
 bad = 0
+if len(got) < 2: sys.exit("FAIL: the continuation's series %s has no rows" % sys.argv[2])
 for r in got[1:]:
-    if r[0] not in rows: continue
+    if r[0] not in rows:
+        print("FAIL: step %s of the continuation is not in the uninterrupted series" % r[0]); bad = 1; continue
+    if len(r) != len(rows[r[0]]):
+        print("FAIL: step %s has %d values, the uninterrupted row %d" % (r[0], len(r), len(rows[r[0]]))); bad = 1; continue
     for i, (a, b) in enumerate(zip(rows[r[0]], r)):
         if i in skip: continue
         x, y = float(a), float(b)
