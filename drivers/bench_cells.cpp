@@ -25,6 +25,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -215,12 +216,21 @@ int run_bench_cells(const BenchOptions& o, MPI_Comm comm)
             MPI_Comm one = MPI_COMM_NULL;
             MPI_Comm_split(comm, rank == 0 ? 0 : MPI_UNDEFINED, 0, &one);
             if (rank == 0) {
+                const double f0 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, one)["fluid/fluid"];
                 one_wall = time_phases(coupled, o.steps, o.repeats, one)["wall"];
-                one_alone = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, one)["fluid/fluid"];
+                const double f1 = time_phases(deck_text(s, {}, total_steps), o.steps, o.repeats, one)["fluid/fluid"];
+                one_alone = std::min(f0, f1); // as the ranks' fluid alone: the better of before and after
                 bw_one = triad_bandwidth(one, std::min(3, o.repeats));
                 MPI_Comm_free(&one);
             }
-            MPI_Barrier(comm);
+            // The others wait asleep: a polling barrier would take the CPU that rank 0 may share
+            // with them (two vCPUs of one core), slowing the one-rank timing it is compared with.
+            MPI_Request req;
+            MPI_Ibarrier(comm, &req);
+            for (int done = 0; !done;) {
+                MPI_Test(&req, &done, MPI_STATUS_IGNORE);
+                if (!done) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            }
             bw_all = triad_bandwidth(comm, std::min(3, o.repeats));
         }
         // Each rank's MPI payload per step, coupled and fluid alone (gathered after the timing).
