@@ -355,6 +355,11 @@ def packed_files(folder):
         text = open(os.path.join(folder, LOG_FILE)).read()
     except OSError:
         return {}
+    # Only the newest attempt's lines: an attempt that packs afresh rewrites the file in place, so
+    # an earlier attempt's "packed" line does not vouch for it.
+    starts = [m.start() for m in re.finditer(r"^=== study\.py \S+: (?!exit )", text, re.M)]  # an attempt's command
+    if starts:
+        text = text[starts[-1]:]
     out = {}
     for m in re.finditer(r"^packed '([^']+)' -> (\S+_packed\.h5):", text, re.M):
         out[m.group(1)] = m.group(2)
@@ -371,6 +376,10 @@ def twin_sets(job, folder_of):
         return [], {}
     own = glob.glob(os.path.join(job.folder, "*_packed.h5"))
     if own:
+        return [], {}
+    # The same deck as the thermal case (its study_case.json), else the cells would not be its.
+    base_ident = read_json(os.path.join(folder_of(base), CASE_FILE)) or {}
+    if base_ident.get("deck_sha256") != sha256(job.cmd[2]):
         return [], {}
     files = packed_files(folder_of(base))
     sets = []
