@@ -663,15 +663,12 @@ void FluidMembrane::report(Report& r) const
 }
 
 namespace {
-/// The owned nodes' inside flags as a compact [nz][ny][nx_owned] block (x fastest) and back.
-std::vector<std::int64_t> pack_flags(const LatticeLayout& lay, const Kokkos::View<int*>& flags)
+/// The owned nodes' inside flags as int64: the compact node index (LatticeLayout::index, x fastest)
+/// is already the [nz][ny][nx_owned] order of the checkpoint's slab.
+std::vector<std::int64_t> pack_flags(const Kokkos::View<int*>& flags)
 {
     auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), flags);
-    std::vector<std::int64_t> out(std::size_t(lay.n[0]) * lay.n[1] * lay.n[2]);
-    for (long k = 0, c = 0; k < lay.n[2]; ++k)
-        for (long j = 0; j < lay.n[1]; ++j)
-            for (long i = 0; i < lay.n[0]; ++i, ++c) out[c] = f(lay.index(i, j, k));
-    return out;
+    return std::vector<std::int64_t>(f.data(), f.data() + f.extent(0));
 }
 } // namespace
 
@@ -683,7 +680,7 @@ void FluidMembrane::write_checkpoint(CheckpointWriter& w)
     const LatticeLayout& lay = ff_->layout;
     const long nxg = dec_.nx_global();
     Kokkos::fence();
-    const auto flags = pack_flags(lay, inside_);
+    const auto flags = pack_flags(inside_);
     w.slab(name(), "inside", flags.data(), {lay.n[2], lay.n[1], nxg}, {0, 0, lay.x_offset}, {lay.n[2], lay.n[1], lay.n[0]});
     w.attribute(name(), "links_current", method_ == Method::Ald && built_version_ == mesh_->position_version ? 1.0 : 0.0);
     w.attribute(name(), "drag_rate_max", drag_rate_max_);
@@ -705,10 +702,8 @@ void FluidMembrane::read_checkpoint(const CheckpointReader& r)
         std::vector<std::int64_t> flags(std::size_t(lay.n[0]) * lay.n[1] * lay.n[2]);
         r.slab(name(), "inside", flags.data(), {lay.n[2], lay.n[1], dec_.nx_global()}, {0, 0, lay.x_offset},
                {lay.n[2], lay.n[1], lay.n[0]});
-        auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), inside_);
-        for (long k = 0, c = 0; k < lay.n[2]; ++k)
-            for (long j = 0; j < lay.n[1]; ++j)
-                for (long i = 0; i < lay.n[0]; ++i, ++c) f(lay.index(i, j, k)) = int(flags[c]);
+        auto f = Kokkos::create_mirror_view(inside_);
+        for (std::size_t c = 0; c < flags.size(); ++c) f(long(c)) = int(flags[c]);
         Kokkos::deep_copy(inside_, f);
         Kokkos::deep_copy(inside_old_, inside_);
         // connect() set the cytoplasm's viscosity from the deck's initial cells: now from the flags
