@@ -209,7 +209,11 @@ private:
     Kokkos::View<double*> surface_val_;                ///< bounced value per link
     Kokkos::View<long*> surface_dst_;                  ///< padded slot index each value goes to
     Kokkos::View<double*> surface_cw_;                 ///< coefficient of -6 w_q c_q.u_w in the reflected value
-    Kokkos::View<long*> surface_pidx_;                 ///< index into pending_val_ (-1: none)
+    Kokkos::View<long*> surface_pidx_;                 ///< index into pending_val_ (-1: none), set where dst < 0
+    Kokkos::View<long*> surface_node_;                 ///< (node, q) each link's cached addresses are for
+    Kokkos::View<int*> surface_q_;
+    Kokkos::View<long*> surface_x_;                    ///< padded index of each link's node
+    Kokkos::View<long*> surface_de_;                   ///< destination after an even step (-1 - slot: x-ghost)
     long surface_applied_n_ = 0, surface_applied_step_ = -1;
     Kokkos::View<long*> pending_dst_;                  ///< x-ghost destinations (several ranks), re-applied
     Kokkos::View<double*> pending_val_;                ///<   after every fill_ghosts until the odd step

@@ -49,46 +49,19 @@ void AALattice::apply_surface_links(bool after_odd)
         long(L->momentum.extent(0)) < n)
         throw Error("fluid_lbm: the surface link set holds fewer entries than its count n = " + std::to_string(n));
     const long n0 = n_[0], n1 = n_[1], n2 = n_[2], nodes = n0 * n1 * n2;
-    // Validate (links come from another module): a clear error instead of a wrong write. One
-    // parallel pass; the first bad link (lowest index) is named.
-    {
-        const auto node = L->node;
-        const auto lq = L->q;
-        const auto mask = mask_h_;
-        Kokkos::Array<long, Q> off;
-        for (int q = 0; q < Q; ++q) off[q] = offset_[q];
-        const long px = px_, py = py_;
-        long first = n;
-        Kokkos::parallel_reduce(
-            "fluid_lbm::surface_links_check", Kokkos::RangePolicy<ExecSpace>(0, n),
-            KOKKOS_LAMBDA(const long l, long& f) {
-                const long c = node(l);
-                const int q = lq(l);
-                bool bad = c < 0 || c >= nodes || q < 1 || q >= Q;
-                if (!bad) {
-                    const long x = (c % n0 + 1) + px * ((c / n0) % n1 + 1 + py * (c / (n0 * n1) + 1));
-                    bad = mask(x) || mask(x + off[q]);
-                }
-                if (bad && l < f) f = l;
-            },
-            Kokkos::Min<long>(first));
-        if (first < n) {
-            const long l = first, c = L->node(l);
-            const int q = L->q(l);
-            if (c < 0 || c >= nodes || q < 1 || q >= Q)
-                throw Error("fluid_lbm: surface link " + std::to_string(l) + " has node " + std::to_string(c) +
-                            " (bound [0, " + std::to_string(nodes) + ")) or direction " + std::to_string(q) +
-                            " (bound [1, 18]); the coupler built a wrong link set");
-            throw Error("fluid_lbm: surface link " + std::to_string(l) + " (node " + std::to_string(c) + ", direction " +
-                        std::to_string(q) + ") touches a solid node; surface links join two fluid nodes (walls use the mask)");
-        }
-    }
     if (long(surface_val_.extent(0)) < n) {
         surface_val_ = Kokkos::View<double*>("fluid_lbm::surface_val", n);
         surface_dst_ = Kokkos::View<long*>("fluid_lbm::surface_dst", n);
         surface_dm_ = Kokkos::View<double*>("fluid_lbm::surface_dm", n);
         surface_cw_ = Kokkos::View<double*>("fluid_lbm::surface_cw", n);
         surface_pidx_ = Kokkos::View<long*>("fluid_lbm::surface_pidx", n);
+        // Per-link addresses, recomputed only for a link whose (node, q) changed: a reused link set
+        // (update_interval) then costs no index divisions and no mask lookups per step.
+        surface_node_ = Kokkos::View<long*>(Kokkos::view_alloc("fluid_lbm::surface_node", Kokkos::WithoutInitializing), n);
+        surface_q_ = Kokkos::View<int*>(Kokkos::view_alloc("fluid_lbm::surface_q", Kokkos::WithoutInitializing), n);
+        surface_x_ = Kokkos::View<long*>(Kokkos::view_alloc("fluid_lbm::surface_x", Kokkos::WithoutInitializing), n);
+        surface_de_ = Kokkos::View<long*>(Kokkos::view_alloc("fluid_lbm::surface_de", Kokkos::WithoutInitializing), n);
+        Kokkos::deep_copy(surface_q_, -1); // no cached link (q = -1 matches none)
     }
     const bool interp = surface_interpolated_ || L->interpolated;
     // After an even step an interpolated link may need B = slot opp(q) at x - c_q on an x-ghost
@@ -123,21 +96,32 @@ void AALattice::apply_surface_links(bool after_odd)
     for (int q = 0; q < Q; ++q) off[q] = offset_[q];
     const long P = padded_, px = px_, py = py_;
     const bool one_rank = decomp_.size() == 1;
-    Kokkos::parallel_for(
-        "fluid_lbm::surface_links", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
+    const auto cn = surface_node_;
+    const auto cq = surface_q_;
+    const auto cxv = surface_x_;
+    const auto cde = surface_de_;
+    long first = n;
+    // Validated as the addresses are computed (links come from another module): the first bad link
+    // (lowest index) is named below, before anything is written to f (the good links' momentum,
+    // values and destinations of this pass are then written, and discarded with the error).
+    Kokkos::parallel_reduce(
+        "fluid_lbm::surface_links", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l, long& bad_first) {
             const long c = node(l);
-            const int q = lq(l), o = opposite(q);
-            const long i = c % n0, j = (c / n0) % n1, k = c / (n0 * n1);
-            const long x = (i + 1) + px * ((j + 1) + py * (k + 1));
-            const long y = x + off[q];
-            double fs;
-            long d;
-            if (after_odd) {
-                fs = f(q * P + y);
-                d = o * P + x;
-            } else {
-                fs = f(o * P + x);
-                // slot q at x + c_q, or at its image on this rank; -1 - slot: an x-ghost of a neighbour
+            const int q = lq(l);
+            // the range on every link (no division): a bad entry never matches a cached one
+            if (c < 0 || c >= nodes || q < 1 || q >= Q) {
+                if (l < bad_first) bad_first = l;
+                return;
+            }
+            if (c != cn(l) || q != cq(l)) {
+                const long i = c % n0, j = (c / n0) % n1, k = c / (n0 * n1);
+                const long xx = (i + 1) + px * ((j + 1) + py * (k + 1));
+                if (mask(xx) || mask(xx + off[q])) {
+                    if (l < bad_first) bad_first = l;
+                    return;
+                }
+                // after an even step the value goes to slot q at x + c_q, or at its image on this
+                // rank; -1 - slot: an x-ghost of a neighbour
                 long yi = i + cx[q], yj = j + cy[q], yk = k + cz[q];
                 yj = (yj + n1) % n1; // a fluid ghost across y or z is a periodic image
                 yk = (yk + n2) % n2;
@@ -146,13 +130,29 @@ void AALattice::apply_surface_links(bool after_odd)
                     if (one_rank) yi = (yi + n0) % n0;
                     else ghost_x = true;
                 }
-                d = ghost_x ? -1 - (q * P + y) : q * P + ((yi + 1) + px * ((yj + 1) + py * (yk + 1)));
+                cxv(l) = xx;
+                cde(l) = ghost_x ? -1 - (q * P + xx + off[q]) : q * P + ((yi + 1) + px * ((yj + 1) + py * (yk + 1)));
+                cn(l) = c;
+                cq(l) = q;
+            }
+            const int o = opposite(q);
+            const long x = cxv(l);
+            const long y = x + off[q];
+            double fs;
+            long d;
+            if (after_odd) {
+                fs = f(q * P + y);
+                d = o * P + x;
+            } else {
+                fs = f(o * P + x);
+                d = cde(l);
             }
             const double eu = cx[q] * uw(l, 0) + cy[q] * uw(l, 1) + cz[q] * uw(l, 2);
             const double hw = fs - 6.0 * w[q] * eu; // eqn:fsi1 with rho0 = 1 (half-way)
             double v = hw;
             double cwl = 1.0;
             if (interp) {
+                const long i = c % n0, j = (c / n0) % n1, k = c / (n0 * n1);
                 const double qd = lqd(l);
                 const long b = x - off[q];
                 if (qd >= 0.5) {
@@ -186,16 +186,29 @@ void AALattice::apply_surface_links(bool after_odd)
                     }
                 }
             }
-            dm(l) = v - hw;
-            cw(l) = cwl;
+            if (interp) { // half-way: cw = 1, dm = 0 (correct_surface_links reads them only when interp)
+                dm(l) = v - hw;
+                cw(l) = cwl;
+            }
             val(l) = v;
             dst(l) = d;
             const double s = fs + v; // eqn:fsi2: 2 e_q (f*_q - 3 w_q rho0 e_q.u_w)
             mom(l, 0) = cx[q] * s;
             mom(l, 1) = cy[q] * s;
             mom(l, 2) = cz[q] * s;
-        });
+        },
+        Kokkos::Min<long>(first));
     Kokkos::fence();
+    if (first < n) {
+        const long l = first, c = L->node(l);
+        const int q = L->q(l);
+        if (c < 0 || c >= nodes || q < 1 || q >= Q)
+            throw Error("fluid_lbm: surface link " + std::to_string(l) + " has node " + std::to_string(c) +
+                        " (bound [0, " + std::to_string(nodes) + ")) or direction " + std::to_string(q) +
+                        " (bound [1, 18]); the coupler built a wrong link set");
+        throw Error("fluid_lbm: surface link " + std::to_string(l) + " (node " + std::to_string(c) + ", direction " +
+                    std::to_string(q) + ") touches a solid node; surface links join two fluid nodes (walls use the mask)");
+    }
     Kokkos::parallel_for(
         "fluid_lbm::surface_links_store", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
             if (dst(l) >= 0) f(dst(l)) = val(l);
@@ -211,6 +224,9 @@ void AALattice::apply_surface_links(bool after_odd)
             f_(index(c % n0, (c / n0) % n1, c / (n0 * n1))) -= s;
         }
     }
+    // Pending destinations (x-ghosts of a neighbour) exist only after an even step on several ranks;
+    // correct_surface_links reads pidx only where dst < 0.
+    if (after_odd || one_rank) return;
     long np = 0;
     {
         const auto pidx = surface_pidx_;
@@ -222,7 +238,7 @@ void AALattice::apply_surface_links(bool after_odd)
             },
             np);
     }
-    if (after_odd || np == 0) return;
+    if (np == 0) return;
     pending_dst_ = Kokkos::View<long*>("fluid_lbm::pending_dst", np);
     pending_val_ = Kokkos::View<double*>("fluid_lbm::pending_val", np);
     np = 0;
@@ -262,10 +278,10 @@ void AALattice::correct_surface_links()
             const int q = lq(l);
             const double de = cx[q] * (un(l, 0) - uw(l, 0)) + cy[q] * (un(l, 1) - uw(l, 1)) + cz[q] * (un(l, 2) - uw(l, 2));
             const double dh = -6.0 * w[q] * de;   // change of the half-way value
-            const double dv = cw(l) * dh;         // change of the value written
+            const double dv = interp ? cw(l) * dh : dh; // change of the value written
             if (dst(l) >= 0) f(dst(l)) += dv;
             else if (pidx(l) >= 0) pval(pidx(l)) += dv;
-            dmv(l) = dv - dh;                     // change of the interpolation's mass term
+            if (interp) dmv(l) = dv - dh;         // change of the interpolation's mass term
             mom(l, 0) += cx[q] * dv;
             mom(l, 1) += cy[q] * dv;
             mom(l, 2) += cz[q] * dv;

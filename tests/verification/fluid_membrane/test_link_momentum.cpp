@@ -21,6 +21,7 @@
 #include "../../unit/fluid_membrane/meshes.hpp"
 #include "coupling/fluid_membrane/link_search.hpp"
 #include "core/domain.hpp"
+#include "core/error.hpp"
 
 #include <gtest/gtest.h>
 
@@ -133,3 +134,80 @@ TEST(LinkMomentum, InterpolatedLinksConserveAsWell) { moving_sphere(true); }
 // Two cells closer than a spacing: a link between them crosses both membranes, moving in opposite
 // directions; the pair's one u_w keeps the fluid's mass (the mass leak of the 20-cell tube).
 TEST(LinkMomentum, TwoCloseCellsKeepTheFluidMass) { moving_sphere(false, true); }
+
+// A link set comes from another module: a link that names a node off the lattice, a direction
+// outside [1, 18], or a solid node is refused with the link's index, also when the set is reused
+// between rebuilds (the fluid caches each link's addresses by its (node, q) and must notice an
+// entry that changed after the cache was filled). No tolerance: the error or nothing.
+TEST(LinkMomentum, BadSurfaceLinksAreRefusedAlsoInAReusedSet)
+{
+    const Domain d = Domain::make(Shape::Tube, 1.0, 4, 20, 20); // the wall a circle in y-z
+    fluid_lbm::AALattice lat(d, 1.0);
+    const long n0 = d.nodes()[0], n1 = d.nodes()[1], nodes = d.node_count();
+    auto node = [&](long i, long j, long k) { return i + n0 * (j + n1 * k); };
+    LinkSet links;
+    const long nl = 2;
+    links.node = Kokkos::View<long*>("node", nl);
+    links.q = Kokkos::View<int*>("q", nl);
+    links.qd = Kokkos::View<double*>("qd", nl);
+    links.uw = Vec3View("uw", nl);
+    links.momentum = Vec3View("m", nl);
+    links.n = nl;
+    // a link along +x (q 1) and its reverse, both ends fluid near the axis
+    links.node(0) = node(1, 10, 10);
+    links.q(0) = 1;
+    links.node(1) = node(2, 10, 10);
+    links.q(1) = d3q19::opposite(1);
+    ASSERT_EQ(d3q19::cx[1], 1);
+    ASSERT_EQ(d3q19::cx[d3q19::opposite(1)], -1);
+    lat.set_surface_links(&links);
+    const auto col = fluid_lbm::Collision::bgk(0.8);
+    auto step_error = [&]() -> std::string {
+        try {
+            lat.step(col, {0, 0, 0}, Kokkos::View<double* [3]>());
+        } catch (const Error& e) {
+            return e.what();
+        }
+        return "";
+    };
+    EXPECT_EQ(step_error(), "");
+    EXPECT_EQ(step_error(), ""); // both parities accept the valid set
+    // Control: a valid set reused for another step is accepted (the cache does not refuse).
+    EXPECT_EQ(step_error(), "");
+    // Reused set, entry 1 changed to a node off the lattice: refused, named by its index.
+    links.node(1) = nodes;
+    std::string e = step_error();
+    const std::string ns = std::to_string(nodes);
+    EXPECT_NE(e.find("surface link 1 has node " + ns + " (bound [0, " + ns + "))"), std::string::npos) << e;
+    links.node(1) = node(2, 10, 10);
+    links.q(1) = 0;
+    e = step_error();
+    EXPECT_NE(e.find("surface link 1 has node"), std::string::npos) << e;
+    EXPECT_NE(e.find("direction 0 (bound [1, 18])"), std::string::npos) << e;
+    // Entry 0 moved onto the tube's wall (y = 0 is outside the circle): refused as a solid node.
+    links.q(1) = d3q19::opposite(1);
+    links.node(0) = node(1, 0, 10);
+    e = step_error();
+    EXPECT_NE(e.find("surface link 0 (node " + std::to_string(node(1, 0, 10)) + ", direction 1) touches a solid node"),
+              std::string::npos)
+        << e;
+    // A fresh lattice (an empty cache) and a direction of -1 on node 0: refused. The range is
+    // checked on every link, so an entry equal to what the new cache happens to hold is caught too
+    // (with the check inside the cache branch this case passed or not by the allocator's leftovers).
+    fluid_lbm::AALattice fresh(d, 1.0);
+    LinkSet one = links;
+    one.n = 1;
+    one.node = Kokkos::View<long*>("node1", 1);
+    one.q = Kokkos::View<int*>("q1", 1);
+    one.node(0) = 0;
+    one.q(0) = -1;
+    fresh.set_surface_links(&one);
+    e.clear();
+    try {
+        fresh.step(col, {0, 0, 0}, Kokkos::View<double* [3]>());
+    } catch (const Error& err) {
+        e = err.what();
+    }
+    EXPECT_NE(e.find("surface link 0 has node 0"), std::string::npos) << e;
+    EXPECT_NE(e.find("direction -1 (bound [1, 18])"), std::string::npos) << e;
+}
