@@ -38,12 +38,14 @@ namespace {
 /// a link's momentum, |m| < 1), |sum| < 2^12 per vertex. Integer sums are exact, so the vertex
 /// forces are the same bits for any order of the terms: any thread count, any number of ranks.
 constexpr double kFix = 1125899906842624.0; // 2^50
-constexpr double kMaxTerm = 1.0;            // |w m| of one link (lattice units); larger: the fluid diverged
-/// std::llround (halves away from zero), inline: x - trunc(x) is exact for finite x.
+constexpr double kMaxTerm = 1.0;            // |m| per component of one link (lattice units; ~0.1 at rest); larger: the fluid diverged
+/// std::llround (halves away from zero), inline, for |x| < 2^52 (callers bound it): the conversion
+/// truncates toward zero, and x - r is then exact.
 KOKKOS_INLINE_FUNCTION std::int64_t round_fix(double x)
 {
-    const double r = std::trunc(x), f = x - r;
-    return std::int64_t(r) + std::int64_t(f >= 0.5) - std::int64_t(f <= -0.5); // branch-free
+    const std::int64_t r = std::int64_t(x);
+    const double f = x - double(r);
+    return r + std::int64_t(f >= 0.5) - std::int64_t(f <= -0.5); // branch-free
 }
 } // namespace
 
@@ -312,16 +314,24 @@ void FluidMembrane::refresh_wall_velocity(const Vec3View& un)
     const auto vf = links_.vert_far;
     const auto wf = links_.wgt_far;
     const auto V = mesh_->v;
-    // the same mean of the nearest and farthest crossings as the build (LinkSet::vert_far)
+    // the same mean of the nearest and farthest crossings as the build (LinkSet::vert_far); where
+    // they are one crossing (all but the links through two sheets) the mean 0.5 (u + u) is u exactly
     Kokkos::parallel_for("fluid_membrane::uw_new", Kokkos::RangePolicy<ExecSpace>(0, links_.n), KOKKOS_LAMBDA(const long l) {
-        for (int k = 0; k < 3; ++k) {
-            double u = 0.0, uf = 0.0;
-            for (int a = 0; a < 3; ++a) {
-                u += wgt(l, a) * V(vert(l, a), k);
-                uf += wf(l, a) * V(vf(l, a), k);
-            }
-            un(l, k) = 0.5 * (u + uf);
+        const int va[3] = {vert(l, 0), vert(l, 1), vert(l, 2)};
+        const double wa[3] = {wgt(l, 0), wgt(l, 1), wgt(l, 2)};
+        double u[3] = {0.0, 0.0, 0.0};
+        for (int a = 0; a < 3; ++a)
+            for (int k = 0; k < 3; ++k) u[k] += wa[a] * V(va[a], k);
+        const int vb[3] = {vf(l, 0), vf(l, 1), vf(l, 2)};
+        const double wb[3] = {wf(l, 0), wf(l, 1), wf(l, 2)};
+        if (va[0] == vb[0] && va[1] == vb[1] && va[2] == vb[2] && wa[0] == wb[0] && wa[1] == wb[1] && wa[2] == wb[2]) {
+            for (int k = 0; k < 3; ++k) un(l, k) = u[k];
+            return;
         }
+        double uf[3] = {0.0, 0.0, 0.0};
+        for (int a = 0; a < 3; ++a)
+            for (int k = 0; k < 3; ++k) uf[k] += wb[a] * V(vb[a], k);
+        for (int k = 0; k < 3; ++k) un(l, k) = 0.5 * (u[k] + uf[k]);
     });
     Kokkos::fence();
 }
@@ -427,8 +437,11 @@ void FluidMembrane::gather()
     const long nl = links_.n;
     if (long(ent_rec_.extent(0)) < long(el.extent(0))) ent_rec_ = Kokkos::View<double* [5]>(Kokkos::view_alloc("fluid_membrane::entry_terms", Kokkos::WithoutInitializing), el.extent(0));
     const auto er = ent_rec_;
-    Kokkos::parallel_for(
-        "fluid_membrane::link_terms", Kokkos::RangePolicy<ExecSpace>(0, nl), KOKKOS_LAMBDA(const long l) {
+    // The bound is checked here, once per link: |wgt m| <= |m| (weights in [0, 1]), so every term of
+    // the triangle pass is then finite and below 2^50 on the fixed-point grid (round_fix's range).
+    int bad = 0;
+    Kokkos::parallel_reduce(
+        "fluid_membrane::link_terms", Kokkos::RangePolicy<ExecSpace>(0, nl), KOKKOS_LAMBDA(const long l, int& err) {
             const int d = q(l);
             const double c[3] = {double(d3q19::cx[d]), double(d3q19::cy[d]), double(d3q19::cz[d])};
             // The reference pressure's share, 2 w_q rho0 c_q (rho0 = 1): a uniform pressure exerts no
@@ -443,6 +456,7 @@ void FluidMembrane::gather()
                 const double cu = c[0] * uw(l, 0) + c[1] * uw(l, 1) + c[2] * uw(l, 2);
                 for (int kk = 0; kk < 3; ++kk) mom[kk] -= uw(l, kk) * 6.0 * d3q19::w[d] * cu;
             }
+            for (int kk = 0; kk < 3; ++kk) err += std::abs(mom[kk]) < kMaxTerm ? 0 : 1;
             const long e = le(l), ef = lf(l);
             for (int kk = 0; kk < 3; ++kk) er(e, kk) = mom[kk];
             er(e, 3) = double(d);
@@ -456,46 +470,45 @@ void FluidMembrane::gather()
                 er(ef, 3) = double(d);
                 er(ef, 4) = 0.5 * fac;
             }
-        });
-    int bad = 0;
-    Kokkos::parallel_reduce(
-        "fluid_membrane::triangle_force", Kokkos::RangePolicy<ExecSpace>(0, nt),
-        KOKKOS_LAMBDA(const long t, int& err) {
+        },
+        bad);
+    Kokkos::fence();
+    int bad_all = bad;
+    MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
+    if (bad_all) {
+        throw Error(log::fmt("module '", name(), "' (step ", step_, "): a link's momentum is not finite or above 1 "
+                             "in lattice units: the fluid diverged near a membrane. Lower the shear rate or the "
+                             "membrane's stiffness per step (smaller time.dt or dx), check the capillary number, or "
+                             "look for a membrane that crossed another or the wall (coupling.wall_links_skipped)"));
+    }
+    Kokkos::parallel_for(
+        "fluid_membrane::triangle_force", Kokkos::RangePolicy<ExecSpace>(0, nt), KOKKOS_LAMBDA(const long t) {
             // A triangle without crossings on this rank (most of them on several ranks) adds zeros:
             // it writes nothing, and the vertex pass skips it (the sums' bits are the same).
             if (none || toff(t) == toff(t + 1)) return;
             std::int64_t s[27];
             for (int kk = 0; kk < 27; ++kk) s[kk] = 0;
-            for (long k = none ? 0 : 2 * toff(t); !none && k < 2 * toff(t + 1); ++k) {
+            for (long k = 2 * toff(t); k < 2 * toff(t + 1); ++k) {
                 if (el(k) < 0 && efl(k) < 0) continue; // neither a link's nearest nor its farthest crossing
-                const int d = int(er(k, 3));
                 const double mom[3] = {er(k, 0), er(k, 1), er(k, 2)};
+                const double wa[3] = {cw(k / 2, 1), cw(k / 2, 2), cw(k / 2, 3)}; // = links' wgt(l, a)
+                for (int a = 0; a < 3; ++a)
+                    for (int kk = 0; kk < 3; ++kk) s[9 * a + kk] += round_fix(wa[a] * mom[kk] * kFix);
+                // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
+                // over the triangle's vertices: exact for a uniform motion of the vertices). The entries
+                // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
+                if (!geom) continue;
+                const int d = int(er(k, 3));
                 const int ci[3] = {d3q19::cx[d], d3q19::cy[d], d3q19::cz[d]};
                 const std::int64_t zz[6] = {ci[0] * ci[0], ci[1] * ci[1], ci[2] * ci[2], ci[0] * ci[1], ci[0] * ci[2], ci[1] * ci[2]};
                 const double fac = er(k, 4);
                 for (int a = 0; a < 3; ++a) {
-                    std::int64_t* sa = s + 9 * a;
-                    const double wa = cw(k / 2, 1 + a); // = links' wgt(l, a): the crossing's weight
-                    for (int kk = 0; kk < 3; ++kk) {
-                        const double tt = wa * mom[kk];
-                        if (!(std::abs(tt) < kMaxTerm)) {
-                            err += 1;
-                            continue;
-                        }
-                        sa[kk] += round_fix(tt * kFix);
-                    }
-                    // Drag matrix Z_v = sum_l wgt(l, v) 6 w_q c_q c_q^T (d mom / d u_w = -6 w_q c_q c_q^T; lumped
-                    // over the triangle's vertices: exact for a uniform motion of the vertices). The entries
-                    // of c c^T are 0 or +-1 and the rounding is odd: one rounding per term.
-                    if (!geom) continue;
-                    const double s6 = wa * 6.0 * d3q19::w[d] * fac;
-                    const std::int64_t r6 = round_fix(s6 * kFix);
-                    for (int kk = 0; kk < 6; ++kk) sa[3 + kk] += zz[kk] * r6; // entries 0, +-1
+                    const std::int64_t r6 = round_fix(wa[a] * 6.0 * d3q19::w[d] * fac * kFix);
+                    for (int kk = 0; kk < 6; ++kk) s[9 * a + 3 + kk] += zz[kk] * r6; // entries 0, +-1
                 }
             }
             for (int kk = 0; kk < 27; ++kk) ta(t, kk) = s[kk];
-        },
-        bad);
+        });
     Kokkos::parallel_for(
         "fluid_membrane::vertex_force", Kokkos::RangePolicy<ExecSpace>(0, mesh_->nv), KOKKOS_LAMBDA(const long v) {
             std::int64_t s[9] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
@@ -507,14 +520,6 @@ void FluidMembrane::gather()
             for (int kk = 0; kk < 9; ++kk) acc(v, kk) = s[kk];
         });
     Kokkos::fence();
-    int bad_all = bad;
-    MPI_Allreduce(&bad, &bad_all, 1, MPI_INT, MPI_SUM, dec_.comm());
-    if (bad_all) {
-        throw Error(log::fmt("module '", name(), "' (step ", step_, "): a link's momentum is not finite or above 1 "
-                             "in lattice units: the fluid diverged near a membrane. Lower the shear rate or the "
-                             "membrane's stiffness per step (smaller time.dt or dx), check the capillary number, or "
-                             "look for a membrane that crossed another or the wall (coupling.wall_links_skipped)"));
-    }
     if (dec_.size() > 1) {
         Kokkos::fence();
         if (geom) {

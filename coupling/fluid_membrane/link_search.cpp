@@ -1,5 +1,5 @@
 // hemoscale — coupling/fluid_membrane/link_search.cpp
-#include "link_search.hpp"
+#include "link_search_impl.hpp"
 
 #include "core/error.hpp"
 
@@ -10,71 +10,7 @@
 
 namespace hemoscale::fluid_membrane {
 
-namespace {
-
-using i128 = __int128;
-constexpr int kBits = 16;                      ///< fixed point: 2^-16 node spacings
-constexpr long long kOne = 1LL << kBits;
-constexpr double kMaxCoord = double(1L << 14);  ///< |X| bound: keeps every determinant below 2^110
-
-KOKKOS_INLINE_FUNCTION int sgn(i128 v) { return (v > 0) - (v < 0); }
-/// Sign of v . delta for delta = eps (1, eps, eps^2): the first non-zero component decides.
-KOKKOS_INLINE_FUNCTION int lex(i128 x, i128 y, i128 z) { return x != 0 ? sgn(x) : (y != 0 ? sgn(y) : sgn(z)); }
-KOKKOS_INLINE_FUNCTION long long floor_fp(long long v) { return v >= 0 ? v / kOne : -((-v + kOne - 1) / kOne); }
-KOKKOS_INLINE_FUNCTION long long ceil_fp(long long v) { return -floor_fp(-v); }
-
-/// Exact test of the segment from fixed-point lattice node P along c (length one link) against the
-/// triangle (A, B, C) (fixed point). On a hit: fraction t along the segment and barycentric weights.
-/// Edge function of edge u -> v (relative to P): E = c . (u x v); the translation of the lattice by
-/// delta adds delta . (c x (v - u)) (exactly linear), whose sign breaks a tie E = 0.
-KOKKOS_INLINE_FUNCTION bool segment_hits(const long long* A, const long long* B, const long long* C,
-                                         const long long* P, const int* c, bool ties, double& t, double* w)
-{
-    i128 a[3], b[3], d[3];
-    for (int k = 0; k < 3; ++k) {
-        a[k] = i128(A[k]) - P[k];
-        b[k] = i128(B[k]) - P[k];
-        d[k] = i128(C[k]) - P[k];
-    }
-    const i128 e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-    const i128 e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-    const i128 n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
-    const i128 cn = c[0] * n[0] + c[1] * n[1] + c[2] * n[2];
-    if (cn == 0) return false; // triangle parallel to the link (or degenerate): the translated line misses it
-    i128 E[3];
-    int s[3];
-    const i128* u[3] = {a, b, d};
-    for (int e = 0; e < 3; ++e) {
-        const i128* p = u[e];
-        const i128* q = u[(e + 1) % 3];
-        E[e] = c[0] * (p[1] * q[2] - p[2] * q[1]) + c[1] * (p[2] * q[0] - p[0] * q[2]) + c[2] * (p[0] * q[1] - p[1] * q[0]);
-        s[e] = sgn(E[e]);
-        if (s[e] == 0 && ties) {
-            const i128 g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-            s[e] = lex(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
-        }
-    }
-    if (ties) {
-        if (!(s[0] == s[1] && s[1] == s[2])) return false;
-    } else if (!((s[0] >= 0 && s[1] >= 0 && s[2] >= 0) || (s[0] <= 0 && s[1] <= 0 && s[2] <= 0))) {
-        return false;
-    }
-    // Sides of the end nodes: D = n . (X - A); a node on the plane takes the side of delta.
-    const i128 na = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
-    const i128 ncs = cn * kOne; // n . (c in fixed point)
-    const i128 D0 = -na, D1 = ncs - na;
-    const int tie = lex(n[0], n[1], n[2]);
-    const int s0 = D0 != 0 ? sgn(D0) : tie, s1 = D1 != 0 ? sgn(D1) : tie;
-    if (s0 == s1) return false;
-    t = double(na) / double(ncs);
-    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-    // Weight of a vertex: the edge function of the opposite edge (E[1]: B->C for A, ...).
-    const double inv = 1.0 / double(cn);
-    w[0] = double(E[1]) * inv;
-    w[1] = double(E[2]) * inv;
-    w[2] = double(E[0]) * inv;
-    return true;
-}
+namespace detail {
 
 void check_mesh(const SurfaceMesh& mesh)
 {
@@ -89,144 +25,27 @@ void check_mesh(const SurfaceMesh& mesh)
                             std::to_string(mesh.tri(t, k)) + " outside [0, " + std::to_string(mesh.nv) + ")");
 }
 
-/// Compact local index of unwrapped global node (gx, gy, gz): -1 outside the lattice or solid, -2
-/// owned by another rank.
-struct NodeMap {
-    long nxg, x0, n0, n1, n2;
-    bool px, py, pz;
-    MaskView solid;
-    KOKKOS_INLINE_FUNCTION long operator()(long gx, long gy, long gz) const
-    {
-        // (the remainders only off the lattice: a node inside needs none)
-        if (gx < 0 || gx >= nxg) {
-            if (!px) return -1;
-            gx = ((gx % nxg) + nxg) % nxg;
-        }
-        if (gy < 0 || gy >= n1) {
-            if (!py) return -1;
-            gy = ((gy % n1) + n1) % n1;
-        }
-        if (gz < 0 || gz >= n2) {
-            if (!pz) return -1;
-            gz = ((gz % n2) + n2) % n2;
-        }
-        const long i = gx - x0;
-        if (i < 0 || i >= n0) return -2;
-        const long c = (gz * n1 + gy) * n0 + i;
-        if (solid.extent(0) > 0 && solid(c)) return -1;
-        return c;
-    }
-
-    /// Whether unwrapped node planes [a, b] along x hold a plane of this rank's slab: a triangle whose
-    /// links reach none of them emits nothing (every end -2 or -1), so its search is skipped.
-    KOKKOS_INLINE_FUNCTION bool reaches_slab(long a, long b) const
-    {
-        if (n0 >= nxg || b - a + 1 >= nxg) return true;
-        if (px) {
-            const long s = ((a % nxg) + nxg) % nxg;
-            b = s + (b - a);
-            a = s;
-        }
-        // the slab [x0, x0 + n0) and its periodic image one lattice length up
-        return (a < x0 + n0 && b >= x0) || (px && a < x0 + n0 + nxg && b >= x0 + nxg);
-    }
-};
-
-NodeMap node_map(const LatticeLayout& L)
+/// Exclusive prefix sum of count[0, n) into offset[0, n]; returns the total.
+long prefix_sum(const Kokkos::View<long*>& count, const Kokkos::View<long*>& offset, long n)
 {
-    if (L.n[0] <= 0 || L.n[1] <= 0 || L.n[2] <= 0 || L.nx_global < L.n[0])
-        throw Error("fluid_membrane: the lattice layout is empty or inconsistent (n = " + std::to_string(L.n[0]) + " x " +
-                    std::to_string(L.n[1]) + " x " + std::to_string(L.n[2]) + ", nx_global " +
-                    std::to_string(L.nx_global) + ")");
-    if (L.solid.extent(0) != 0 && long(L.solid.extent(0)) != L.nodes())
-        throw Error("fluid_membrane: the layout's solid mask does not cover its nodes");
-    return {L.nx_global, L.x_offset, L.n[0], L.n[1], L.n[2], L.periodic[0], L.periodic[1], L.periodic[2], L.solid};
+    long total = 0;
+    Kokkos::parallel_scan("fluid_membrane::prefix_sum", Kokkos::RangePolicy<ExecSpace>(0, n),
+                          KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
+                              if (final) offset(i) = acc;
+                              acc += count(i);
+                          },
+                          total);
+    Kokkos::fence();
+    offset(n) = total;
+    return total;
 }
 
-constexpr long long kFastExtent = 1LL << 26; ///< triangles below 1024 spacings take the 64-bit line walk
+} // namespace detail
 
-/// Grow a view (contents not kept) to at least n entries.
-template <class V>
-void grow(V& v, long n, const char* label)
-{
-    if (long(v.extent(0)) >= n) return;
-    v = V(Kokkos::view_alloc(std::string(label), Kokkos::WithoutInitializing), n + n / 4 + 64);
-}
+using namespace detail;
 
-KOKKOS_INLINE_FUNCTION int sgn64(long long v) { return (v > 0) - (v < 0); }
-KOKKOS_INLINE_FUNCTION int lex64(long long x, long long y, long long z) { return x != 0 ? sgn64(x) : (y != 0 ? sgn64(y) : sgn64(z)); }
+namespace {
 
-/// The edge-function part of segment_hits (with ties) for the whole lattice line through P along
-/// c: E = c . (p x q) does not change when P moves along c, so it decides every link of the line
-/// at once. 64-bit exact for coordinates relative to P below 2^28 (products below 2^56).
-KOKKOS_INLINE_FUNCTION bool line_hits(const long long (*V)[3], const long long* P, const int* c)
-{
-    long long a[3], b[3], d[3];
-    for (int k = 0; k < 3; ++k) {
-        a[k] = V[0][k] - P[k];
-        b[k] = V[1][k] - P[k];
-        d[k] = V[2][k] - P[k];
-    }
-    const long long* u[3] = {a, b, d};
-    int s[3];
-    for (int e = 0; e < 3; ++e) {
-        const long long* p = u[e];
-        const long long* q = u[(e + 1) % 3];
-        const long long E = c[0] * (p[1] * q[2] - p[2] * q[1]) + c[1] * (p[2] * q[0] - p[0] * q[2]) +
-                            c[2] * (p[0] * q[1] - p[1] * q[0]);
-        s[e] = sgn64(E);
-        if (s[e] == 0) {
-            const long long g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-            s[e] = lex64(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
-        }
-        if (e > 0 && s[e] != s[0]) return false;
-    }
-    return true;
-}
-
-/// Per-triangle link crossings: Fill = false counts, Fill = true writes at the triangle's offset.
-/// Fast path (ties on, triangle below kFastExtent): for each pair direction q, the lattice lines
-/// along c_q through the box of candidate start nodes (one representative node per line, on the
-/// box's first plane across the line's leading axis d0) are tested with line_hits; on a hit line the
-/// plane's side D(m) = m n.c - n.a is linear in the step m along the line, so exactly one link
-/// [P0 + m c, P0 + (m + 1) c] has its ends on opposite sides (the tie rule of segment_hits
-/// included); only that link gets the exact test. The hits are those of the full box walk (the
-/// slow path, kept for large triangles and the naive test), in another order within the triangle.
-/// On a hit line through P0 (relative coordinates Pr): the start fl in [0, span] of the link whose
-/// ends lie on opposite sides of the plane, and its fraction f = n.a / (n.c kOne) (segment_hits'
-/// rounding: the exact integer, then one division). D(m) = m ncs - na0 with na0 = n.(A - P0);
-/// fl = floor(na0 / ncs) from a double estimate corrected exactly, less one when D(fl) = 0 and the
-/// node on the plane takes the side of D(fl + 1) (the tie rule of segment_hits). T: long long
-/// when |na0|, |ncs| < 2^62 are guaranteed (narrow triangles), else __int128.
-template <class T>
-KOKKOS_INLINE_FUNCTION bool locate(const long long* n, const long long* R0, const long long* Pr, long long cn,
-                                   int tie_side, double dncs, long span, long& fl_out, double& f)
-{
-    const T ncs = T(cn) * kOne;
-    const T na0 = T(n[0]) * (R0[0] - Pr[0]) + T(n[1]) * (R0[1] - Pr[1]) + T(n[2]) * (R0[2] - Pr[2]);
-    const double est = std::floor((double(n[0]) * double(R0[0] - Pr[0]) + double(n[1]) * double(R0[1] - Pr[1]) +
-                                   double(n[2]) * double(R0[2] - Pr[2])) / dncs); // corrected below
-    if (!(est >= -2.0 && est <= double(span) + 2.0)) return false; // far outside [0, span]
-    long fl = long(est);
-    // floor: fl ncs <= na0 < (fl + 1) ncs for ncs > 0 (reversed for ncs < 0)
-    if (ncs > 0) {
-        while (T(fl) * ncs > na0) --fl;
-        while (T(fl + 1) * ncs <= na0) ++fl;
-    } else {
-        while (T(fl) * ncs < na0) --fl;
-        while (T(fl + 1) * ncs >= na0) ++fl;
-    }
-    const T rem = na0 - T(fl) * ncs; // 0 when D(fl) = 0
-    if (rem == 0 && tie_side == (ncs > 0 ? 1 : -1)) fl -= 1;
-    if (fl < 0 || fl > span) return false;
-    const T na = na0 - T(fl) * ncs;
-    // the correctly rounded double of na (int64's conversion when it fits: the same value)
-    const bool small = na >= -(T(1) << 62) && na < (T(1) << 62);
-    f = (small ? double((long long)na) : double(na)) / dncs;
-    f = f < 0.0 ? 0.0 : (f > 1.0 ? 1.0 : f);
-    fl_out = fl;
-    return true;
-}
 
 /// One pass: each work item is a fixed chunk of kChunk triangles, written in triangle order into
 /// the chunk's staging range [chunk_off(c), chunk_off(c + 1)) (capacity kept from the last step);
@@ -416,58 +235,8 @@ bool crossing_less(const Crossing& x, const Crossing& y)
     return x.tri < y.tri;
 }
 
-/// Exclusive prefix sum of count[0, n) into offset[0, n]; returns the total.
-long prefix_sum(const Kokkos::View<long*>& count, const Kokkos::View<long*>& offset, long n)
-{
-    long total = 0;
-    Kokkos::parallel_scan("fluid_membrane::prefix_sum", Kokkos::RangePolicy<ExecSpace>(0, n),
-                          KOKKOS_LAMBDA(const long i, long& acc, const bool final) {
-                              if (final) offset(i) = acc;
-                              acc += count(i);
-                          },
-                          total);
-    Kokkos::fence();
-    offset(n) = total;
-    return total;
-}
-
 } // namespace
 
-struct LinkSearch::Impl {
-    // topology (cached)
-    const int* tri_data = nullptr;
-    long nv = -1, nt = -1, ncells = -1;
-    std::vector<int> vert_off, tri_off;
-    Kokkos::View<long*> order, parent, tri_cell, cell_v; ///< cell_v: each cell's range in order
-    // per step
-    Kokkos::View<double* [3]> unwrapped;
-    Kokkos::View<long long* [3]> xs;
-    bool snapped = false;
-    // links
-    Kokkos::View<long*> count, offset, wall_count;
-    long wall_skipped = 0; ///< crossed fluid-wall links of the last find (this rank's fluid ends)
-    Kokkos::View<long* [3]> cr_i;
-    Kokkos::View<double* [4]> cr_d;
-    Kokkos::View<long*> cr_t;
-    Kokkos::View<long*> ent_key, ent_src, tmp_key, tmp_src;
-    Kokkos::View<double*> ent_qd, tmp_qd; ///< the entry's fraction from its node, carried by the sort
-    std::vector<long> chunk_cap;            ///< staging capacity per chunk of triangles
-    Kokkos::View<long*> chunk_off, chunk_need;
-    Kokkos::View<long* [3]> st_i;
-    Kokkos::View<double* [4]> st_d;
-    Kokkos::View<long*> st_t;
-    Kokkos::View<long**> hist;
-    // inside flags
-    Kokkos::View<long*> lcount, loffset;
-    Kokkos::View<long* [4]> lrec; ///< cell, j, k, i0
-    Kokkos::View<long*> bcount, bstart, bcursor, brec;
-
-    void topology(const SurfaceMesh& mesh, Gather& g);
-    /// Stable LSD radix sort of the records (ent_key, ent_src, ent_qd)[0, n) by key (fixed chunking: the
-    /// result is unique).
-    void radix_sort(long n, long maxkey);
-    long find(const SurfaceMesh& mesh, const LatticeLayout& layout, bool ties, bool walk = true);
-};
 
 void LinkSearch::Impl::topology(const SurfaceMesh& mesh, Gather& g)
 {
@@ -844,12 +613,12 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
         },
         n);
     Kokkos::fence();
-    // the rest of each link from its crossing, in crossing order (the reads sequential)
+    // the rest of each link from its crossing, in link order: the 18 values of a link written
+    // sequentially, the crossing's (one record of 4 doubles) read where it lies (reads overlap;
+    // scattered writes, in crossing order, cost a cache line each)
     Kokkos::parallel_for(
-        "fluid_membrane::link_fill", Kokkos::RangePolicy<ExecSpace>(0, 2 * total), KOKKOS_LAMBDA(const long e) {
-            const long l = el(e);
-            if (l < 0) return;
-            const long c = e / 2, t = crt(c);
+        "fluid_membrane::link_fill", Kokkos::RangePolicy<ExecSpace>(0, n), KOKKOS_LAMBDA(const long l) {
+            const long c = le(l) / 2, t = crt(c);
             const long cf = lfar(l) / 2, tf = crt(cf);
             double u[3] = {0, 0, 0}, uf[3] = {0, 0, 0};
             for (int k = 0; k < 3; ++k) {
@@ -877,211 +646,6 @@ long LinkSearch::build_links(const SurfaceMesh& mesh, const LatticeLayout& layou
     return n;
 }
 
-long LinkSearch::inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag,
-                              Kokkos::View<int*> old, long* swept)
-{
-    Impl& I = *impl_;
-    if (!I.snapped) snap(mesh, layout);
-    const NodeMap map = node_map(layout);
-    if (long(flag.extent(0)) != layout.nodes())
-        throw Error("fluid_membrane::inside_flags: the flag view has " + std::to_string(flag.extent(0)) +
-                    " entries, the layout " + std::to_string(layout.nodes()) + " nodes");
-    const bool keep_old = old.extent(0) > 0;
-    if (keep_old && old.extent(0) != flag.extent(0))
-        throw Error("fluid_membrane::inside_flags: the previous flags' view differs in size from the flags'");
-    const auto xs = I.xs;
-    const auto tri = mesh.tri;
-    const auto tcell = I.tri_cell;
-    const long nt = I.nt;
-    // x-line crossings per triangle: line (J, K) in unwrapped node coordinates and the first node
-    // beyond the crossing, i0 = ceil(x_c) (a node exactly on the plane lies beyond: delta_x > 0).
-    const auto count = I.lcount, offset = I.loffset;
-    auto pass = [&](bool fill, Kokkos::View<long* [4]> rec) {
-        Kokkos::parallel_for(
-            "fluid_membrane::line_crossings", Kokkos::RangePolicy<ExecSpace>(0, nt), KOKKOS_LAMBDA(const long t) {
-                long long V[3][3];
-                for (int k = 0; k < 3; ++k)
-                    for (int d = 0; d < 3; ++d) V[k][d] = xs(tri(t, k), d);
-                long long lo[3], hi[3];
-                for (int d = 1; d < 3; ++d) {
-                    lo[d] = V[0][d] < V[1][d] ? V[0][d] : V[1][d];
-                    lo[d] = lo[d] < V[2][d] ? lo[d] : V[2][d];
-                    hi[d] = V[0][d] > V[1][d] ? V[0][d] : V[1][d];
-                    hi[d] = hi[d] > V[2][d] ? hi[d] : V[2][d];
-                }
-                const int c[3] = {1, 0, 0};
-                long m = 0, pos = fill ? offset(t) : 0;
-                for (long k = ceil_fp(lo[2]); k <= floor_fp(hi[2]); ++k)
-                    for (long j = ceil_fp(lo[1]); j <= floor_fp(hi[1]); ++j) {
-                        const long long P[3] = {0, j * kOne, k * kOne};
-                        // the line test only (edge functions); where along the line is i0 below
-                        i128 a[3], b[3], d[3];
-                        for (int e = 0; e < 3; ++e) {
-                            a[e] = i128(V[0][e]) - P[e];
-                            b[e] = i128(V[1][e]) - P[e];
-                            d[e] = i128(V[2][e]) - P[e];
-                        }
-                        const i128 e1[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
-                        const i128 e2[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
-                        const i128 n[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2],
-                                           e1[0] * e2[1] - e1[1] * e2[0]};
-                        if (n[0] == 0) continue; // parallel to x
-                        const i128* u[3] = {a, b, d};
-                        int s[3];
-                        for (int e = 0; e < 3; ++e) {
-                            const i128* p = u[e];
-                            const i128* q = u[(e + 1) % 3];
-                            const i128 E = p[1] * q[2] - p[2] * q[1]; // c . (p x q) with c = e_x
-                            s[e] = sgn(E);
-                            if (s[e] == 0) {
-                                const i128 g[3] = {q[0] - p[0], q[1] - p[1], q[2] - p[2]};
-                                s[e] = lex(c[1] * g[2] - c[2] * g[1], c[2] * g[0] - c[0] * g[2], c[0] * g[1] - c[1] * g[0]);
-                            }
-                        }
-                        if (!(s[0] == s[1] && s[1] == s[2])) continue;
-                        if (fill) {
-                            // D(i) = n . (i e_x - a) in fixed point = n_x kOne i - n . a; beyond: D / n_x >= 0
-                            i128 num = n[0] * a[0] + n[1] * a[1] + n[2] * a[2], den = n[0] * kOne;
-                            if (den < 0) {
-                                num = -num;
-                                den = -den;
-                            }
-                            i128 q0 = num / den;
-                            if (num % den != 0 && num > 0) q0 += 1;
-                            rec(pos, 0) = tcell(t);
-                            rec(pos, 1) = j;
-                            rec(pos, 2) = k;
-                            rec(pos, 3) = long(q0);
-                            ++pos;
-                        }
-                        ++m;
-                    }
-                if (!fill) count(t) = m;
-            });
-        Kokkos::fence();
-    };
-    pass(false, {});
-    const long total = prefix_sum(count, offset, nt);
-    if (long(I.lrec.extent(0)) < total)
-        I.lrec = Kokkos::View<long* [4]>(Kokkos::view_alloc("fluid_membrane::line_rec", Kokkos::WithoutInitializing),
-                                         total + total / 4 + 64);
-    pass(true, I.lrec);
-    // Bucket the records by the lattice line they lie on (wrapped along periodic axes; lines outside
-    // the lattice go to the last bucket, checked for closure only), sorted within each line by
-    // (cell, k, j, i0): the order the flags are filled in is that of the records' values alone.
-    const long n0 = layout.n[0], n1 = layout.n[1], n2 = layout.n[2], nl = n1 * n2;
-    const bool py = layout.periodic[1], pz = layout.periodic[2];
-    grow(I.bcount, nl + 2, "fluid_membrane::line_bucket_count");
-    grow(I.bstart, nl + 2, "fluid_membrane::line_bucket_start");
-    grow(I.bcursor, nl + 2, "fluid_membrane::line_bucket_cursor");
-    grow(I.brec, total, "fluid_membrane::line_bucket_rec");
-    const auto rec = I.lrec;
-    const auto bc = I.bcount, bs = I.bstart, cur = I.bcursor, br = I.brec;
-    auto line_of = [=] KOKKOS_FUNCTION(const long p) -> long {
-        long j = rec(p, 1), k = rec(p, 2);
-        if (py) j = ((j % n1) + n1) % n1;
-        else if (j < 0 || j >= n1) return nl;
-        if (pz) k = ((k % n2) + n2) % n2;
-        else if (k < 0 || k >= n2) return nl;
-        return k * n1 + j;
-    };
-    Kokkos::parallel_for("fluid_membrane::line_bucket_zero", Kokkos::RangePolicy<ExecSpace>(0, nl + 1),
-                         KOKKOS_LAMBDA(const long b) { bc(b) = 0; });
-    Kokkos::fence();
-    Kokkos::parallel_for("fluid_membrane::line_bucket_count", Kokkos::RangePolicy<ExecSpace>(0, total),
-                         KOKKOS_LAMBDA(const long p) { Kokkos::atomic_increment(&bc(line_of(p))); });
-    Kokkos::fence();
-    prefix_sum(I.bcount, I.bstart, nl + 1);
-    Kokkos::deep_copy(Kokkos::subview(I.bcursor, std::make_pair(0L, nl + 1)), Kokkos::subview(I.bstart, std::make_pair(0L, nl + 1)));
-    Kokkos::parallel_for("fluid_membrane::line_bucket_fill", Kokkos::RangePolicy<ExecSpace>(0, total),
-                         KOKKOS_LAMBDA(const long p) { br(Kokkos::atomic_fetch_add(&cur(line_of(p)), 1L)) = p; });
-    Kokkos::fence();
-    auto less = [=] KOKKOS_FUNCTION(const long x, const long y) {
-        for (int f = 0; f < 4; ++f) {
-            const int g = f == 0 ? 0 : (f == 1 ? 2 : (f == 2 ? 1 : 3)); // cell, k, j, i0
-            if (rec(x, g) != rec(y, g)) return rec(x, g) < rec(y, g);
-        }
-        return false;
-    };
-    Kokkos::parallel_for("fluid_membrane::line_bucket_sort", Kokkos::RangePolicy<ExecSpace>(0, nl),
-                         KOKKOS_LAMBDA(const long b) {
-                             for (long i = bs(b) + 1; i < bs(b + 1); ++i) {
-                                 const long v = br(i);
-                                 long j = i;
-                                 for (; j > bs(b) && less(v, br(j - 1)); --j) br(j) = br(j - 1);
-                                 br(j) = v;
-                             }
-                         });
-    Kokkos::fence();
-    // Per line: the previous flags, the spans between pairs of crossings of each cell, the overlaps
-    // (a node inside a cell of higher index than its flag's), the nodes that changed side.
-    long overlaps = 0, odd = 0, nswept = 0;
-    Kokkos::parallel_reduce(
-        "fluid_membrane::line_flags", Kokkos::RangePolicy<ExecSpace>(0, nl),
-        KOKKOS_LAMBDA(const long b, long& ov, long& od, long& sw) {
-            const long base = b * n0;
-            if (keep_old)
-                for (long i = 0; i < n0; ++i) old(base + i) = flag(base + i);
-            for (long i = 0; i < n0; ++i) flag(base + i) = -1;
-            for (long g = bs(b); g < bs(b + 1);) {
-                const long r0 = br(g);
-                long e = g;
-                while (e < bs(b + 1) && rec(br(e), 0) == rec(r0, 0) && rec(br(e), 1) == rec(r0, 1) &&
-                       rec(br(e), 2) == rec(r0, 2))
-                    ++e;
-                if ((e - g) % 2 != 0) {
-                    ++od;
-                    g = e;
-                    continue;
-                }
-                const int cell = int(rec(r0, 0));
-                for (long p = g; p < e; p += 2)
-                    for (long i = rec(br(p), 3); i < rec(br(p + 1), 3); ++i) {
-                        const long c = map(i, rec(r0, 1), rec(r0, 2));
-                        if (c < 0) continue;
-                        if (flag(c) >= 0 && flag(c) != cell) ++ov;
-                        else if (flag(c) < 0) flag(c) = cell;
-                    }
-                g = e;
-            }
-            if (keep_old)
-                for (long i = 0; i < n0; ++i) sw += old(base + i) != flag(base + i) ? 1 : 0;
-        },
-        overlaps, odd, nswept);
-    Kokkos::fence();
-    // lines outside the lattice: closure only
-    {
-        std::vector<std::array<long, 4>> out;
-        for (long i = I.bstart(nl); i < I.bstart(nl + 1); ++i) {
-            const long p = I.brec(i);
-            out.push_back({rec(p, 0), rec(p, 2), rec(p, 1), rec(p, 3)});
-        }
-        std::sort(out.begin(), out.end());
-        for (std::size_t g = 0; g < out.size();) {
-            std::size_t e = g;
-            while (e < out.size() && out[e][0] == out[g][0] && out[e][1] == out[g][1] && out[e][2] == out[g][2]) ++e;
-            odd += (e - g) % 2;
-            g = e;
-        }
-    }
-    if (odd > 0) {
-        // the first open line in (cell, k, j) order, named as before
-        std::vector<std::array<long, 4>> all(total);
-        for (long p = 0; p < total; ++p) all[p] = {rec(p, 0), rec(p, 2), rec(p, 1), rec(p, 3)};
-        std::sort(all.begin(), all.end());
-        for (std::size_t g = 0; g < all.size();) {
-            std::size_t e = g;
-            while (e < all.size() && all[e][0] == all[g][0] && all[e][1] == all[g][1] && all[e][2] == all[g][2]) ++e;
-            if ((e - g) % 2 != 0)
-                throw Error("fluid_membrane: cell " + std::to_string(all[g][0]) + " is not closed (the lattice line y = " +
-                            std::to_string(all[g][2]) + ", z = " + std::to_string(all[g][1]) + " crosses it " +
-                            std::to_string(e - g) + " times); every cell must be a closed triangulated surface");
-            g = e;
-        }
-    }
-    if (swept) *swept = keep_old ? nswept : 0;
-    return overlaps;
-}
 
 std::vector<Crossing> find_crossings(const SurfaceMesh& mesh, const LatticeLayout& layout, const SearchOptions& opt)
 {
@@ -1181,16 +745,5 @@ long build_links(const std::vector<Crossing>& cr, const SurfaceMesh& mesh, LinkS
     return n;
 }
 
-long inside_flags(const SurfaceMesh& mesh, const LatticeLayout& layout, Kokkos::View<int*> flag)
-{
-    check_mesh(mesh);
-    node_map(layout);
-    if (long(flag.extent(0)) != layout.nodes())
-        throw Error("fluid_membrane::inside_flags: the flag view has " + std::to_string(flag.extent(0)) +
-                    " entries, the layout " + std::to_string(layout.nodes()) + " nodes");
-    LinkSearch s;
-    s.snap(mesh, layout);
-    return s.inside_flags(mesh, layout, flag);
-}
 
 } // namespace hemoscale::fluid_membrane
