@@ -1,5 +1,5 @@
 # Spectrin-link RBC membranes (issue 5): meshes, WLC-POW/bending/area/volume forces, the module.
-set(MEMBRANE_SL_SOURCES mesh_generate.cpp mesh_topology.cpp mesh_metrics.cpp mesh_io.cpp model.cpp cells.cpp forces.cpp membrane_sl.cpp mesh_output.cpp packing.cpp)
+set(MEMBRANE_SL_SOURCES mesh_generate.cpp mesh_topology.cpp mesh_metrics.cpp mesh_io.cpp model.cpp cells.cpp forces.cpp membrane_sl.cpp membrane_schema.cpp stability.cpp membrane_io.cpp mesh_output.cpp packing.cpp)
 # (-ffp-contract=off and why: cmake/HemoscaleModule.cmake.)
 hemoscale_add_module(hemoscale_membrane_sl SOURCES ${MEMBRANE_SL_SOURCES})
 

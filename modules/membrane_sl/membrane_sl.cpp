@@ -1,10 +1,8 @@
 // hemoscale — modules/membrane_sl/membrane_sl.cpp
 #include "membrane_sl.hpp"
-#include "core/hash.hpp"
 
 #include "model.hpp"
 
-#include "core/checkpoint.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/output.hpp"
@@ -13,8 +11,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
-#include <cstring>
 #include <numeric>
 #include <random>
 #include <type_traits>
@@ -36,232 +32,8 @@ void register_membrane_sl(Registry& r)
 
 namespace hemoscale::membrane_sl {
 
-namespace {
-constexpr Dimension drag_dim{0, 1, -1, 0}; // N s/m = kg/s
-}
 
-ParameterSchema MembraneSL::schema()
-{
-    ParameterSchema s("membrane_sl",
-                      "Spectrin-link red blood cell membranes (the paper's eqn:sl1-eqn:sl3). Alone, a vertex drag stands in "
-                      "for the fluid; with a fluid_membrane coupler the plasma moves them.");
-    s.choice("mesh.source", {"generated", "file"},
-             "generated: a mesh of mesh.vertices on the Evans-Fung biconcave shape (R0 = 3.91 um); file: mesh.file.")
-        .default_value("generated");
-    s.integer("mesh.vertices", "Vertices of the generated mesh (paper: 613; 10 k^2 + 2 gives icosahedral meshes "
-                               "such as 162, 642, 2562; tested from 100 to 5000).")
-        .default_value("613")
-        .min(12, true, "a closed triangulation needs at least 12 vertices here")
-        .max(200000, true, "the generator is O(Nv^2)");
-    s.choice("mesh.shape", {"rbc", "sphere"},
-             "Generated shape: rbc (the Evans-Fung biconcave disc) or sphere (a spherical capsule of mesh.radius, the "
-             "capsule-in-shear verification).")
-        .default_value("rbc");
-    s.quantity("mesh.radius", dim::length, "um", "Radius of the generated sphere (mesh.shape: sphere).")
-        .default_value("3 um")
-        .min(0.0, false, "a radius must be positive");
-    s.choice("mesh.method", {"auto", "icosahedral", "spiral"},
-             "auto: icosahedral when Nv = 10 k^2 + 2, else a Fibonacci spiral with its convex hull.")
-        .default_value("auto");
-    s.string("mesh.file", "OFF or PLY (ASCII or binary little-endian) closed triangle mesh, for mesh.source: file.");
-    s.quantity("mesh.file_unit", dim::length, "um", "Length of one coordinate unit of mesh.file.")
-        .default_value("1 um")
-        .min(0.0, false, "a length unit must be positive");
-    s.real("mesh.perturbation", "Random initial displacement of every vertex, uniform in a ball of this radius in "
-                                "units of the mean edge length (the reference stays the unperturbed mesh).")
-        .default_value("0")
-        .min(0.0, true, "cannot be negative")
-        .max(0.3, true, "beyond 30 % of an edge, links can start collapsed");
-    s.integer("mesh.seed", "Seed of mesh.perturbation.").default_value("1");
-    s.integer("cells.count", "Number of cells, centred along x at cells.spacing (ignored with cells.centres).")
-        .default_value("1")
-        .min(1, true, "at least one cell");
-    s.quantity("cells.spacing", dim::length, "um", "Distance between neighbouring cell centres along x.")
-        .default_value("10 um")
-        .min(0.0, false, "must be positive");
-    s.real_list("cells.centres", 0, "Cell centres as a flat list x0 y0 z0 x1 y1 z1 ... in micrometres.");
-    s.choice("cells.axis", {"x", "y", "z"},
-             "Direction of every cell's symmetry axis (the generated disc's axis is z; x puts the disc across a "
-             "tube's flow, the start of a parachute). A proper rotation of the reference mesh.")
-        .default_value("z");
-    s.real_list("cells.orientations", 0,
-                "Per-cell rotation of the reference disc (axis z) as unit quaternions w x y z, four numbers per cell "
-                "(normalised here), instead of cells.axis; with cells.centres or cells.count.");
-    s.choice("cells.placement", {"given", "random", "file"},
-             "given: cells.centres or cells.count along x; random: the tube scene builder (docs/scenes.md), "
-             "shrunken cells inserted at random at cells.hematocrit and grown while contact keeps them apart (run "
-             "by `hemoscale pack`, or by `hemoscale run` before the run); file: start from the packed vertex "
-             "positions of cells.file.")
-        .default_value("given");
-    s.real("cells.hematocrit", "cells.placement: random: target tube hematocrit, cell volume over the lumen's "
-                               "(pi R^2 L); the cell count is round(target x lumen / cell volume).")
-        .default_value("0.2")
-        .min(0.0, false, "a hematocrit is positive (no cells: leave the membrane module out)")
-        .max(0.5, true, "random insertion then growth is tested to 0.3 (0.45 the stretch goal); beyond 0.5 cells "
-                        "jam while growing");
-    s.integer("cells.seed", "cells.placement: random: seed of the positions and rotations (Philox, keyed by cell "
-                            "and attempt).")
-        .default_value("1")
-        .min(0, true, "a seed is not negative");
-    s.real("cells.growth_from", "cells.placement: random: linear size of the inserted cells relative to the "
-                                "reference (lengths s l0, areas s^2 A0, volume s^3 V0; bending is scale free).")
-        .default_value("0.5")
-        .min(0.2, true, "smaller cells need more growth steps for nothing: bounding spheres at 0.5 already fill "
-                        "under 15 % of a tube at 45 % hematocrit")
-        .max(1.0, true, "cells are inserted at most at full size");
-    s.integer("cells.growth_steps", "cells.placement: random: steps over which the reference scale ramps linearly "
-                                    "from cells.growth_from to 1.")
-        .default_value("1500")
-        .min(1, true, "at least one step");
-    s.integer("cells.relax_steps", "cells.placement: random: steps the pack stage runs at full size after the growth.")
-        .default_value("500")
-        .min(0, true, "cannot be negative");
-    s.quantity("cells.packing_dt", dim::time, "s", "cells.placement: random: time step of the pack stage (vertex "
-                                                   "drag, no fluid; the membrane sub-steps to its stable step).")
-        .default_value("2e-7 s")
-        .min(0.0, false, "must be positive");
-    s.quantity("cells.packing_drag", drag_dim, "N*s/m",
-               "cells.placement: random: vertex drag of the pack stage (replaces drag there; with the default "
-               "cell_density, the pack stage's mass). Fictitious dynamics: a fifth of the plasma-like default relaxes "
-               "squeezed cells 5x faster per step (docs/scenes.md).")
-        .default_value("1e-9 N*s/m")
-        .min(0.0, false, "must be positive");
-    s.quantity("cells.insert_gap", dim::length, "um", "cells.placement: random: clearance kept between the "
-                                                      "shrunken cells' bounding spheres and from the wall.")
-        .default_value("0.3 um")
-        .min(0.0, true, "cannot be negative");
-    s.quantity("cells.wall_gap", dim::length, "um",
-               "cells.placement: random: the pack stage keeps the cells' vertices this far from the wall (its "
-               "cell-wall contact range r0 raised to this), so that no lattice link from the fluid into the wall "
-               "crosses a membrane when the coupled run starts (such a link lies within sqrt(2) dx of the wall). Default: 1.5 domain.dx.")
-        .min(0.0, false, "a gap must be positive");
-    s.integer("cells.insert_attempts", "cells.placement: random: trial positions per cell before the insertion "
-                                       "gives up (with the bound and the fixes).")
-        .default_value("100000")
-        .min(1, true, "at least one trial");
-    s.string("cells.file", "cells.placement: file: HDF5 of packed cells (`hemoscale pack`, or a membrane snapshot): "
-                           "datasets vertices [Nv][3] um, triangles, cell_offsets; each cell must have the deck's mesh.");
-    s.quantity("shear_modulus", dim::tension, "uN/m",
-               "Linear shear modulus mu0 of the network (paper, Fedosov 2010: 6.3 uN/m); sets p and k_p.")
-        .default_value("6.3 uN/m")
-        .min(0.0, false, "a shear modulus must be positive");
-    s.real("x0", "Rest over maximum link length l0/l_m (Fedosov 2010: 1/2.2).")
-        .default_value("0.45454545454545453")
-        .min(0.0, false, "l0 < l_m")
-        .max(1.0, false, "l0 < l_m");
-    s.real("pow_exponent", "Exponent m of the repulsive POW term k_p/l^m (Fedosov 2010: 2).")
-        .default_value("2")
-        .min(1.0, false, "the POW energy k_p/((m-1) l^(m-1)) needs m > 1");
-    s.quantity("bending_modulus", dim::energy, "J", "Bending modulus k_c; dihedral constant k_b = 2 k_c/sqrt(3) "
-                                                    "(Fedosov 2010: 2.4e-19 J, about 56 kT at 310 K).")
-        .default_value("2.4e-19 J")
-        .min(0.0, true, "cannot be negative");
-    s.string("theta0", "Spontaneous dihedral angle: 'reference' (each edge keeps the reference mesh's angle: "
-                       "stress-free bending, so the resting shape is an equilibrium; no uniform angle holds the "
-                       "Evans-Fung shape, docs/membrane.md), 'formula' (validation-data.md section 3; 6.275 deg at "
-                       "613) or an angle in degrees.")
-        .default_value("reference");
-    s.quantity("area_modulus", dim::tension, "uN/m",
-               "Global area constraint k_a: k_a (A - A0)^2/(2 A0). Default 22.0 mu0 (Mirheo's tested set, "
-               "docs/membrane.md).")
-        .default_value("139 uN/m")
-        .min(0.0, true, "cannot be negative");
-    s.quantity("local_area_modulus", dim::tension, "uN/m",
-               "Local area constraint k_d: sum_j k_d (A_j - A0_j)^2/(2 A0_j). Default k_a 100/4900, Fedosov 2010's "
-               "ratio (docs/membrane.md).")
-        .default_value("2.84 uN/m")
-        .min(0.0, true, "cannot be negative");
-    s.quantity("volume_modulus", dim::pressure, "Pa",
-               "Global volume constraint k_v: k_v (V - V0)^2/(2 V0). Default 62.5 mu0/R_V with R_V = 2.82 um "
-               "(docs/membrane.md).")
-        .default_value("140 Pa")
-        .min(0.0, true, "cannot be negative");
-    s.quantity("drag", drag_dim, "N*s/m",
-               "Drag coefficient per vertex standing in for the fluid (f = -drag v). Default: Stokes drag "
-               "3 pi mu l0 of a 0.5 um bead in 1.2 cP plasma.")
-        .default_value("5.65e-9 N*s/m")
-        .min(0.0, true, "cannot be negative");
-    s.quantity("cell_density", dim::density, "kg/m^3",
-               "Cell mass density: the fictitious vertex mass is density x V0 / Nv (the paper's M).")
-        .default_value("1100 kg/m^3")
-        .min(0.0, false, "must be positive");
-    s.choice("integrator", {"symplectic_euler", "velocity_verlet"},
-             "Vertex update of eqn:sl2: symplectic Euler (velocity first, then position) or velocity Verlet.")
-        .default_value("symplectic_euler");
-    s.choice("stability", {"substep", "refuse", "unchecked"},
-             "Above the stable time step: substep (Integrate runs ceil(dt/bound) sub-steps, and more inside a step "
-             "when stretched links stiffen the network), refuse (stop with the bound), unchecked (run anyway; for "
-             "verification of the bound only).")
-        .default_value("substep");
-    s.integer("update_interval",
-              "Publish the vertex positions to the couplers and the contact every k fluid steps, as some peers update "
-              "their cells every k steps to save cost: the link search, the inside flags and the cells' own contacts "
-              "run every k-th step; the vertices (eqn:sl2) and their velocities, with which the fluid bounces back, "
-              "move every step. 1: every step (the paper). Link coupling (method: ald) or no fluid; a publication "
-              "lagging a vertex by more than 0.5 dx stops the run; docs/fluid-membrane.md, \"Membrane update "
-              "interval\".")
-        .default_value("1")
-        .min(1, true, "at least every step")
-        .max(1000, true, "the published positions lag the cells by up to k - 1 steps");
-    s.real("stability_safety", "The stable step used is this fraction of the linear stability limit. 0.5 keeps the "
-                               "symplectic Euler's amplitude distortion of the stiffest modes, 1/sqrt(1 - (omega dt/2)^2), "
-                               "below 1.15 at 0.9x the bound (docs/membrane.md).")
-        .default_value("0.5")
-        .min(0.0, false, "must be positive")
-        .max(1.0, true, "above 1 the step exceeds the linear limit");
-    s.quantity("load.force", dim::force, "pN",
-               "Optical-tweezers load: total force pulling each side of every cell along load.axis.")
-        .default_value("0 pN")
-        .min(0.0, true, "a stretching force is not negative");
-    s.real("load.fraction", "Fraction of a cell's vertices loaded on each side (the most extreme along the "
-                            "axis in the reference mesh; Fedosov 2010: 0.02).")
-        .default_value("0.02")
-        .min(0.0, false, "at least one vertex per side")
-        .max(0.25, true, "a quarter of the cell per side at most");
-    s.choice("load.axis", {"x", "y", "z"}, "Direction of the load (the generated disc lies in the x-y plane).")
-        .default_value("x");
-    s.boolean("write_meshes", "Write the triangulated cells (HDF5 + XDMF) at the output snapshots.")
-        .default_value("true");
-    return s;
-}
 
-double link_stiffness_ratio(double x, double x0, double m)
-{
-    // d^2U/dl^2 of a stress-free WLC-POW link in units of ks/l_m, at x and at x0 (same l0):
-    // WLC 1/(2(1-x)^3) + 1, POW m B(x0) x0^m / x^(m+1).
-    auto k = [&](double y) {
-        const double q = 1.0 - y;
-        return 1.0 / (2.0 * q * q * q) + 1.0 + m * wlc_b(x0) * std::pow(x0, m) / std::pow(y, m + 1.0);
-    };
-    if (!(x < 1.0)) return 1e300;
-    if (!(x > 0.0)) return 1e300;
-    return std::max(1.0, k(x) / k(x0)); // compressed links stiffen through the POW term
-}
-
-double stable_time_step(Integrator integ, double omega, double gamma)
-{
-    if (integ == Integrator::SymplecticEuler)
-        return 4.0 / (gamma + std::sqrt(gamma * gamma + 4.0 * omega * omega));
-    // Velocity Verlet with the drag implicit in the second half kick (see integrate()):
-    // amplification of (x, v) for f = -M omega^2 x - M gamma v.
-    auto radius = [&](double dt) {
-        const double a = omega * omega * dt, g = gamma * dt;
-        // v_h = (1 - g/2) v - (a/2) x ; x' = x + dt v_h ; v' = (v_h - (a/2) x') / (1 + g/2)
-        const double m00 = 1.0 - a * dt / 2.0, m01 = dt * (1.0 - g / 2.0);
-        const double h10 = -a / 2.0, h11 = 1.0 - g / 2.0;
-        const double m10 = (h10 - a / 2.0 * m00) / (1.0 + g / 2.0), m11 = (h11 - a / 2.0 * m01) / (1.0 + g / 2.0);
-        const double tr = m00 + m11, det = m00 * m11 - m01 * m10;
-        const std::complex<double> disc = std::sqrt(std::complex<double>(tr * tr - 4.0 * det));
-        return std::max(std::abs((tr + disc) / 2.0), std::abs((tr - disc) / 2.0));
-    };
-    double lo = 0.0, hi = 4.0 / (gamma + std::sqrt(gamma * gamma + 4.0 * omega * omega)) * 4.0;
-    while (radius(hi) <= 1.0 + 1e-12) hi *= 2.0;
-    for (int it = 0; it < 200; ++it) {
-        const double mid = 0.5 * (lo + hi);
-        (radius(mid) <= 1.0 + 1e-12 ? lo : hi) = mid;
-    }
-    return lo;
-}
 
 MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domain& domain)
     : Module(name), params_(p), origin_(domain.origin()), dx_(domain.dx()), nx_(domain.nodes()[0])
@@ -469,8 +241,13 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
     }
 
     // ---- stability bound at the reference state ------------------------------------------------
-    // omega_max^2 = largest eigenvalue of M^-1 H over all cells (power iteration); per term on cell 0.
-    omega_max_ = std::sqrt(std::max(0.0, max_frequency_squared(cells_, mod_, *work_, AllTerms, x_, mass_, 200)));
+    // omega_max^2 = largest eigenvalue of M^-1 H (power iteration). Every cell is the same mesh
+    // `ref` turned and moved (a rigid motion leaves the spectrum of the internal energy's Hessian
+    // unchanged) with the same moduli, so cell 0 alone gives it; omega^2 ~ 1/M takes the lightest
+    // cell (the masses differ by round-off of the turned volumes). Per term on cell 0 as well.
+    // 600 iterations: the iteration approaches omega_max from below; on the 81 cells of 613 vertices
+    // of inputs/paper/dv40 it stops 6e-5 short of its 2000-iteration value (200 over all 81 cells
+    // stopped 5e-4 short), at a fortieth of the cost of those 200 over all cells.
     {
         const std::pair<unsigned, const char*> terms[] = {{InPlane, "in_plane"},
                                                           {Bending, "bending"},
@@ -482,6 +259,8 @@ MembraneSL::MembraneSL(const std::string& name, const Parameters& p, const Domai
         Positions x0("membrane_sl::x0", c0.nv);
         positions_from_meshes(one, x0);
         Workspace w0(c0, mod_, x0);
+        const double m_min = *std::min_element(mass_.begin(), mass_.end());
+        omega_max_ = std::sqrt(std::max(0.0, max_frequency_squared(c0, mod_, w0, AllTerms, x0, {m_min}, 600)));
         for (const auto& [t, n] : terms) {
             const bool on = (t == InPlane) || (t == Bending && mod_.kb > 0) || (t == AreaGlobal && mod_.ka > 0) ||
                             (t == AreaLocal && mod_.kd > 0) || (t == Volume && mod_.kv > 0);
@@ -621,12 +400,6 @@ void MembraneSL::write_packed(const std::string& path, const PackingReport& r) c
     hemoscale::membrane_sl::write_packed(path, m, r);
 }
 
-double MembraneSL::omega_max_now(int iterations)
-{
-    Kokkos::fence();
-    // Forces without the external load: the Hessian of the internal energy.
-    return std::sqrt(std::max(0.0, max_frequency_squared(cells_, mod_, *work_, AllTerms, x_, mass_, iterations)));
-}
 
 void MembraneSL::set_load(double force)
 {
@@ -925,11 +698,6 @@ void MembraneSL::detect_coupling()
     substeps_ = substeps_for(dt_bound_);
 }
 
-int MembraneSL::substeps_for(double bound) const
-{
-    if (stability_ != "substep" || !(dt_ > bound)) return 1;
-    return int(std::ceil(dt_ / bound * (1.0 + 1e-12)));
-}
 
 void MembraneSL::run(Phase phase, const StepInfo& step)
 {
@@ -1187,236 +955,5 @@ double MembraneSL::reach_reference() const
     return r * 1e-6;
 }
 
-void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values, std::vector<std::string>& units)
-{
-    const auto [ea, ev] = area_volume_errors();
-    const Energy E = compute_energy(cells_, mod_, *work_, AllTerms, x_);
-    double ke = 0.0;
-    for (int c = 0; c < cells_.ncells; ++c)
-        for (int v = cells_.vert_off[c]; v < cells_.vert_off[c + 1]; ++v)
-            ke += 0.5 * mass_[c] * (v_(v, 0) * v_(v, 0) + v_(v, 1) * v_(v, 1) + v_(v, 2) * v_(v, 2));
-    const auto [da, dt] = diameters(0);
-    const std::string m = name();
-    values.push_back({m + ".area_error", ea});
-    units.push_back("1");
-    values.push_back({m + ".volume_error", ev});
-    units.push_back("1");
-    values.push_back({m + ".max_link_extension", stats_.max_extension});
-    units.push_back("1");
-    values.push_back({m + ".energy", E.total()});
-    units.push_back("J");
-    values.push_back({m + ".kinetic_energy", ke});
-    units.push_back("J");
-    values.push_back({m + ".diameter_axial", da});
-    units.push_back("m");
-    values.push_back({m + ".diameter_transverse", dt});
-    units.push_back("m");
-    // Mean vertex velocity along the flow axis, all cells (m/s): a cell's speed beside the fluid's
-    // mean velocity (fluid.flow_rate / cross-section) gives the tube's velocity ratio.
-    double vx = 0.0;
-    for (int v = 0; v < cells_.nv; ++v) vx += v_(v, 0);
-    values.push_back({m + ".velocity_x", cells_.nv ? vx / cells_.nv : 0.0});
-    units.push_back("m/s");
-    values.push_back({m + ".inner_substeps", double(max_inner_)});
-    units.push_back("1");
-    values.push_back({m + ".reach_max", reach()}); // largest vertex distance from its cell's centroid
-    units.push_back("m");
-    // Cells whose centroid moved to another rank's slab since the start of the run, counted at each
-    // sample: the migrations that distributed cells would make (0 on one rank by construction).
-    owner_changes_ += count_owner_changes();
-    values.push_back({m + ".owner_changes", double(owner_changes_)});
-    units.push_back("1");
-    if (interval_ > 1) {
-        values.push_back({m + ".publish_lag_max", lag_max_}); // update_interval: dx
-        units.push_back("dx");
-    }
-}
-
-void MembraneSL::write_output(OutputWriter& out, const StepInfo& step)
-{
-    if (!params_.boolean("write_meshes")) return;
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    if (rank != 0) return; // serial output from rank 0 until cells are distributed
-    write_mesh_output(out.dir(), name(), step.step, step.time, cells_, x_, v_, f_, written_, written_times_);
-    out.add_grid(written_.back()); // beside the fluid in the scene XDMF (docs/output.md)
-}
-
-void MembraneSL::report(Report& r) const
-{
-    const std::string m = name();
-    r.add(m, "cells", cells_.ncells);
-    r.add(m, "vertices_per_cell", quality_.nv);
-    r.add(m, "triangles_per_cell", quality_.nt);
-    r.add(m, "mesh_area", quality_.area * 1e-12, "m^2", "reference area of one cell (the mesh's own)");
-    r.add(m, "mesh_volume", quality_.volume * 1e-18, "m^3", "reference volume of one cell");
-    r.add(m, "mesh_area_deficit", 1.0 - quality_.area / 134.1, "", "vs Evans-Fung 134.1 um^2 (generated meshes)");
-    r.add(m, "mesh_volume_deficit", 1.0 - quality_.volume / 94.1, "", "vs Evans-Fung 94.1 um^3");
-    r.add(m, "edge_min", quality_.edge_min * 1e-6, "m");
-    r.add(m, "edge_mean", quality_.edge_mean * 1e-6, "m");
-    r.add(m, "edge_max", quality_.edge_max * 1e-6, "m");
-    r.add(m, "edge_cv", quality_.edge_cv, "", "std/mean of the edge lengths");
-    r.add(m, "angle_min", quality_.angle_min_deg, "deg", "smallest triangle angle");
-    r.add(m, "angle_max", quality_.angle_max_deg, "deg", "largest triangle angle");
-    r.add(m, "valence_min", quality_.valence_min);
-    r.add(m, "valence_max", quality_.valence_max);
-    r.add(m, "shear_modulus", mu0_, "N/m", "mu0");
-    r.add(m, "ks", mod_.ks, "N", "kT/p");
-    r.add(m, "persistence_length", k_boltzmann * 310.0 / mod_.ks, "m", "p at 310 K");
-    r.add(m, "l0_effective", 2.0 * std::sqrt(3.0) * cells_.sum_A0 / cells_.sum_l0, "m",
-          "2 sqrt(3) A / sum l0,i: the l0 of the mu0 formula");
-    r.add(m, "kp_mean_link", pow_coefficient(mod_.ks, mod_.x0, mod_.m, cells_.mean_l0), "N m^m",
-          "k_p of a link of mean length");
-    r.add(m, "x0", mod_.x0);
-    r.add(m, "pow_exponent", mod_.m);
-    r.add(m, "kb", mod_.kb, "J", "dihedral constant 2 k_c/sqrt(3)");
-    if (mod_.theta0_reference) {
-        auto h0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), work_->theta0);
-        double s = 0.0;
-        for (int d = 0; d < cells_.nd; ++d) s += h0(d);
-        r.add(m, "theta0", cells_.nd ? s / cells_.nd * 180.0 / pi : 0.0, "deg",
-              "mean of the per-edge reference angles (theta0: reference)");
-    } else {
-        r.add(m, "theta0", mod_.theta0 * 180.0 / pi, "deg", "spontaneous dihedral angle");
-    }
-    r.add(m, "ka", mod_.ka, "N/m", "global area");
-    r.add(m, "kd", mod_.kd, "N/m", "local area");
-    r.add(m, "kv", mod_.kv, "Pa", "global volume");
-    const double K = 2.0 * mu0_ + mod_.ka + mod_.kd;
-    r.add(m, "area_compression_modulus", K, "N/m", "K = 2 mu0 + k_a + k_d");
-    r.add(m, "young_modulus", 4.0 * K * mu0_ / (K + mu0_), "N/m", "Y = 4 K mu0/(K + mu0)");
-    r.add(m, "vertex_mass", mass_[0], "kg", "M = cell mass / Nv");
-    // A fluid coupler replaces the drag (detect_coupling, at the first step; info sees the coupler's slot).
-    const bool fluid = !coupling_checked_ && fluid_coupled();
-    const double zeta = fluid ? 0.0 : zeta_, gamma = fluid ? 0.0 : gamma_;
-    r.add(m, "drag", zeta, "N s/m", fluid || coupling_ != Coupling::None ? "per vertex; 0: the fluid replaces it" : "per vertex");
-    r.add(m, "drag_rate", gamma, "1/s", "drag / M");
-    for (const auto& [t, w] : omega_terms_) r.add(m, "omega_" + t, w, "1/s", "largest frequency of this term alone");
-    std::string stiffest;
-    double wmax = -1.0;
-    for (const auto& [t, w] : omega_terms_)
-        if (w > wmax) { wmax = w; stiffest = t; }
-    r.text(m, "stiffest_term", stiffest);
-    r.add(m, "omega_max", omega_max_, "1/s", "all terms, all cells (power iteration; the larger of reference and start)");
-    if (omega_start_ > 0) r.add(m, "omega_max_start", omega_start_, "1/s", "at the perturbed start");
-    r.add(m, "dt_linear_limit", fluid ? stable_time_step(integrator_, omega_max_, 0.0) : dt_linear_, "s",
-          "linear stability limit with the drag (none once a fluid coupler replaces it), reference state");
-    r.add(m, "dt_stable", fluid ? dt_bound_free_ : dt_bound_, "s", "stability_safety x the linear limit: the bound sub-stepping uses");
-    r.text(m, "integrator", integrator_ == Integrator::SymplecticEuler ? "symplectic_euler" : "velocity_verlet");
-    r.text(m, "stability", stability_);
-    if (setup_done_) r.add(m, "substeps", substeps(), "", "Integrate sub-steps per step");
-    r.add(m, "update_interval", interval_, "", "positions published to couplers and contact every k steps");
-    r.add(m, "reach_reference", reach_reference(), "m",
-          "largest vertex distance from its cell's centroid, undeformed (series: reach_max, deformed)");
-    if (placement_ != "given") r.text(m, "placement", placement_);
-    if (tube_.radius > 0.0 && placement_ != "given") {
-        auto V0 = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells_.V0_cell);
-        double v = 0.0;
-        for (int c = 0; c < cells_.ncells; ++c) v += (V0c_base_.empty() ? V0(c) : V0c_base_[c]) * 1e18;
-        r.add(m, "tube_hematocrit", v / tube_.volume(), "", "cells x reference volume / lumen (pi R^2 L)");
-    }
-    if (placement_ == "random") {
-        r.add(m, "hematocrit_target", hematocrit_target_, "", "cells.hematocrit");
-        r.add(m, "insert_attempts", double(insert_attempts_), "", "random insertion trials, all cells");
-        r.add(m, "insert_sphere_fraction", sphere_fraction_, "", "shrunken bounding spheres / lumen");
-        r.add(m, "growth_from", growth_from_, "", "initial linear scale");
-        r.add(m, "growth_steps", double(growth_steps_));
-    }
-    r.add(m, "load_per_side", load_, "N");
-    r.add(m, "loaded_vertices_per_side", double(loaded_.size()) / (2.0 * cells_.ncells));
-}
-
-double MembraneSL::memory_bytes() const
-{
-    const double nv = cells_.nv, nl = cells_.nl, nt = cells_.nt, nd = cells_.nd;
-    return nv * (6 * 3 * 8.0 + 8 + 3 * 4 * 6) + nl * (2 * 4 + 4 * 8 + 3 * 8) + nt * (3 * 4 + 4 + 8 * 4 + 9 * 8) +
-           nd * (4 * 4 + 8 * 3 + 12 * 8);
-}
-
-void MembraneSL::write_checkpoint(CheckpointWriter& w)
-{
-    // Cells are replicated on every rank for now: rank 0 writes them all.
-    int rank = 0;
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    const long nv = cells_.nv, mine = rank == 0 ? nv : 0;
-    w.attribute(name(), "steps", double(steps_));
-    w.attribute(name(), "cells", double(cells_.ncells));
-    w.attribute(name(), "vertices", double(nv));
-    // The migration count so far, and each cell's owner at the last sample when the next run has
-    // the same ranks (another split starts the owners afresh: no spurious change at its first sample).
-    w.attribute(name(), "owner_changes", double(owner_changes_));
-    w.attribute(name(), "owner_ranks", double(ranks_));
-    std::vector<double> owner(cells_.ncells, -1.0);
-    for (std::size_t c = 0; c < owner_.size() && c < owner.size(); ++c) owner[c] = owner_[c];
-    w.slab(name(), "owner", owner.data(), {long(cells_.ncells)}, {0}, {rank == 0 ? long(cells_.ncells) : 0});
-    Kokkos::fence();
-    w.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {mine, 3});
-    w.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {mine, 3});
-    w.slab(name(), "reference_position", x_ref_.data(), {nv, 3}, {0, 0}, {mine, 3});
-    if (interval_ > 1) {
-        // update_interval: the published positions (lattice units) of the last k-th step, so that
-        // a restart between two publications continues bit for bit
-        w.attribute(name(), "update_interval", double(interval_));
-        w.attribute(name(), "publish_lag_max", lag_max_); // a maximum over the whole run (series)
-        Kokkos::fence();
-        auto X = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_.x);
-        w.slab(name(), "published_position", X.data(), {nv, 3}, {0, 0}, {mine, 3});
-    }
-}
-
-void MembraneSL::read_checkpoint(const CheckpointReader& r)
-{
-    if (!r.has(name(), "position"))
-        throw Error("checkpoint '" + r.path() + "' has no membrane state of module '" + name() + "'");
-    const long nv = cells_.nv;
-    if (long(r.attribute_real(name(), "vertices")) != nv || long(r.attribute_real(name(), "cells")) != cells_.ncells)
-        throw Error(log::fmt("checkpoint '", r.path(), "' holds ", long(r.attribute_real(name(), "cells")), " cells of ",
-                             long(r.attribute_real(name(), "vertices")), " vertices for '", name(),
-                             "'; the deck makes ", cells_.ncells, " cells of ", nv, " vertices"));
-    // The reference geometry comes from the deck (generator or file): it must be the checkpoint's, bit for bit.
-    Positions ref("membrane_sl::ref_read", nv);
-    r.slab(name(), "reference_position", ref.data(), {nv, 3}, {0, 0}, {nv, 3});
-    if (std::memcmp(ref.data(), x_ref_.data(), sizeof(double) * 3 * nv) != 0)
-        throw Error("checkpoint '" + r.path() + "': the reference mesh of '" + name() +
-                    "' differs from the one this deck builds (another mesh, generator or cell layout)");
-    r.slab(name(), "position", x_.data(), {nv, 3}, {0, 0}, {nv, 3});
-    r.slab(name(), "velocity", v_.data(), {nv, 3}, {0, 0}, {nv, 3});
-    steps_ = long(r.attribute_real(name(), "steps"));
-    forces_current_ = false; // recomputed from the restored positions: the same bits as before
-    owner_.assign(cells_.ncells, -1); // set-up sampled the deck's start, not this state
-    owner_changes_ = 0;
-    if (r.has(name(), "owner_changes")) {
-        owner_changes_ = long(r.attribute_real(name(), "owner_changes"));
-        if (long(r.attribute_real(name(), "owner_ranks")) == ranks_) {
-            std::vector<double> owner(cells_.ncells);
-            r.slab(name(), "owner", owner.data(), {long(cells_.ncells)}, {0}, {long(cells_.ncells)});
-            for (int c = 0; c < cells_.ncells; ++c) owner_[c] = int(owner[c]);
-        }
-    }
-    if (interval_ > 1) {
-        if (!r.has(name(), "published_position") || long(r.attribute_real(name(), "update_interval")) != interval_)
-            throw Error(log::fmt("checkpoint '", r.path(), "' was not written with update_interval ", interval_,
-                                 " for '", name(), "': restart with the interval it was written with"));
-        // The run's largest lag so far (checkpoints before 2026-12-18 lack it: it starts again).
-        lag_max_ = r.has(name(), "publish_lag_max") ? r.attribute_real(name(), "publish_lag_max") : 0.0;
-        refresh_mesh(true);
-        // (control: without this read the continuation differs from the uninterrupted run)
-        auto X = Kokkos::create_mirror_view(mesh_.x);
-        r.slab(name(), "published_position", X.data(), {nv, 3}, {0, 0}, {nv, 3});
-        Kokkos::deep_copy(mesh_.x, X);
-        return;
-    }
-    refresh_mesh();
-}
-
-std::uint64_t MembraneSL::state_hash()
-{
-    Fnv1a h;
-    h.add(std::uint64_t(steps_));
-    for (const Positions& a : {x_, v_})
-        for (int i = 0; i < cells_.nv; ++i)
-            for (int k = 0; k < 3; ++k) h.add_bits(a(i, k));
-    return h.value();
-}
 
 } // namespace hemoscale::membrane_sl

@@ -96,6 +96,27 @@ TEST(MembraneModule, RegisteredWithDerivedNumbers)
     EXPECT_NE(r.sim->info(false).find("stiffest_term"), std::string::npos);
 }
 
+// The stable step's omega_max comes from cell 0 alone: every cell is the same mesh turned and moved
+// (a rigid motion keeps the Hessian's spectrum). Checked against the power iteration over all cells
+// at the start (= reference) state of three cells, two of them turned. Tolerance 1e-6: cell 0
+// alone (600 steps) against all cells (200 steps, another start vector), both converged on this
+// 162-vertex mesh (they agree to ~4e-12; on 613 vertices 200 steps stop ~5e-4 short, so the
+// test keeps the small mesh), and turned positions round differently. Control: a perturbed start (a stiffer state, which the
+// bound then takes from all cells) moves the all-cells value by ~1e-2, above the tolerance.
+TEST(MembraneModule, OmegaMaxOfOneCellIsThatOfAllCells)
+{
+    const std::string cells = "    mesh: {vertices: 162}\n    cells: {centres: [0, 0, 0, 8, 0, 0, -8, 0, 0], orientations: "
+                              "[1, 0, 0, 0, 0.8, 0.6, 0, 0, 0.5, 0.5, 0.5, 0.5]}\n";
+    Scene r(deck(cells));
+    const double one = r.m->omega_max(), all = r.m->omega_max_now(200);
+    EXPECT_NEAR(one / all, 1.0, 1e-6) << "omega_max of cell 0 " << one << ", of all cells " << all;
+    Scene p(deck(cells + "    mesh.perturbation: 0.1\n"));
+    const double rough = p.m->omega_max_now(200);
+    std::printf("[ measured ] omega_max: cell 0 %.9g, all cells %.9g (ratio - 1 = %.2e); perturbed start %.6g\n", one,
+                all, one / all - 1.0, rough);
+    EXPECT_GT(std::abs(rough / all - 1.0), 1e-6) << "the control's start is not stiffer";
+}
+
 TEST(MembraneModule, ReachOfTheUndeformedCellIsTheEvansFungRadius)
 {
     // The paper's RBC (Evans-Fung profile, R0 = 3.91 um): its farthest vertex from the centroid is a
