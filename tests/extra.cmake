@@ -4,8 +4,10 @@
 set(compare ${CMAKE_CURRENT_SOURCE_DIR}/scripts/compare_runs.sh)
 set(mpi_launch "${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe")
 # Threads unbound: the driver tests mostly run one thread per process side by side with other
-# tests, and bound single threads all sit on the first core (tests/CMakeLists.txt).
-set(test_env "OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
+# tests, and bound single threads all sit on the first core (tests/CMakeLists.txt). One thread
+# unless a run asks for more (--threads): Kokkos would take every core, and such a run beside
+# another test oversubscribes the machine (decks_in_inputs_are_accepted: 164 s in the suite, 21 s alone).
+set(test_env "OMP_NUM_THREADS=1;OMP_PROC_BIND=false;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1;ASAN_OPTIONS=detect_leaks=0")
 set(deck_bitwise_tube ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_tube.yaml)
 set(deck_bitwise_box ${CMAKE_CURRENT_SOURCE_DIR}/decks/bitwise_box.yaml)
 set(deck_membrane_bitwise ${PROJECT_SOURCE_DIR}/inputs/membrane_bitwise.yaml)

@@ -137,5 +137,5 @@ else
   log "running the default scene inputs/default.yaml -> $out"
   "$bdir/drivers/hemoscale" run "$here/inputs/default.yaml" --out "$out"
   /usr/bin/python3 "$here/tools/plot_tube.py" "$out" || log "plotting failed (the results are still in $out)"
-  log "done: open $out/fields.xmf in ParaView; the velocity profile is $out/profile.png"
+  log "done: open $out/scene.xmf in ParaView; the velocity profile is $out/profile.png"
 fi
