@@ -521,6 +521,8 @@ void RadialAnalysis::finish(const StepInfo& step, const std::string& out_dir)
 std::string RadialAnalysis::tube_summary(const TubeResults& t) const
 {
     auto pm = [](double v, double e, double scale, const char* unit) {
+        if (!std::isfinite(v)) return log::fmt("undefined ", unit);
+        if (!std::isfinite(e)) return log::fmt(v * scale, " +- n/a (too few blocks, or a block without the quantity, e.g. no cell flux) ", unit);
         return log::fmt(v * scale, " +- ", e * scale, " ", unit);
     };
     std::string m = log::fmt("\n  tube statistics over ", t.window_samples, " samples (block errors, ", blocks_, " blocks):");

@@ -414,18 +414,24 @@ TubeResults TubeAccumulator::results() const
         const BlockEstimate e = block_ratio(fx, qq, B);
         o.hd = e.value;
         o.hd_err = e.error;
-        o.ht_hd = o.ht / o.hd;
-        // Block error of H_T/H_D = mean(H_T) sum Q / sum flux from the spread of its block values.
+        // No cell flux over the window (no cell crossed the sampling planes): H_T/H_D is undefined.
+        o.ht_hd = o.hd != 0.0 ? o.ht / o.hd : nan;
+        // Block error of H_T/H_D = mean(H_T) sum Q / sum flux from the spread of its block values;
+        // undefined (NaN, printed as such) when a block has no cell flux: its value would be infinite.
         const long m = long(ws.size()), nbk = std::min<long>(B, m);
-        if (nbk >= 2) {
+        if (nbk >= 2 && std::isfinite(o.ht_hd)) {
             double ss = 0.0;
-            for (long k = 0; k < nbk; ++k) {
+            for (long k = 0; k < nbk && std::isfinite(ss); ++k) {
                 double a = 0, q = 0, f = 0;
                 const long i0 = k * m / nbk, i1 = (k + 1) * m / nbk;
                 for (long i = i0; i < i1; ++i) {
                     a += ht[i];
                     q += qq[i];
                     f += fx[i];
+                }
+                if (f == 0.0) {
+                    ss = nan;
+                    break;
                 }
                 const double v = a / double(i1 - i0) * q / f;
                 ss += (v - o.ht_hd) * (v - o.ht_hd);

@@ -300,6 +300,49 @@ TEST(TubeStats, DischargeHematocritOfRigidlyTranslatedCells)
     }
 }
 
+// A block without cell flux (cells at rest in the first half of the window) has an infinite block
+// value of H_T/H_D: the error is then undefined (NaN), not inf; with no flux at all H_T/H_D itself is
+// undefined. Control: flux in every block gives a finite error.
+TEST(TubeStats, HematocritRatioWithABlockWithoutCellFluxHasNoBlockError)
+{
+    const HematocritLines lines(R, bins, 4);
+    const double Q = 4e-14, Um = Q / (kPi * R * R);
+    const HostMesh still = sphere(1.5e-6, {0.25 * L, 1e-6, 0}, 8, false, 0.0);
+    const HostMesh moving = sphere(1.5e-6, {0.25 * L, 1e-6, 0}, 8, false, Um);
+    auto run = [&](bool first_half_still, bool second_half_still) {
+        TubeConfig c;
+        c.radius = R;
+        c.length = L;
+        c.bins = bins;
+        c.blocks = 2;
+        c.mesh = c.fluid = true;
+        c.particles = false;
+        TubeAccumulator acc(c);
+        for (int s = 0; s < 4; ++s) {
+            const bool st = s < 2 ? first_half_still : second_half_still;
+            const MeshSample ms = mesh_sample(st ? still : moving, lines, R, L, 10, 12);
+            TubeSample t;
+            t.phi = ms.phi;
+            t.phi_lumen = ms.phi_lumen;
+            t.hematocrit_tube = ms.hematocrit_tube;
+            t.cell_flux = ms.cell_flux;
+            t.cfl = ms.cfl;
+            t.u.assign(bins, Um);
+            t.flow_rate = Q;
+            acc.add(1e-3 * s, t);
+        }
+        return acc.results();
+    };
+    const TubeResults half = run(true, false);
+    EXPECT_TRUE(std::isfinite(half.ht_hd));
+    EXPECT_TRUE(std::isnan(half.ht_hd_err)) << half.ht_hd_err;
+    const TubeResults none = run(true, true);
+    EXPECT_TRUE(std::isnan(none.ht_hd)) << none.ht_hd;
+    const TubeResults all = run(false, false); // control
+    EXPECT_TRUE(std::isfinite(all.ht_hd_err));
+    EXPECT_NEAR(all.ht_hd, 1.0, 1e-12); // cells moving with the mean flow: H_T = H_D
+}
+
 // delta_CFL from synthetic vertex sets with a known edge: vertices on a cylinder of radius 7 um in
 // every slice and sector over random inner vertices give R - 7 um; a cell straddling the periodic
 // end (unwrapped x beyond L) falls into the right slices; empty slice x sectors are left out.
