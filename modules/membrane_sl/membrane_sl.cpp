@@ -559,9 +559,53 @@ void MembraneSL::compute_all_forces(Positions x, Positions f)
 void MembraneSL::check_state(const char* where) const
 {
     if (!(stats_.max_extension < 1.0))
-        throw Error(log::fmt("module '", name(), "' (", where, "): a link reached its maximum length l_m (l/l_m = ",
-                             stats_.max_extension, "); the WLC force diverges there. The load is too large for "
-                             "the network or the time step too long (stable step ", dt_bound_, " s)"));
+        throw Error(log::fmt("module '", name(), "' (", where, ", step ", steps_,
+                             "): a link reached its maximum length l_m (l/l_m = ", stats_.max_extension,
+                             "); the WLC force diverges there. The load is too large for the network or the time "
+                             "step too long (stable step ", dt_bound_, " s). ", worst_link_report()));
+}
+
+std::string MembraneSL::worst_link_report() const
+{
+    // Host, on the error path only: which link, where, and what pushed its ends (a run that stops
+    // here is diagnosed from the message alone). Forces: the coupling's and the contact's of the
+    // last step, the internal ones of this evaluation.
+    const auto link = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), cells_.link);
+    const auto lm = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), work_->lm);
+    const auto x = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), x_);
+    const auto v = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), v_);
+    const auto f = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), f_);
+    int worst = -1;
+    double wx = -1.0;
+    for (int l = 0; l < cells_.nl; ++l) {
+        double d2 = 0.0;
+        for (int k = 0; k < 3; ++k) d2 += (x(link(l, 1), k) - x(link(l, 0), k)) * (x(link(l, 1), k) - x(link(l, 0), k));
+        const double e = std::sqrt(d2) / lm(l);
+        if (!(e <= wx)) { // NaN counts as the worst
+            wx = e;
+            worst = l;
+        }
+    }
+    if (worst < 0) return "";
+    const int a = link(worst, 0), b = link(worst, 1);
+    const int c = int(std::upper_bound(cells_.vert_off.begin(), cells_.vert_off.end(), a) - cells_.vert_off.begin()) - 1;
+    auto norm = [](double p, double q, double r) { return std::sqrt(p * p + q * q + r * r); };
+    std::string s = log::fmt("Worst link: cell ", c, ", vertices ", a - cells_.vert_off[c], " and ", b - cells_.vert_off[c],
+                             " (l/l_m = ", wx, ").");
+    decltype(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_.f_coupling)) fcp;
+    decltype(Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fc_)) fct;
+    if (mesh_.f_coupling.extent(0) > 0) fcp = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), mesh_.f_coupling);
+    if (fc_.extent(0) > 0) fct = Kokkos::create_mirror_view_and_copy(Kokkos::HostSpace(), fc_);
+    for (const int i : {a, b}) {
+        s += log::fmt(" Vertex ", i - cells_.vert_off[c], " at (", (x(i, 0) - origin_[0]) * 1e6, ", ",
+                      (x(i, 1) - origin_[1]) * 1e6, ", ", (x(i, 2) - origin_[2]) * 1e6, ") um, speed ",
+                      norm(v(i, 0), v(i, 1), v(i, 2)), " m/s, internal force ", norm(f(i, 0), f(i, 1), f(i, 2)), " N");
+        if (fcp.extent(0) > 0)
+            s += log::fmt(", fluid force ", norm(fcp(i, 0), fcp(i, 1), fcp(i, 2)) * fscale_, " N");
+        if (fct.extent(0) > 0) s += log::fmt(", contact force ", norm(fct(i, 0), fct(i, 1), fct(i, 2)), " N");
+        s += ".";
+    }
+    return s;
 }
 
 void MembraneSL::integrate(double dt)

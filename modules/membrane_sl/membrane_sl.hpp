@@ -127,6 +127,7 @@ private:
     void compute_all_forces(Positions x, Positions f);
     void integrate(double dt);
     void check_state(const char* where) const;
+    std::string worst_link_report() const; ///< the most extended link: where, and the forces on its ends
     int inner_steps(double h);
     void gather_contact(const StepInfo& step);
     /// Refresh the lattice-unit mirror mesh_.x, mesh_.v from the SI state x_, v_.

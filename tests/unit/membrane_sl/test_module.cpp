@@ -236,6 +236,10 @@ TEST(MembraneModule, AboveTheBoundIsSubSteppedOrRefused)
             r.sim->advance(3000);
         } catch (const Error& e) {
             stopped = std::string(e.what()).find("maximum length") != std::string::npos;
+            // The refusal names the link and what pushed its ends, so that a long run that stops
+            // is diagnosed from its message alone (one cell here: cell 0).
+            EXPECT_NE(std::string(e.what()).find("Worst link: cell 0, vertices "), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find(" m/s, internal force "), std::string::npos) << e.what();
         }
         EXPECT_TRUE(stopped) << "1.1x the linear limit was expected to go unstable";
     }
