@@ -102,6 +102,10 @@ public:
     /// Set-up, stage 2: look up what this module needs (every field is published by now) and
     /// finish what depends on it. Called in name order; read_checkpoint() follows.
     virtual void connect(Context& /*ctx*/) {}
+    /// Set-up, stage 3: every module is connected. Finish what depends on another module's connect
+    /// (brownian_ld's friction correction needs the two-way coupler's fluid). Called in connect
+    /// order, before read_checkpoint() and the first step.
+    virtual void connected() {}
     virtual void run(Phase phase, const StepInfo& step) = 0;
     /// Sub-steps this module takes in Integrate per step (stability bounds), fixed after setup.
     virtual int substeps() const { return 1; }

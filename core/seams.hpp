@@ -47,7 +47,9 @@ struct PointSet {
     long n_global = 0;  ///< points in the scene
     bool distributed = false;
     double radius = 0.0;  ///< hydrodynamic radius (dx)
-    double zeta = 0.0;    ///< Stokes friction 3 pi mu d (m_u/dt)
+    double zeta = 0.0;    ///< friction of the drift (m_u/dt): Stokes' 3 pi mu d, or the input friction
+                          ///< of a corrected two-way coupling once the owner resolved it (Module::connected)
+    double step_h = 1.0;  ///< length of the owner's (sub-)step in lattice time (1/substeps)
     long layout_version = 0; ///< changes whenever indices are permuted or the views resized
     /// Set by a two-way coupler in its connect(): the coupled fluid's TRT Lambda (LatticeFields::
     /// lambda), from which the owner takes the Ahlrichs-Duenweg g; 0: not coupled two-way.

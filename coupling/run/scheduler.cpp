@@ -258,7 +258,9 @@ void Scheduler::setup(Context& ctx)
         for (const auto& n : m->needs()) needed.insert(n.name);
     ctx.set_needed(std::move(needed));
     for (Module* m : order) m->setup(ctx);   // publish
-    for (Module* m : connect_order(order)) m->connect(ctx); // look up
+    const auto corder = connect_order(order);
+    for (Module* m : corder) m->connect(ctx); // look up
+    for (Module* m : corder) m->connected();  // finish what needs every module connected
     by_phase_ = plan().by_phase;
     setup_done_ = true;
 }

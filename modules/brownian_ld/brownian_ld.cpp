@@ -204,6 +204,14 @@ CorrectionChoice BrownianLD::correction_choice() const
                              zeta_si_, mu_ * dx_, dp_, dx_);
 }
 
+void BrownianLD::connected()
+{
+    // Every coupler has connected (a two-way one set pf_.coupled_lambda): the friction correction
+    // is known before the first step, so that the contact's first evaluation reads the drift's
+    // friction (PointSet::zeta) as every later one does.
+    if (!resolved_) resolve_correction();
+}
+
 void BrownianLD::resolve_correction()
 {
     const CorrectionChoice c = correction_choice();
@@ -251,6 +259,7 @@ void BrownianLD::setup(Context& ctx)
     }
     pf_.radius = radius_;
     pf_.zeta = zeta_in_;
+    pf_.step_h = 1.0 / substeps_;
     pf_.n_global = n_global_;
     pf_.distributed = true;
     seed();

@@ -54,6 +54,7 @@ public:
     std::vector<Access> access() const override;
     void setup(Context& ctx) override;
     void connect(Context& ctx) override;
+    void connected() override;
     void run(Phase phase, const StepInfo& step) override;
     int substeps() const override { return substeps_; }
     void report(Report& r) const override;

@@ -124,6 +124,13 @@ ParameterSchema ContactMorse::schema()
             .default_value("0.25 um")
             .min(0.0, false, "must be positive");
     }
+    s.choice("particle_cell.reaction", {"transmitted", "instantaneous"},
+             "What the membrane receives from an overdamped particle's contact: transmitted, the force the "
+             "particle's linearly implicit step passes on over the step, (I + h K/zeta)^-1 (C - h K u), which is "
+             "what the fluid's reaction also takes and keeps the momentum of particle, fluid and membrane; or "
+             "instantaneous, -C at the step's start (the Morse force's gradient; its thermal fluctuation and the "
+             "entry overshoot, up to nN at the paper's depth, kick the vertices; docs/contact.md).")
+        .default_value("transmitted");
     s.quantity("search.depth", dim::length, "nm",
                "How far inside a cell a point that crossed its membrane is still found (and pushed out by the Morse "
                "branch continued to r < 0): the search radius is the largest r0 plus this. A point moving farther than "
@@ -158,6 +165,7 @@ ContactMorse::ContactMorse(const std::string& name, const Parameters& p, const D
     }
     gap_pw_ = p.real("particle_wall.gap");
     gap_pc_ = p.real("particle_cell.gap");
+    transmitted_ = p.string("particle_cell.reaction") == "transmitted";
     cc_.r0 = p.real("cell_cell.r0");
     cw_.r0 = p.real("cell_wall.r0");
     bin_size_ = p.real("search.bin_size");
@@ -236,6 +244,8 @@ std::vector<Access> ContactMorse::access() const
     std::vector<Access> a;
     if (!particles_.empty()) {
         a.push_back(Access::reads_lagged(Phase::Forces, particles_ + ".points:x"));
+        // the transmitted reactions take u of the last interpolation, as the particles' own reaction does
+        if (!membrane_.empty() && transmitted_) a.push_back(Access::reads_lagged(Phase::Forces, particles_ + ".points:u"));
         a.push_back(Access::writes(Phase::Forces, name() + ".particle_force"));
     }
     if (!membrane_.empty()) {
@@ -445,6 +455,7 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     if (pc)
         for (long i = 0; i < n; ++i)
             if (cl.count(i) > C) overflow = true;
+    if (pc && transmitted_) transmit_particle_reactions();
     // Stats over particles: recorded now (migration reorders the particles before the output),
     // reduced in id order over all ranks when asked for (stats(), diagnostics).
     prec_.resize(5 * n);
@@ -455,6 +466,43 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     particle_stats_pending_ = true;
     evaluations_ += n;
     return overflow;
+}
+
+void ContactMorse::transmit_particle_reactions()
+{
+    // An overdamped particle steps linearly implicitly (brownian_ld), dx = (I + h K/zeta)^-1 [(u + C/zeta) h
+    // + noise]: over the step it feels zeta (v_p - u) = (I + h K/zeta)^-1 (C - h K u) (noise-free part), the
+    // force its reaction on the fluid also takes. Contact j passes on T (C_j - h k_j m_j (m_j . u)), T = (I +
+    // h K/zeta)^-1; these sum to it (C = sum C_j, K = sum k_j m_j m_j^T), and the membrane gets -w of each, so
+    // particle, fluid and membrane keep their momentum. At the paper's depth h k/zeta ~ 300: the instantaneous
+    // C_j, a sample of a force that relaxes in zeta/k << h, is up to 1e3 times larger and kicks the vertices
+    // (docs/contact.md, "Particle reactions on membranes"). The vertices' stiffness: k_j/(1 + h m^T K m/zeta).
+    if (pf_->v.extent(0) > 0 || !(pf_->zeta > 0.0)) return; // inertial: the explicit force, -C_j, is exact
+    constexpr int C = max_cells_per_point;
+    const auto cl = pcl_;
+    const auto K = pforce_.K; // lattice units, summed over the particle's contacts (the wall's too)
+    const auto u = pf_->u;
+    const bool has_u = long(u.extent(0)) >= pf_->n;
+    const double c = pf_->step_h / pf_->zeta, h = pf_->step_h, dx = dx_;
+    Kokkos::parallel_for("contact::transmit", Kokkos::RangePolicy<>(0, pf_->n), KOKKOS_LAMBDA(const long i) {
+        const int cnt = cl.count(i) < C ? cl.count(i) : C;
+        if (cnt == 0) return;
+        const double Ki[6] = {K(i, 0), K(i, 1), K(i, 2), K(i, 3), K(i, 4), K(i, 5)};
+        const double ui[3] = {has_u ? u(i, 0) : 0.0, has_u ? u(i, 1) : 0.0, has_u ? u(i, 2) : 0.0};
+        for (int j = 0; j < cnt; ++j) {
+            const double m[3] = {cl.m(i, j, 0), cl.m(i, j, 1), cl.m(i, j, 2)};
+            const double kj = cl.k(i, j);                                  // N/m
+            const double mu = (m[0] * ui[0] + m[1] * ui[1] + m[2] * ui[2]) * dx; // u_n dt (m), u in dx/dt
+            double b[3], y[3];
+            for (int d = 0; d < 3; ++d) b[d] = cl.F(i, j, d) - h * kj * m[d] * mu; // N
+            solve_i_plus_k(Ki, c, b, y);
+            for (int d = 0; d < 3; ++d) cl.F(i, j, d) = y[d];
+            const double mKm = Ki[0] * m[0] * m[0] + Ki[1] * m[1] * m[1] + Ki[2] * m[2] * m[2] +
+                               2.0 * (Ki[3] * m[0] * m[1] + Ki[4] * m[0] * m[2] + Ki[5] * m[1] * m[2]);
+            cl.k(i, j) = kj / (1.0 + c * mKm);
+        }
+    });
+    Kokkos::fence();
 }
 
 void ContactMorse::react_list(const SurfaceQuery& q, const ContactList& L, long i)

@@ -86,6 +86,8 @@ private:
     std::string particles_, membrane_;
     bool on_pw_ = false, on_pc_ = false, on_cc_ = false, on_cw_ = false; ///< requested (deck + scene)
     double gap_pw_ = 0, gap_pc_ = 0, depth_[4] = {0, 0, 0, 0};
+    bool transmitted_ = true; ///< particle_cell.reaction: the membrane gets what the particle's step transmits
+    void transmit_particle_reactions(); ///< pcl_'s F and k -> what an overdamped particle's step passes on
     Morse pw_, pc_, cc_, cw_;
     Wall wall_;
     double kT_ = 0, dx_ = 0, dt_ = 0, fscale_ = 1, kscale_ = 1, zeta_si_ = 0, radius_si_ = 0, bin_size_ = 0, depth_in_ = 0;

@@ -14,6 +14,7 @@
 // kept; every counted clamp or fallback (the fluid's wall-link fallbacks and clamped fractions)
 // zero (tests/stability/cells_watch.hpp). Measured numbers are printed as [ measured ] lines.
 #include "coupling/fluid_membrane/fluid_membrane.hpp"
+#include "modules/brownian_ld/brownian_ld.hpp"
 #include "modules/contact_morse/contact_morse.hpp"
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
@@ -30,6 +31,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -318,4 +320,87 @@ output: {snapshots: 0, series: 0, checkpoints: 0}
     SceneRun s(deck(300000.0, 2.5), "hemoscale_stab_ibm");
     const Watch w = run(s, 400, 4, "stiff capsule under ibm at B = 2.16");
     expect_invariants(s, w);
+}
+
+namespace {
+struct Kicks {
+    double vmax = 0.0;     ///< largest vertex speed over the run, over the centre-line speed U_max
+    long touching = 0;     ///< particle-cell contacts summed over the sampled steps
+};
+
+/// One RBC in the 10 um tube with 100 nm particles at the paper's Morse depth (1e7 kT), coupled
+/// both ways, each put 2 nm outside the Morse range of a random triangle (its free Brownian step
+/// is 2.8 nm per axis: they enter the range at once and keep touching); `reaction` is the
+/// contact's particle_cell.reaction.
+Kicks particle_kicks(const std::string& reaction, long steps)
+{
+    SceneRun s(tube_deck("cells: {centres: [10, 0, 0], axis: x}", steps,
+                         "  particles: {type: brownian_ld, count: 400, diameter: 100 nm, placement: {region: uniform, "
+                         "radius_fraction: 0.6, avoid: cells}}\n"
+                         "  pcoupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: two_way}\n"
+                         "  contact: {type: contact_morse, particles: particles, membrane: cells, particle_cell: "
+                         "{reaction: " + reaction + "}}\n"),
+               "hemoscale_stab_kicks");
+    auto* m = s.module<membrane_sl::MembraneSL>("cells");
+    auto* c = s.module<contact_morse::ContactMorse>("contact");
+    {
+        const auto x = s.module<brownian_ld::BrownianLD>("particles")->fields().x;
+        const auto X = m->positions();
+        const auto& cl = m->cells();
+        const double off = c->particle_cell().r0 + 2e-9, dx = s.sim->domain().dx(), L = s.sim->domain().length();
+        const auto o = s.sim->domain().origin();
+        std::mt19937_64 rng(3);
+        std::uniform_int_distribution<int> pick(0, cl.nt - 1);
+        for (long i = 0; i < long(x.extent(0)); ++i) {
+            const int t = pick(rng), a = cl.tri(t, 0), b = cl.tri(t, 1), cc = cl.tri(t, 2);
+            double e1[3], e2[3], n[3], p[3];
+            for (int k = 0; k < 3; ++k) {
+                e1[k] = X(b, k) - X(a, k);
+                e2[k] = X(cc, k) - X(a, k);
+            }
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            const double ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            for (int k = 0; k < 3; ++k) p[k] = (X(a, k) + X(b, k) + X(cc, k)) / 3.0 + off * n[k] / ln; // outward
+            p[0] -= L * std::floor(p[0] / L);
+            for (int k = 0; k < 3; ++k) x(i, k) = (p[k] - o[k]) / dx;
+        }
+    }
+    const double umax = 1000.0 * 5e-6 / 2.0 * s.sim->units().dt() / s.sim->domain().dx(); // gamma_w R/2, dx/dt
+    Kicks k;
+    for (long n = 0; n < steps; ++n) {
+        s.sim->advance(1);
+        const SurfaceMesh& mesh = m->mesh();
+        for (long v = 0; v < mesh.nv; ++v) {
+            const double sp = std::sqrt(mesh.v(v, 0) * mesh.v(v, 0) + mesh.v(v, 1) * mesh.v(v, 1) + mesh.v(v, 2) * mesh.v(v, 2));
+            if (!(sp <= k.vmax * umax)) k.vmax = sp / umax; // NaN counts
+        }
+        if (n % 10 == 0) k.touching += c->stats().particle_cell;
+    }
+    return k;
+}
+} // namespace
+
+TEST(StabilityCells, ParticlesAtThePapersDepthOnACellInFlowDoNotKickItsVertices)
+{
+    // The paper's particle-cell Morse (1e7 kT, beta 2 1/um) is stiff: h k/zeta ~ 300 for a 100 nm
+    // particle at this step, and the particle steps linearly implicitly. The membrane must get what
+    // that step transmits, not the Morse force at the step's start: a particle entering the range by
+    // 3 nm (its free Brownian step) gives ~1 nN there, 1e3 times the membrane's elastic forces, and the
+    // vertex (fictitious mass, 4.6e-15 kg) jumps to several times the flow's speed. In the paper case
+    // inputs/paper/dv10_hct20_dp100.yaml such kicks stretched a link to l_m at t gamma_w ~ 46
+    // (docs/contact.md, "Particle reactions on membranes"). 1500 steps (gamma_w t = 1.25 ms x 1000).
+    // Bound: the vertices move with the flow, below 2 U_max (the cell's own speed is ~1.4 U_mean =
+    // 0.7 U_max; tank-treading and the parachute's folding add to it, not twice). Negative control:
+    // the instantaneous reaction kicks them above 3 U_max. Measured: 0.84 U_max with ~27000 contacts
+    // sampled (every tenth step); instantaneous 14.4 U_max, and the kicked particles and vertices part
+    // (~900 contacts sampled).
+    const Kicks t = particle_kicks("transmitted", 1500);
+    std::printf("[ measured ] transmitted: max vertex speed %.3f U_max, %ld particle-cell contacts sampled\n", t.vmax, t.touching);
+    EXPECT_GT(t.touching, 100) << "the particles must touch the cell (the test would be empty)";
+    EXPECT_LT(t.vmax, 2.0);
+    const Kicks i = particle_kicks("instantaneous", 1500);
+    std::printf("[ measured ] instantaneous: max vertex speed %.3f U_max, %ld contacts sampled\n", i.vmax, i.touching);
+    EXPECT_GT(i.vmax, 3.0) << "control: the instantaneous reaction must kick the vertices";
 }

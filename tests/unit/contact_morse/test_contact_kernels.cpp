@@ -224,8 +224,10 @@ FdResult fd_check(Scene& s, bool particles, long stride)
 // missing reaction or a wrong sign would be an O(1) error.
 TEST(ContactForces, ParticleCellParticleWallAndCellWallForcesAreMinusTheEnergyGradient)
 {
-    // One cell with its rim 0.09 um from the wall of an 8 um tube: all three pairs meet.
-    Scene s(two_cells("[10, 0, 0]", "8 um"));
+    // One cell with its rim 0.09 um from the wall of an 8 um tube: all three pairs meet. The
+    // membrane's reactions are the Morse force's own (particle_cell.reaction: instantaneous): this
+    // checks the potential's gradient; the transmitted reactions are checked below.
+    Scene s(two_cells("[10, 0, 0]", "8 um", ", particle_cell: {reaction: instantaneous}"));
     place(s, 40, 11);
     s.contact->evaluate();
     const auto& st = s.contact->stats();
@@ -242,7 +244,7 @@ TEST(ContactForces, ParticleCellParticleWallAndCellWallForcesAreMinusTheEnergyGr
 
 TEST(ContactForces, CellCellForcesAreMinusTheEnergyGradientAndActionCancelsReaction)
 {
-    Scene s(two_cells("[10, 0, 1.35, 10, 0, -1.35]", "12 um"));
+    Scene s(two_cells("[10, 0, 1.35, 10, 0, -1.35]", "12 um", ", particle_cell: {reaction: instantaneous}"));
     place(s, 60, 5); // all particles near cells, none near the wall (no external force anywhere)
     s.contact->evaluate();
     const auto& st = s.contact->stats();
@@ -266,6 +268,45 @@ TEST(ContactForces, CellCellForcesAreMinusTheEnergyGradientAndActionCancelsReact
         for (long v2 = 0; v2 < long(vf.extent(0)); ++v2) { sum += vf(v2, d) * fs; mag += std::abs(vf(v2, d) * fs); }
         ASSERT_GT(mag, 0.0);
         EXPECT_LT(std::abs(sum), 1e-12 * mag) << d;
+    }
+}
+
+// The membrane's reactions to overdamped particles (particle_cell.reaction: transmitted, the
+// default) are what each particle's linearly implicit step passes on, and brownian_ld hands the
+// fluid the rest: over a step the massless particles give fluid and membranes zero net momentum.
+// Checked against brownian_ld's own reaction (its Forces phase, an independent formula: zeta (v_p
+// - u), v_p from the implicit solve), with the particles carried by a fluid velocity u != 0 at each
+// point. Each particle's sum is exact up to round-off (1e-12 of sum |F|). Control: the
+// instantaneous reaction -C leaves a third of the exchanged force unbalanced (measured 0.36; h k/zeta
+// up to 122 here).
+TEST(ContactForces, TransmittedReactionsGiveFluidAndMembranesNoNetMomentum)
+{
+    for (const std::string reaction : {"transmitted", "instantaneous"}) {
+        Scene s(two_cells("[10, 0, 1.35, 10, 0, -1.35]", "12 um", ", particle_cell: {reaction: " + reaction + "}"));
+        place(s, 60, 5);
+        const auto& pts = s.ld->fields();
+        for (long i = 0; i < pts.n; ++i)
+            for (int d = 0; d < 3; ++d) pts.u(i, d) = 1e-3 * double((i + d) % 5 - 2); // dx/dt
+        s.contact->evaluate();
+        ASSERT_EQ(s.contact->stats().particle_wall, 0);
+        ASSERT_GT(s.contact->stats().particle_cell, 30);
+        s.ld->run(Phase::Forces, StepInfo{0, 0.0, s.sim->units().dt(), 0, 1});
+        const auto vf = s.contact->vertex_forces().f;
+        double worst = 0.0, stiff = 0.0;
+        for (int d = 0; d < 3; ++d) {
+            double sum = 0.0, mag = 0.0;
+            for (long i = 0; i < pts.n; ++i) { sum += pts.reaction(i, d); mag += std::abs(pts.reaction(i, d)); }
+            for (long v = 0; v < long(vf.extent(0)); ++v) { sum += vf(v, d); mag += std::abs(vf(v, d)); }
+            ASSERT_GT(mag, 0.0);
+            worst = std::max(worst, std::abs(sum) / mag);
+        }
+        const auto K = s.contact->particle_forces().K;
+        for (long i = 0; i < pts.n; ++i) stiff = std::max(stiff, (K(i, 0) + K(i, 1) + K(i, 2)) / pts.zeta);
+        std::printf("[ measured ] %s: |net| / sum |F| = %.3g (largest h k/zeta %.3g)\n", reaction.c_str(), worst, stiff);
+        if (reaction == "transmitted")
+            EXPECT_LT(worst, 1e-12);
+        else
+            EXPECT_GT(worst, 0.1) << "control: the instantaneous reaction must leave momentum unbalanced";
     }
 }
 
