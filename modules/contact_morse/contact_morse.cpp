@@ -761,6 +761,10 @@ void ContactMorse::report(Report& r) const
             }
         r.text(m, "particle_update", "linearly implicit (I + dt K/zeta)^-1 in the particle module: stable for any "
                                      "stiffness of the repulsive branch");
+        if (on_pc_)
+            r.text(m, "particle_cell.reaction", transmitted_ ? "transmitted: what the particle's implicit step passes on, "
+                                                               "(I + h K/zeta)^-1 (C - h K u)"
+                                                             : "instantaneous: -C at the step's start");
     }
     if (setup_done_ && surface_) {
         r.add(m, "bins", double(surface_->bins()));
