@@ -48,6 +48,15 @@ void MembraneSL::diagnostics(std::vector<std::pair<std::string, double>>& values
     for (int v = 0; v < cells_.nv; ++v) vx += v_(v, 0);
     values.push_back({m + ".velocity_x", cells_.nv ? vx / cells_.nv : 0.0});
     units.push_back("m/s");
+    // The fastest vertex at the sample (m/s): beside the flow's speed (fluid.max_velocity), a vertex
+    // kicked by a force the membrane cannot resolve shows here first (docs/contact.md).
+    double vmax = 0.0;
+    for (int v = 0; v < cells_.nv; ++v) {
+        const double s2 = v_(v, 0) * v_(v, 0) + v_(v, 1) * v_(v, 1) + v_(v, 2) * v_(v, 2);
+        if (!(s2 <= vmax)) vmax = s2; // NaN shows
+    }
+    values.push_back({m + ".vertex_speed_max", std::sqrt(vmax)});
+    units.push_back("m/s");
     values.push_back({m + ".inner_substeps", double(max_inner_)});
     units.push_back("1");
     values.push_back({m + ".reach_max", reach()}); // largest vertex distance from its cell's centroid
