@@ -261,6 +261,20 @@ TEST(TubeStats, ShearRateOfTheBinMeansOfAParabolaIsExact)
 
 // H_D for cells translated rigidly: at the mean flow velocity Q/(kPi R^2) H_D = H_T exactly (no
 // Fahraeus effect for cells moving with the mean flow), at 1.5 times it H_D = 1.5 H_T.
+// A sample of the cells' geometry `ms` in plug flow: u = Um in every bin, flow rate Q.
+static TubeSample plug_sample(const MeshSample& ms, double Um, double Q)
+{
+    TubeSample t;
+    t.phi = ms.phi;
+    t.phi_lumen = ms.phi_lumen;
+    t.hematocrit_tube = ms.hematocrit_tube;
+    t.cell_flux = ms.cell_flux;
+    t.cfl = ms.cfl;
+    t.u.assign(bins, Um);
+    t.flow_rate = Q;
+    return t;
+}
+
 TEST(TubeStats, DischargeHematocritOfRigidlyTranslatedCells)
 {
     const HematocritLines lines(R, bins, 4);
@@ -282,15 +296,7 @@ TEST(TubeStats, DischargeHematocritOfRigidlyTranslatedCells)
         c.pressure_gradient = 8 * 1.2e-3 * Q / (kPi * R * R * R * R);
         TubeAccumulator acc(c);
         for (int s = 0; s < 4; ++s) {
-            TubeSample t;
-            t.phi = ms.phi;
-            t.phi_lumen = ms.phi_lumen;
-            t.hematocrit_tube = ms.hematocrit_tube;
-            t.cell_flux = ms.cell_flux;
-            t.cfl = ms.cfl;
-            t.u.assign(bins, Um);
-            t.flow_rate = Q;
-            acc.add(1e-3 * s, t);
+            acc.add(1e-3 * s, plug_sample(ms, Um, Q));
         }
         const TubeResults r = acc.results();
         EXPECT_NEAR(r.hd, f * r.ht, 1e-12 * r.ht);
@@ -321,15 +327,7 @@ TEST(TubeStats, HematocritRatioWithABlockWithoutCellFluxHasNoBlockError)
         for (int s = 0; s < 4; ++s) {
             const bool st = s < 2 ? first_half_still : second_half_still;
             const MeshSample ms = mesh_sample(st ? still : moving, lines, R, L, 10, 12);
-            TubeSample t;
-            t.phi = ms.phi;
-            t.phi_lumen = ms.phi_lumen;
-            t.hematocrit_tube = ms.hematocrit_tube;
-            t.cell_flux = ms.cell_flux;
-            t.cfl = ms.cfl;
-            t.u.assign(bins, Um);
-            t.flow_rate = Q;
-            acc.add(1e-3 * s, t);
+            acc.add(1e-3 * s, plug_sample(ms, Um, Q));
         }
         return acc.results();
     };
