@@ -332,13 +332,17 @@ void BrownianLD::add_contact_forces(const StepInfo&)
     // Contact forces (core/entity_forces.hpp) join C_p and, overdamped, the reaction the fluid gets.
     if (contact_.empty()) return;
     if (long(kc_.extent(0)) != n_) kc_ = Kokkos::View<double* [6]>("brownian_ld::contact_stiffness", n_);
+    if (long(kuc_.extent(0)) != n_) kuc_ = Kokkos::View<double* [3]>("brownian_ld::contact_partner_ku", n_);
     Kokkos::deep_copy(kc_, 0.0);
+    Kokkos::deep_copy(kuc_, 0.0);
     const auto f = pf_.f, rf = pf_.reaction;
     const auto kc = kc_;
+    const auto kuc = kuc_;
     for (const EntityForces* e : contact_) {
         const auto ef = e->f;
         const auto eK = e->K;
-        const bool hasK = eK.extent(0) > 0;
+        const auto eKu = e->Ku;
+        const bool hasK = eK.extent(0) > 0, hasKu = long(eKu.extent(0)) >= n_ && n_ > 0;
         Kokkos::parallel_for("brownian_ld::contact", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
             for (int d = 0; d < 3; ++d) {
                 f(i, d) += ef(i, d);
@@ -346,17 +350,21 @@ void BrownianLD::add_contact_forces(const StepInfo&)
             }
             if (hasK)
                 for (int c = 0; c < 6; ++c) kc(i, c) += eK(i, c);
+            if (hasKu)
+                for (int d = 0; d < 3; ++d) kuc(i, d) += eKu(i, d);
         });
     }
     if (integrator_ == Integrator::Overdamped) {
         // The fluid receives what the linearly implicit step transmits, zeta (v_p - u) with
-        // v_p = (I + h K/zeta)^-1 (u + C/zeta) (noise-free part; u of the last interpolation):
-        // C_p where K = 0, C_p/(1 + h k/zeta) along a stiff contact normal (docs/contact.md).
+        // v_p = (I + h K/zeta)^-1 (u + (C + h Ku)/zeta) (noise-free part; u of the last interpolation):
+        // C_p where K = 0, C_p/(1 + h k/zeta) along a stiff contact normal of a membrane at rest
+        // (docs/contact.md); Ku: the touched membranes' motion (core/entity_forces.hpp).
         const auto u = pf_.u;
         const double zeta = zeta_in_, h = 1.0 / substeps_;
         Kokkos::parallel_for("brownian_ld::contact_reaction", Kokkos::RangePolicy<>(0, n_), KOKKOS_LAMBDA(const long i) {
             const double K[6] = {kc(i, 0), kc(i, 1), kc(i, 2), kc(i, 3), kc(i, 4), kc(i, 5)};
-            const double b[3] = {u(i, 0) + f(i, 0) / zeta, u(i, 1) + f(i, 1) / zeta, u(i, 2) + f(i, 2) / zeta};
+            const double b[3] = {u(i, 0) + (f(i, 0) + h * kuc(i, 0)) / zeta, u(i, 1) + (f(i, 1) + h * kuc(i, 1)) / zeta,
+                                 u(i, 2) + (f(i, 2) + h * kuc(i, 2)) / zeta};
             double vp[3];
             solve_i_plus_k(K, h / zeta, b, vp);
             for (int d = 0; d < 3; ++d) rf(i, d) = zeta * (vp[d] - u(i, d));
@@ -401,7 +409,8 @@ double BrownianLD::step_overdamped(const StepInfo& step)
     const double sigma = noise ? std::sqrt(2.0 * kT_ * h / zeta_) : 0.0;
     if (noise) noise_draws_ += n; // one Philox block of 4 normals per particle
     const auto kc = kc_;
-    const bool implicit = long(kc_.extent(0)) == n && !contact_.empty();
+    const auto kuc = kuc_;
+    const bool implicit = long(kc_.extent(0)) == n && long(kuc_.extent(0)) == n && !contact_.empty();
     Kokkos::parallel_reduce("brownian_ld::overdamped", Kokkos::RangePolicy<>(0, n),
                             KOKKOS_LAMBDA(const long i, double& mx) {
         double g[4] = {0, 0, 0, 0};
@@ -409,7 +418,10 @@ double BrownianLD::step_overdamped(const StepInfo& step)
         // eqn:ld1 overdamped with eqn:ld3, eqn:ld5: dx = [u + C/zeta] h + sqrt(2 kT h/zeta) xi
         double dxi[3];
         for (int d = 0; d < 3; ++d) dxi[d] = (u(i, d) + f(i, d) / zeta) * h + sigma * g[d];
-        if (implicit) { // linearly implicit in the contact stiffness: dx = (I + h K/zeta)^-1 dx_explicit
+        if (implicit) {
+            // Linearly implicit in the contact stiffness and the relative motion, C(x') = C - K (dx - V h)
+            // (V: the touched surfaces' velocities, K V = Ku): dx = (I + h K/zeta)^-1 (dx_explicit + h^2 Ku/zeta).
+            for (int d = 0; d < 3; ++d) dxi[d] += h * h * kuc(i, d) / zeta;
             const double K[6] = {kc(i, 0), kc(i, 1), kc(i, 2), kc(i, 3), kc(i, 4), kc(i, 5)};
             const double b[3] = {dxi[0], dxi[1], dxi[2]};
             solve_i_plus_k(K, h / zeta, b, dxi);

@@ -161,6 +161,7 @@ private:
     // Forces phase; their summed stiffness K makes the overdamped step linearly implicit.
     std::vector<const EntityForces*> contact_;
     Kokkos::View<double* [6]> kc_;
+    Kokkos::View<double* [3]> kuc_; ///< sum of the contacts' K_c V_c (EntityForces::Ku), m_u dx/dt^3
 };
 
 /// Write particles (positions um, ids, velocity m/s) as `<dir>/<prefix>_<step>.h5` with an XDMF

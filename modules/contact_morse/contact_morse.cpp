@@ -213,6 +213,7 @@ void ContactMorse::ContactList::resize(long n)
     F = Kokkos::View<double** [3]>("contact::F", n, c);
     m = Kokkos::View<double** [3]>("contact::m", n, c);
     k = Kokkos::View<double**>("contact::k", n, c);
+    s = Kokkos::View<double**>("contact::s", n, c);
 }
 
 void ContactMorse::setup(Context& ctx)
@@ -280,7 +281,8 @@ void ContactMorse::connect(Context& ctx)
         update_cell_positions();
         vforce_.f = Kokkos::View<double* [3]>("contact::vertex_force", nv);
         vforce_.K = Kokkos::View<double* [6]>("contact::vertex_stiffness", nv);
-        if (on_cc_) vforce_.Ku = Kokkos::View<double* [3]>("contact::vertex_partner_ku", nv);
+        if (on_cc_ || (pf_ && on_pc_)) vforce_.Ku = Kokkos::View<double* [3]>("contact::vertex_partner_ku", nv);
+        if (pf_ && on_pc_) pforce_.Ku = Kokkos::View<double* [3]>("contact::particle_partner_ku", pf_->n);
         ve_ = Kokkos::View<double*>("contact::vertex_energy", nv);
         const int ncells = int(sm_->vert_off.size()) - 1;
         if (ncells < 2) on_cc_ = false; // one cell: nothing to touch
@@ -421,6 +423,7 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     if (long(pforce_.f.extent(0)) != n) {
         Kokkos::resize(pforce_.f, n);
         Kokkos::resize(pforce_.K, n);
+        if (pforce_.Ku.extent(0) > 0 || (have_cells_ && on_pc_)) Kokkos::resize(pforce_.Ku, n);
         Kokkos::resize(pe_, n);
         if (on_pc_) pcl_.resize(n);
     }
@@ -442,12 +445,51 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     const double fs = 1.0 / fscale_, ks = 1.0 / kscale_;
     if (long(prmin_.extent(0)) != n) prmin_ = Kokkos::View<double* [2]>("contact::rmin", n);
     const auto rmin = prmin_;
+    // The particles' side of the relative-motion linearisation (core/entity_forces.hpp): a particle
+    // steps implicitly in F(x') = F - K (x' - x - V_t h), V_t the touched triangle's velocity, so the
+    // particle gets Ku = sum_j k_j m_j (m_j . V_tj), and each contact records the particle's
+    // noise-free normal velocity s_j = m_j . v_p, v_p = (I + h K/zeta)^-1 (u + (C + h Ku)/zeta) (C the
+    // contact force alone; inertial particles: their velocity), the partner velocity of its corners.
+    const bool gal = pc && galilean_contact_ && pforce_.Ku.extent(0) > 0;
+    const auto Ku = pforce_.Ku;
+    const auto V = pc ? sm_->v : Vec3View();
+    const auto u = pf_->u, vel = pf_->v;
+    const bool has_u = long(u.extent(0)) >= n, inertial = long(vel.extent(0)) >= n && n > 0;
+    const double hz = pf_->zeta > 0.0 ? pf_->step_h / pf_->zeta : 0.0, zinv = pf_->zeta > 0.0 ? 1.0 / pf_->zeta : 0.0;
+    const double hs = pf_->step_h;
     Kokkos::parallel_for("contact::particles", Kokkos::RangePolicy<>(0, n), KOKKOS_LAMBDA(const long i) {
         const double p[3] = {o0 + x(i, 0) * dx, o1 + x(i, 1) * dx, o2 + x(i, 2) * dx};
         double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
         point_contacts(p, i, pw, wall, mw, pc, q, mc, -1, cl, F, Ks, E, rw, rc);
         for (int d = 0; d < 3; ++d) f(i, d) = F[d] * fs;
         for (int c = 0; c < 6; ++c) K(i, c) = Ks[c] * ks;
+        if (gal) {
+            const int cnt = cl.count(i) < C ? cl.count(i) : C;
+            double ku[3] = {0, 0, 0};
+            for (int j = 0; j < cnt; ++j) {
+                const int t = cl.tri(i, j);
+                double mv = 0.0;
+                for (int a = 0; a < 3; ++a)
+                    for (int d = 0; d < 3; ++d) mv += cl.w(i, j, a) * cl.m(i, j, d) * V(q.tri(t, a), d);
+                for (int d = 0; d < 3; ++d) ku[d] += cl.k(i, j) * ks * cl.m(i, j, d) * mv;
+            }
+            for (int d = 0; d < 3; ++d) Ku(i, d) = ku[d];
+            double vp[3] = {0, 0, 0};
+            if (inertial)
+                for (int d = 0; d < 3; ++d) vp[d] = vel(i, d);
+            else {
+                double b[3];
+                for (int d = 0; d < 3; ++d) b[d] = (has_u ? u(i, d) : 0.0) + (f(i, d) + hs * ku[d]) * zinv;
+                double Kl[6];
+                for (int c = 0; c < 6; ++c) Kl[c] = K(i, c);
+                solve_i_plus_k(Kl, hz, b, vp);
+            }
+            for (int j = 0; j < cnt; ++j)
+                cl.s(i, j) = cl.m(i, j, 0) * vp[0] + cl.m(i, j, 1) * vp[1] + cl.m(i, j, 2) * vp[2];
+        } else if (pc) {
+            for (int d = 0; d < 3 && Ku.extent(0) > 0; ++d) Ku(i, d) = 0.0;
+            for (int j = 0; j < C; ++j) cl.s(i, j) = 0.0;
+        }
         pe(i) = E;
         rmin(i, 0) = rw;
         rmin(i, 1) = rc;
@@ -456,7 +498,7 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     if (pc)
         for (long i = 0; i < n; ++i)
             if (cl.count(i) > C) overflow = true;
-    if (pc && transmitted_) transmit_particle_reactions();
+    if (pc && transmitted_) transmit_particle_reactions(q);
     // Stats over particles: recorded now (migration reorders the particles before the output),
     // reduced in id order over all ranks when asked for (stats(), diagnostics).
     prec_.resize(5 * n);
@@ -469,7 +511,7 @@ bool ContactMorse::evaluate_particles(const SurfaceQuery& q, long /*step*/)
     return overflow;
 }
 
-void ContactMorse::transmit_particle_reactions()
+void ContactMorse::transmit_particle_reactions(const SurfaceQuery& q)
 {
     // An overdamped particle steps linearly implicitly (brownian_ld), dx = (I + h K/zeta)^-1 [(u + C/zeta) h
     // + noise]: over the step it feels zeta (v_p - u) = (I + h K/zeta)^-1 (C - h K u) (noise-free part), the
@@ -478,6 +520,7 @@ void ContactMorse::transmit_particle_reactions()
     // particle, fluid and membrane keep their momentum. At the paper's depth h k/zeta ~ 300: the instantaneous
     // C_j, a sample of a force that relaxes in zeta/k << h, is up to 1e3 times larger and kicks the vertices
     // (docs/contact.md, "Particle reactions on membranes"). The vertices' stiffness: k_j/(1 + h m^T K m/zeta).
+    // In the relative motion (core/entity_forces.hpp): u - V_tj, V_tj the triangle's velocity at the contact.
     if (pf_->v.extent(0) > 0 || !(pf_->zeta > 0.0)) return; // inertial: the explicit force, -C_j, is exact
     constexpr int C = max_cells_per_point;
     const auto cl = pcl_;
@@ -485,6 +528,8 @@ void ContactMorse::transmit_particle_reactions()
     const auto u = pf_->u;
     const bool has_u = long(u.extent(0)) >= pf_->n;
     const double c = pf_->step_h / pf_->zeta, h = pf_->step_h, dx = dx_;
+    const bool gal = galilean_contact_;
+    const auto V = sm_->v; // dx/dt
     Kokkos::parallel_for("contact::transmit", Kokkos::RangePolicy<>(0, pf_->n), KOKKOS_LAMBDA(const long i) {
         const int cnt = cl.count(i) < C ? cl.count(i) : C;
         if (cnt == 0) return;
@@ -493,7 +538,11 @@ void ContactMorse::transmit_particle_reactions()
         for (int j = 0; j < cnt; ++j) {
             const double m[3] = {cl.m(i, j, 0), cl.m(i, j, 1), cl.m(i, j, 2)};
             const double kj = cl.k(i, j);                                  // N/m
-            const double mu = (m[0] * ui[0] + m[1] * ui[1] + m[2] * ui[2]) * dx; // u_n dt (m), u in dx/dt
+            double mu = m[0] * ui[0] + m[1] * ui[1] + m[2] * ui[2];
+            if (gal)
+                for (int a = 0; a < 3; ++a)
+                    for (int d = 0; d < 3; ++d) mu -= cl.w(i, j, a) * m[d] * V(q.tri(cl.tri(i, j), a), d);
+            mu *= dx; // (u - V_t)_n dt (m), velocities in dx/dt
             double b[3], y[3];
             for (int d = 0; d < 3; ++d) b[d] = cl.F(i, j, d) - h * kj * m[d] * mu; // N
             solve_i_plus_k(Ki, c, b, y);
@@ -515,6 +564,27 @@ void ContactMorse::react_list(const SurfaceQuery& q, const ContactList& L, long 
         const double F[3] = {L.F(i, c, 0), L.F(i, c, 1), L.F(i, c, 2)};
         const double m[3] = {L.m(i, c, 0), L.m(i, c, 1), L.m(i, c, 2)};
         react_on_triangle(f, K, q, L.tri(i, c), w, F, L.k(i, c), m);
+    }
+}
+
+void ContactMorse::particle_partner_ku(const SurfaceQuery& q, int t, const double w[3], double k, const double m[3],
+                                       double s)
+{
+    // As partner_velocities for a vertex: corner j's other side moves at (v_p - sum_{l != j} w_l V_l)/w_j
+    // along m, so Ku_j += w_j k m (s - sum_{l != j} w_l m . V_l).
+    const auto Ku = vforce_.Ku;
+    const auto V = sm_->v;
+    int tv[3];
+    double mV[3];
+    for (int j = 0; j < 3; ++j) {
+        tv[j] = q.tri(t, j);
+        mV[j] = m[0] * V(tv[j], 0) + m[1] * V(tv[j], 1) + m[2] * V(tv[j], 2);
+    }
+    for (int j = 0; j < 3; ++j) {
+        double r = s;
+        for (int l = 0; l < 3; ++l)
+            if (l != j) r -= w[l] * mV[l];
+        for (int d = 0; d < 3; ++d) Ku(tv[j], d) += w[j] * k * m[d] * r;
     }
 }
 
@@ -550,17 +620,25 @@ void ContactMorse::partner_velocities(const SurfaceQuery& q, const ContactList& 
     }
 }
 
-void ContactMorse::particle_cell_reactions(const SurfaceQuery& q)
+void ContactMorse::particle_cell_reactions(const SurfaceQuery& q, bool ku)
 {
     if (!pf_->distributed) {
-        for (long i = 0; i < pf_->n; ++i) react_list(q, pcl_, i);
+        for (long i = 0; i < pf_->n; ++i) {
+            react_list(q, pcl_, i);
+            if (ku)
+                for (int c = 0; c < std::min(pcl_.count(i), max_cells_per_point); ++c) {
+                    const double w[3] = {pcl_.w(i, c, 0), pcl_.w(i, c, 1), pcl_.w(i, c, 2)};
+                    const double m[3] = {pcl_.m(i, c, 0), pcl_.m(i, c, 1), pcl_.m(i, c, 2)};
+                    particle_partner_ku(q, pcl_.tri(i, c), w, pcl_.k(i, c), m, pcl_.s(i, c));
+                }
+        }
         return;
     }
     // Particles live on the rank of their slab, the cells on every rank: every rank gathers all
     // particle-triangle contacts and applies them in (particle id, contact) order, the same order
     // and bits as one rank (no cross-rank sums of forces).
     constexpr int C = max_cells_per_point;
-    constexpr int R = 13; // id, contact, triangle, w[3], F[3], k, m[3]
+    constexpr int R = 14; // id, contact, triangle, w[3], F[3], k, m[3], s
     std::vector<double> mine;
     for (long i = 0; i < pf_->n; ++i)
         for (int c = 0; c < std::min(pcl_.count(i), C); ++c) {
@@ -569,11 +647,13 @@ void ContactMorse::particle_cell_reactions(const SurfaceQuery& q)
             for (int d = 0; d < 3; ++d) mine.push_back(pcl_.F(i, c, d));
             mine.push_back(pcl_.k(i, c));
             for (int d = 0; d < 3; ++d) mine.push_back(pcl_.m(i, c, d));
+            mine.push_back(pcl_.s(i, c));
         }
     const std::vector<double> all = dec_.gather_by_id(mine, R, true, 2); // by (id, contact)
     for (std::size_t r = 0; r < all.size() / R; ++r) {
         const double* e = &all[R * r];
         react_on_triangle(vforce_.f, vforce_.K, q, int(e[2]), e + 3, e + 6, e[9], e + 10);
+        if (ku) particle_partner_ku(q, int(e[2]), e + 3, e[9], e + 10, e[13]);
     }
 }
 
@@ -632,14 +712,15 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
     Kokkos::fence();
     // Reactions on the triangles' vertices (SI), added sequentially in (particle id, contact) then
     // (vertex, contact) order: the same bits whatever the thread count, no atomics.
-    if (pf_ && on_pc_) particle_cell_reactions(q);
-    const bool ku = cc && vforce_.Ku.extent(0) > 0;
-    if (ku) Kokkos::deep_copy(vforce_.Ku, 0.0);
+    // Ku (core/entity_forces.hpp): the contacts' other sides' motion, particles' then cells'.
+    const bool ku = vforce_.Ku.extent(0) > 0 && galilean_contact_;
+    if (vforce_.Ku.extent(0) > 0) Kokkos::deep_copy(vforce_.Ku, 0.0);
+    if (pf_ && on_pc_) particle_cell_reactions(q, ku);
     vstats_ = ContactStats{};
     for (long v = 0; v < nv; ++v) {
         if (cc) {
             react_list(q, cl, v);
-            if (ku && galilean_contact_) partner_velocities(q, cl, v);
+            if (ku) partner_velocities(q, cl, v);
             if (cl.count(v) > C) overflow = true;
             vstats_.cell_cell += cl.count(v);
         }

@@ -89,7 +89,7 @@ private:
     bool on_pw_ = false, on_pc_ = false, on_cc_ = false, on_cw_ = false; ///< requested (deck + scene)
     double gap_pw_ = 0, gap_pc_ = 0, depth_[4] = {0, 0, 0, 0};
     bool transmitted_ = true; ///< particle_cell.reaction: the membrane gets what the particle's step transmits
-    void transmit_particle_reactions(); ///< pcl_'s F and k -> what an overdamped particle's step passes on
+    void transmit_particle_reactions(const SurfaceQuery& q); ///< pcl_'s F and k -> what an overdamped particle's step passes on
     Morse pw_, pc_, cc_, cw_;
     Wall wall_;
     double kT_ = 0, dx_ = 0, dt_ = 0, fscale_ = 1, kscale_ = 1, zeta_si_ = 0, radius_si_ = 0, bin_size_ = 0, depth_in_ = 0;
@@ -107,11 +107,17 @@ private:
         Kokkos::View<int**> tri;
         Kokkos::View<double** [3]> w, F, m;
         Kokkos::View<double**> k;
+        /// Particle lists: m . v_p, the particle's noise-free velocity over its step along the contact
+        /// normal (dx/dt): the corners' partner velocity (EntityForces::Ku).
+        Kokkos::View<double**> s;
         void resize(long n);
     };
     ContactList pcl_, vcl_;
     /// Adds vertex i's cell-cell contacts' K_c u_c to vforce_.Ku (SI stiffness x lattice velocity).
     void partner_velocities(const SurfaceQuery& q, const ContactList& L, long i);
+    /// Adds a particle contact's K_c u_c to its triangle's corners in vforce_.Ku: the partner is the
+    /// particle, moving at s = m . v_p along the normal (k SI, s and the vertex velocities dx/dt).
+    void particle_partner_ku(const SurfaceQuery& q, int t, const double w[3], double k, const double m[3], double s);
     bool galilean_contact_ = true; ///< tests: false leaves Ku empty (the lab-frame linearisation)
     Kokkos::View<double*> pe_, ve_; ///< energy per particle / vertex (J)
     Kokkos::View<double* [2]> prmin_, vrmin_; ///< wall and nearest-cell distance per point (m)
@@ -140,7 +146,7 @@ private:
     /// The barycentric reactions of point i's contacts in L on vertex forces (SI).
     void react_list(const SurfaceQuery& q, const ContactList& L, long i);
     /// Reactions of the particle-cell contacts, gathered by particle id when distributed.
-    void particle_cell_reactions(const SurfaceQuery& q);
+    void particle_cell_reactions(const SurfaceQuery& q, bool ku);
     long evaluations_ = 0;
 };
 

@@ -331,8 +331,10 @@ struct Kicks {
 /// One RBC in the 10 um tube with 100 nm particles at the paper's Morse depth (1e7 kT), coupled
 /// both ways, each put 2 nm outside the Morse range of a random triangle (its free Brownian step
 /// is 2.8 nm per axis: they enter the range at once and keep touching); `reaction` is the
-/// contact's particle_cell.reaction.
-Kicks particle_kicks(const std::string& reaction, long steps)
+/// contact's particle_cell.reaction; `galilean` false linearises the contact against the lab frame
+/// (ContactMorse::set_galilean_contact), which presses the particles on the cell's leading faces in
+/// by about one step's travel, U h (docs/contact.md, "In the relative motion").
+Kicks particle_kicks(const std::string& reaction, long steps, bool galilean = true)
 {
     SceneRun s(tube_deck("cells: {centres: [10, 0, 0], axis: x}", steps,
                          "  particles: {type: brownian_ld, count: 400, diameter: 100 nm, placement: {region: uniform, "
@@ -343,6 +345,7 @@ Kicks particle_kicks(const std::string& reaction, long steps)
                "hemoscale_stab_kicks");
     auto* m = s.module<membrane_sl::MembraneSL>("cells");
     auto* c = s.module<contact_morse::ContactMorse>("contact");
+    c->set_galilean_contact(galilean);
     {
         const auto x = s.module<brownian_ld::BrownianLD>("particles")->fields().x;
         const auto X = m->positions();
@@ -386,21 +389,29 @@ TEST(StabilityCells, ParticlesAtThePapersDepthOnACellInFlowDoNotKickItsVertices)
 {
     // The paper's particle-cell Morse (1e7 kT, beta 2 1/um) is stiff: h k/zeta ~ 300 for a 100 nm
     // particle at this step, and the particle steps linearly implicitly. The membrane must get what
-    // that step transmits, not the Morse force at the step's start: a particle entering the range by
-    // 3 nm (its free Brownian step) gives ~1 nN there, 1e3 times the membrane's elastic forces, and the
-    // vertex (fictitious mass, 4.6e-15 kg) jumps to several times the flow's speed. In the paper case
+    // that step transmits, not the Morse force at the step's start: a particle pressed in by some nm
+    // gives ~nN there, 1e3 times the membrane's elastic forces, and the vertex (fictitious mass,
+    // 4.6e-15 kg) jumps to several times the flow's speed. In the paper case
     // inputs/paper/dv10_hct20_dp100.yaml such kicks stretched a link to l_m at t gamma_w ~ 46
     // (docs/contact.md, "Particle reactions on membranes"). 1500 steps (gamma_w t = 1.25 ms x 1000).
     // Bound: the vertices move with the flow, below 2 U_max (the cell's own speed is ~1.4 U_mean =
-    // 0.7 U_max; tank-treading and the parachute's folding add to it, not twice). Negative control:
-    // the instantaneous reaction kicks them above 3 U_max. Measured: 0.84 U_max with ~27000 contacts
-    // sampled (every tenth step); instantaneous 14.4 U_max, and the kicked particles and vertices part
-    // (~900 contacts sampled).
+    // 0.7 U_max; tank-treading and the parachute's folding add to it, not twice).
+    // What pressed the particles in the paper case was the lab-frame linearisation of the contact (the
+    // particles lagged the leading faces by U h, ~28 nm of the 60 nm range there); linearised in the
+    // relative motion they ride at r0 and touch ~8 times less (3159 contacts sampled against 27000),
+    // and the instantaneous reaction no longer kicks (1.03 U_max measured). So the press is made by
+    // the lab-frame linearisation in the two runs that test the reaction under it. Measured: relative
+    // motion, transmitted 1.09 U_max; lab frame, transmitted 0.84 U_max (~27000 contacts) and
+    // instantaneous 14.4 U_max (the control, bound > 3: the kicked particles and vertices part).
     const Kicks t = particle_kicks("transmitted", 1500);
     std::printf("[ measured ] transmitted: max vertex speed %.3f U_max, %ld particle-cell contacts sampled\n", t.vmax, t.touching);
     EXPECT_GT(t.touching, 100) << "the particles must touch the cell (the test would be empty)";
     EXPECT_LT(t.vmax, 2.0);
-    const Kicks i = particle_kicks("instantaneous", 1500);
-    std::printf("[ measured ] instantaneous: max vertex speed %.3f U_max, %ld contacts sampled\n", i.vmax, i.touching);
-    EXPECT_GT(i.vmax, 3.0) << "control: the instantaneous reaction must kick the vertices";
+    const Kicks p = particle_kicks("transmitted", 1500, false);
+    std::printf("[ measured ] pressed (lab frame), transmitted: max vertex speed %.3f U_max, %ld contacts sampled\n", p.vmax, p.touching);
+    EXPECT_GT(p.touching, 3 * t.touching) << "the lab-frame linearisation must press the particles in";
+    EXPECT_LT(p.vmax, 2.0);
+    const Kicks i = particle_kicks("instantaneous", 1500, false);
+    std::printf("[ measured ] pressed (lab frame), instantaneous: max vertex speed %.3f U_max, %ld contacts sampled\n", i.vmax, i.touching);
+    EXPECT_GT(i.vmax, 3.0) << "control: the instantaneous reaction must kick the vertices of a pressed cell";
 }

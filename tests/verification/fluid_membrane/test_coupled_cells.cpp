@@ -10,6 +10,8 @@
  *  2. Rest: a stress-free cell in fluid at rest, at a generic position, stays at rest. Negative
  *     control: without subtracting the reference pressure (2 w_q c_q per link), the absolute
  *     pressure squeezes the chords of the cell (links crossed twice) and the cell moves at once.
+ *  3. Contact carried with the flow (touching cells, particles on a cell's front): linearised in the
+ *     relative motion it neither brakes nor presses; the lab-frame linearisation is the control.
  */
 #include "tests/support/scene.hpp"
 
@@ -17,6 +19,7 @@
 #include "modules/fluid_lbm/fluid_lbm.hpp"
 #include "modules/membrane_sl/membrane_sl.hpp"
 #include "modules/contact_morse/contact_morse.hpp"
+#include "modules/brownian_ld/brownian_ld.hpp"
 #include "core/error.hpp"
 
 #include <gtest/gtest.h>
@@ -187,6 +190,108 @@ TEST(CoupledCell, TouchingCellsCarriedByTheFluidKeepTheMomentum)
     };
     EXPECT_LT(std::abs(change(true)), 2e-6) << "contact between carried cells must not brake them";
     EXPECT_GT(std::abs(change(false)), 1e-5) << "negative control: the lab-frame linearisation brakes the pair";
+}
+
+namespace {
+struct Riders {
+    double force = 0.0;     ///< mean |C| of the contact force on the particles at the end, over zeta U
+    double momentum = 0.0;  ///< relative change of the x momentum of fluid + cell over the run
+    long touching = 0;      ///< particle-cell pairs inside r0 at the end
+    double nearest = 0.0;   ///< nearest particle-cell distance at the end, over r0
+};
+
+/// The sphere of deck() carried by fluid moving uniformly at U = 0.02 along x, with 40 particles
+/// (100 nm, no noise) put on its front (face normal n_x > 0.7), 5 nm inside the Morse range r0.
+Riders front_riders(bool galilean, long steps)
+{
+    std::string d = deck("", 0.0);
+    const std::string one = "    cells: {centres: [6.1, 5.9, 6.2]}\n";
+    d.replace(d.find(one), one.size(),
+              one + "  particles: {type: brownian_ld, count: 40, diameter: 100 nm, noise: false, placement: {region: "
+                    "point, point: [1, 1, 1]}}\n"
+                    "  pcoupling: {type: particle_fluid, particles: particles, fluid: fluid, mode: two_way}\n"
+                    "  contact: {type: contact_morse, particles: particles, membrane: cells}\n");
+    test_support::SceneRun r(d, galilean ? "hemoscale_front_riders" : "hemoscale_front_riders_lab");
+    auto* c = r.module<contact_morse::ContactMorse>("contact");
+    c->set_galilean_contact(galilean);
+    const double U = 0.02, dx = r.sim->domain().dx();
+    {
+        const SurfaceMesh& s = r.module<membrane_sl::MembraneSL>("cells")->mesh();
+        const auto x = r.module<brownian_ld::BrownianLD>("particles")->fields().x;
+        const double off = (c->particle_cell().r0 - 5e-9) / dx;
+        long i = 0;
+        for (long t = 0; t < s.nt && i < long(x.extent(0)); ++t) {
+            const int a = s.tri(t, 0), b = s.tri(t, 1), e = s.tri(t, 2);
+            double e1[3], e2[3], n[3];
+            for (int k = 0; k < 3; ++k) {
+                e1[k] = s.x(b, k) - s.x(a, k);
+                e2[k] = s.x(e, k) - s.x(a, k);
+            }
+            n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            const double ln = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+            if (n[0] / ln < 0.7) continue; // outward normals (the mesh is oriented)
+            for (int k = 0; k < 3; ++k) x(i, k) = (s.x(a, k) + s.x(b, k) + s.x(e, k)) / 3.0 + off * n[k] / ln;
+            ++i;
+        }
+        EXPECT_EQ(i, long(x.extent(0))) << "the sphere must offer 40 front faces";
+    }
+    test_support::start_uniform_flow(r, U);
+    {
+        // The cell starts at U too: uniform flow with a rigidly translating cell is an exact state of
+        // the link bounce-back (the populations' odd part is 2 w rho c.U/c_s^2 on either side).
+        const auto v = r.module<membrane_sl::MembraneSL>("cells")->velocities(); // m/s
+        const double us = U * dx / r.sim->units().dt();
+        for (long i = 0; i < long(v.extent(0)); ++i) v(i, 0) = us;
+    }
+    // The pressed particles are released in the first steps (then no force acts on the fluid, whose
+    // u carries half the force); the momentum is counted from step 20.
+    r.sim->advance(20);
+    const Totals t0 = totals(r);
+    r.sim->advance(steps);
+    const Totals t1 = totals(r);
+    Riders out;
+    const auto& P = r.module<brownian_ld::BrownianLD>("particles")->fields();
+    const auto f = c->particle_forces().f;
+    for (long i = 0; i < P.n; ++i)
+        out.force += std::sqrt(f(i, 0) * f(i, 0) + f(i, 1) * f(i, 1) + f(i, 2) * f(i, 2)) / (P.zeta * U * double(P.n));
+    const double p0 = t0.fluid[0] + t0.cell[0], p1 = t1.fluid[0] + t1.cell[0];
+    out.momentum = (p1 - p0) / p0;
+    out.touching = c->stats().particle_cell;
+    out.nearest = c->stats().min_particle_cell / c->particle_cell().r0;
+    std::printf("[ measured ] particles on the front of a carried cell (%s): mean |C| = %.3e zeta U, %ld in range, "
+                "nearest at %.4f r0; x momentum of fluid + cell changed by %.3e\n",
+                galilean ? "relative motion" : "lab frame", out.force, out.touching, out.nearest, out.momentum);
+    return out;
+}
+} // namespace
+
+TEST(CoupledCell, ParticlesOnTheFrontOfACarriedCellAreNotPressedIntoIt)
+{
+    // Galilean invariance of the particle-cell contact. Fluid, cell and particles translating together
+    // at U are the scene at rest seen from a moving frame: a particle put 5 nm inside the Morse range
+    // is pushed out to r0 and the force relaxes to zero within a few steps. The particle steps
+    // linearly implicitly, C(x') = C - K (x' - x - V h); linearised against a membrane at rest (V = 0)
+    // it lags the front by about one step's travel and rides pressed in with C = h K U_n, h k/zeta
+    // times its Stokes drag (here h k/zeta ~ 7 at that depth; ~300 in the paper decks, where the
+    // particles sat 35-42 nm deep against 52 nm: docs/accuracy-cost-paper.md).
+    // Force after 400 steps: measured 2.4e-6 zeta U (the particles ride at 1.0000 r0, 3 of 40 inside
+    // it by round-off); bound 0.05 zeta U. Negative control: the lab-frame linearisation leaves
+    // 6.3 zeta U (nearest particle at 0.875 r0); bound > 1.
+    // Momentum of fluid + cell from step 20 (after the release) to 420: contact is internal and the
+    // overdamped particles pass on what they feel. The corners' stiffness linearised against particles
+    // at rest brakes the cell by K' V h per step: the control loses 7.3e-2. Linearised in the relative
+    // motion, what is left is the second-order K' (V' - V) t of the implicit step while the released
+    // particles settle: measured 2.8e-6 by step 100, 3.0e-6 by 400 and 800 (no steady part; 3.9e-15
+    // with the particles away from the cell); bound 1e-5, 7000 times below the control.
+    const Riders g = front_riders(true, 400);
+    EXPECT_LT(g.nearest, 1.1) << "the particles must still ride the cell (else the test is empty)";
+    EXPECT_LT(g.force, 0.05) << "particles riding a carried cell must not be pressed into it";
+    EXPECT_LT(std::abs(g.momentum), 1e-5) << "particles on a carried cell must not brake it";
+    const Riders l = front_riders(false, 400);
+    EXPECT_GT(l.force, 1.0) << "negative control: the lab-frame linearisation presses them in";
+    EXPECT_LT(l.momentum, -1e-3) << "negative control: the lab-frame corner stiffness brakes the cell";
 }
 
 TEST(CoupledCell, StressFreeCellInFluidAtRestStaysAtRest)
