@@ -7,6 +7,8 @@
 #include "core/registry.hpp"
 
 #include <algorithm>
+#include <cstdlib>
+#include <cstdio>
 #include <cmath>
 
 namespace hemoscale {
@@ -31,12 +33,16 @@ constexpr Dimension drag_dim{0, 1, -1, 0}; // N s/m
 const char* pair_key[4] = {"particle_wall", "particle_cell", "cell_cell", "cell_wall"};
 
 /// Every contact of one point p (SI): the wall pair when wall_on, and the nearest triangle of each
-/// cell but skip_cell when cell_on (recorded as contact k of point i in L, for the reactions).
-/// Adds the force F (N), stiffness Ks (N/m) and energy E (J); rw, rc: wall and nearest-cell distances.
+/// cell but skip_cell when cell_on (recorded as contact k of point i in L, for the reactions); with
+/// self (a vertex, i its index, skip_cell its cell), also the nearest triangle of its own membrane's
+/// opposite sheet, at the separation measured into the cell (-r: positive while the sheets have not
+/// crossed). Adds the force F (N), stiffness Ks (N/m) and energy E (J); rw, rc: wall and
+/// nearest-other-cell distances.
 template <class List>
 KOKKOS_INLINE_FUNCTION int point_contacts(const double p[3], long i, bool wall_on, const Wall& wall, const Morse& mw,
                                           bool cell_on, const SurfaceQuery& q, const Morse& mc, int skip_cell,
-                                          const List& L, double F[3], double Ks[6], double& E, double& rw, double& rc)
+                                          const List& L, double F[3], double Ks[6], double& E, double& rw, double& rc,
+                                          bool self = false)
 {
     constexpr int C = ContactMorse::max_cells_per_point;
     if (wall_on) {
@@ -72,6 +78,24 @@ KOKKOS_INLINE_FUNCTION int point_contacts(const double p[3], long i, bool wall_o
             }
             ++cnt;
         });
+        Hit h;
+        if (self && q.nearest_self(p, int(i), skip_cell, h) && -h.r <= mc.r0) {
+            const MorseValue v = morse(mc, -h.r);
+            E += v.U;
+            const double kn = v.k > 0.0 ? v.k : 0.0;
+            for (int d = 0; d < 3; ++d) F[d] -= v.Fn * h.m[d]; // along -m: away from the opposite sheet
+            add_outer(Ks, kn, h.m);
+            if (cnt < C) {
+                L.tri(i, cnt) = h.tri;
+                L.k(i, cnt) = kn;
+                for (int d = 0; d < 3; ++d) {
+                    L.w(i, cnt, d) = h.c.w[d];
+                    L.F(i, cnt, d) = -v.Fn * h.m[d];
+                    L.m(i, cnt, d) = -h.m[d];
+                }
+            }
+            ++cnt;
+        }
         L.count(i) = cnt;
     }
     return cnt;
@@ -124,6 +148,12 @@ ParameterSchema ContactMorse::schema()
             .default_value("0.25 um")
             .min(0.0, false, "must be positive");
     }
+    s.boolean("cell_cell.self",
+              "Also each vertex against the opposite sheet of its own membrane (the nearest triangle not incident to "
+              "it and facing it), with the cell-cell Morse at the separation measured through the cell: squeezed "
+              "between neighbours or folded, the two sheets of a cell otherwise pass through each other (the "
+              "cytoplasm between them is below the lattice's resolution; docs/contact.md).")
+        .default_value("true");
     s.choice("particle_cell.reaction", {"transmitted", "instantaneous"},
              "What the membrane receives from an overdamped particle's contact: transmitted, the force the "
              "particle's linearly implicit step passes on over the step, (I + h K/zeta)^-1 (C - h K u), which is "
@@ -167,6 +197,7 @@ ContactMorse::ContactMorse(const std::string& name, const Parameters& p, const D
     gap_pc_ = p.real("particle_cell.gap");
     transmitted_ = p.string("particle_cell.reaction") == "transmitted";
     cc_.r0 = p.real("cell_cell.r0");
+    self_ = p.boolean("cell_cell.self");
     cw_.r0 = p.real("cell_wall.r0");
     bin_size_ = p.real("search.bin_size");
     depth_in_ = p.real("search.depth");
@@ -200,6 +231,7 @@ std::vector<std::string> ContactMorse::active_pairs() const
     if (on_pw_) out.push_back("particle-wall");
     if (on_pc_) out.push_back("particle-cell");
     if (on_cc_ && several) out.push_back("cell-cell");
+    if (on_cc_ && self_) out.push_back("cell-self");
     if (on_cw_) out.push_back("cell-wall");
     return out;
 }
@@ -285,7 +317,7 @@ void ContactMorse::connect(Context& ctx)
         if (pf_ && on_pc_) pforce_.Ku = Kokkos::View<double* [3]>("contact::particle_partner_ku", pf_->n);
         ve_ = Kokkos::View<double*>("contact::vertex_energy", nv);
         const int ncells = int(sm_->vert_off.size()) - 1;
-        if (ncells < 2) on_cc_ = false; // one cell: nothing to touch
+        if (ncells < 2 && !self_) on_cc_ = false; // one cell: nothing to touch but its own opposite sheet
         share_cells_ = even_share(ncells, dec_.rank(), dec_.size());
         if (on_cc_) vcl_.resize(nv);
     }
@@ -386,6 +418,7 @@ void ContactMorse::update_cell_positions()
 void ContactMorse::merge_vertex_stats()
 {
     stats_.cell_cell += vstats_.cell_cell;
+    stats_.cell_self += vstats_.cell_self;
     stats_.cell_wall += vstats_.cell_wall;
     stats_.energy += vstats_.energy;
     stats_.min_cell_wall = std::min(stats_.min_cell_wall, vstats_.min_cell_wall);
@@ -667,7 +700,7 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
     const auto K = vforce_.K;
     const auto ve = ve_;
     const auto cl = vcl_;
-    const bool cw = on_cw_, cc = on_cc_;
+    const bool cw = on_cw_, cc = on_cc_, self = on_cc_ && self_;
     const Morse mw = cw_, mc = cc_;
     const Wall wall = wall_;
     if (vcell_.extent(0) == 0) { // owning cell of each vertex (fixed connectivity)
@@ -695,7 +728,7 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
         Kokkos::parallel_for("contact::vertices", Kokkos::RangePolicy<>(v0, v1), KOKKOS_LAMBDA(const long v) {
             const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
             double F[3] = {0, 0, 0}, Ks[6] = {0, 0, 0, 0, 0, 0}, E = 0.0, rw = 1e300, rc = 1e300;
-            point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc);
+            point_contacts(p, v, cw, wall, mw, cc, q, mc, vcell(v), cl, F, Ks, E, rw, rc, self);
             for (int d = 0; d < 3; ++d) fo(v, d) = F[d];
             for (int c = 0; c < 6; ++c) ko(v, c) = Ks[c];
             ve(v) = E;
@@ -703,6 +736,26 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
             rmin(v, 1) = rc;
         });
         Kokkos::fence();
+        if (std::getenv("HEMOSCALE_DEBUG_CC"))
+            for (long v = v0; v < v1; ++v)
+                if (rmin(v, 1) < 0.0) {
+                    const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
+                    q.for_each_cell(p, vcell(v), [&](const Hit& h) {
+                        std::fprintf(stderr, "DEBUG cc: vertex %ld (cell %d) tri %d (cell %d) feature %d w %.4f %.4f %.4f r %.4e dist %.4e winding %.4f\n",
+                                     v, vcell(v), h.tri, h.cell, int(h.c.feature), h.c.w[0], h.c.w[1], h.c.w[2], h.r, h.dist,
+                                     surface_->winding_number(p, h.cell));
+                        {
+                            Hit best, cur;
+                            int c0 = 0, c1 = 0;
+                            for (int t = 0; t < int(q.tri.extent(0)); ++t) if (q.tri_cell(t) == h.cell) { if (!c0 && t) c0 = t; c1 = t; q.evaluate(p, t, cur); if (best.tri < 0 || cur.dist < best.dist) best = cur; }
+                            std::fprintf(stderr, "   brute force nearest: tri %d feature %d r %.4e dist %.4e (tris %d..%d)\n", best.tri, int(best.c.feature), best.r, best.dist, c0, c1);
+                        }
+                        const int t = h.tri;
+                        for (int j = 0; j < 3; ++j) { const int a = q.tri(t, j); std::fprintf(stderr, "   corner %d: x %.5e %.5e %.5e vn %.3f %.3f %.3f\n", a, q.x(a,0), q.x(a,1), q.x(a,2), q.vn(a,0), q.vn(a,1), q.vn(a,2)); }
+                        std::fprintf(stderr, "   fn %.3f %.3f %.3f nbr fns %.3f %.3f %.3f | %.3f %.3f %.3f | %.3f %.3f %.3f  p %.5e %.5e %.5e\n", q.fn(t,0), q.fn(t,1), q.fn(t,2),
+                            q.fn(q.nbr(t,0),0), q.fn(q.nbr(t,0),1), q.fn(q.nbr(t,0),2), q.fn(q.nbr(t,1),0), q.fn(q.nbr(t,1),1), q.fn(q.nbr(t,1),2), q.fn(q.nbr(t,2),0), q.fn(q.nbr(t,2),1), q.fn(q.nbr(t,2),2), p[0], p[1], p[2]);
+                    });
+                }
         gather_vertex_contacts(v0, v1);
     }
     Kokkos::parallel_for("contact::vertex_start", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
@@ -723,6 +776,8 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
             if (ku) partner_velocities(q, cl, v);
             if (cl.count(v) > C) overflow = true;
             vstats_.cell_cell += cl.count(v);
+            for (int c = 0; c < std::min(cl.count(v), C); ++c)
+                if (q.tri_cell(cl.tri(v, c)) == vcell(v)) ++vstats_.cell_self;
         }
         vstats_.energy += ve(v); // in vertex order; zero for a vertex without contacts
     }
@@ -929,6 +984,7 @@ void ContactMorse::diagnostics(std::vector<std::pair<std::string, double>>& valu
     if (on_pw_) add("min_particle_wall", stats_.min_particle_wall, "m");
     if (on_pc_) add("min_particle_cell", stats_.min_particle_cell, "m");
     if (on_cc_) add("min_cell_cell", stats_.min_cell_cell, "m");
+    if (on_cc_ && self_) add("cell_self", double(stats_.cell_self), "1");
     if (on_cw_) add("min_cell_wall", stats_.min_cell_wall, "m");
     add("pairs", double(stats_.particle_wall + stats_.particle_cell + stats_.cell_cell + stats_.cell_wall), "1");
 }

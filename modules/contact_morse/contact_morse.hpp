@@ -37,6 +37,7 @@ namespace hemoscale::contact_morse {
 struct ContactStats {
     double min_particle_wall = 1e300, min_particle_cell = 1e300, min_cell_cell = 1e300, min_cell_wall = 1e300;
     long particle_wall = 0, particle_cell = 0, cell_cell = 0, cell_wall = 0; ///< pairs inside r0
+    long cell_self = 0;   ///< of cell_cell: vertices against their own membrane's opposite sheet
     double energy = 0.0;  ///< total contact energy (J), summed in entity order
 };
 
@@ -88,6 +89,7 @@ private:
     std::string particles_, membrane_;
     bool on_pw_ = false, on_pc_ = false, on_cc_ = false, on_cw_ = false; ///< requested (deck + scene)
     double gap_pw_ = 0, gap_pc_ = 0, depth_[4] = {0, 0, 0, 0};
+    bool self_ = true;        ///< cell_cell.self: vertices also against their own membrane's opposite sheet
     bool transmitted_ = true; ///< particle_cell.reaction: the membrane gets what the particle's step transmits
     void transmit_particle_reactions(const SurfaceQuery& q); ///< pcl_'s F and k -> what an overdamped particle's step passes on
     Morse pw_, pc_, cc_, cw_;

@@ -98,6 +98,26 @@ struct SurfaceQuery {
             for (int k = 0; k < 3; ++k) hit.m[k] = N[k] / nN;
         }
     }
+    /// The nearest triangle of vertex v's own cell on the opposite sheet, within the search radius:
+    /// not incident to v and facing it (fn . vn(v) < 0; the triangles around v face as it does).
+    /// False when there is none.
+    KOKKOS_INLINE_FUNCTION bool nearest_self(const double p[3], int v, int cell, Hit& best) const
+    {
+        const int bx = bin_of(wrap(p[0], 0), 0), by = bin_of(wrap(p[1], 1), 1), bz = bin_of(wrap(p[2], 2), 2);
+        const int b = (bz * nb[1] + by) * nb[0] + bx;
+        const double nv[3] = {vn(v, 0), vn(v, 1), vn(v, 2)};
+        Hit cur;
+        best.tri = -1;
+        for (int q = bin_off(b); q < bin_off(b + 1); ++q) {
+            const int t = bin_tri(q);
+            if (tri_cell(t) != cell || tri(t, 0) == v || tri(t, 1) == v || tri(t, 2) == v) continue;
+            if (!(fn(t, 0) * nv[0] + fn(t, 1) * nv[1] + fn(t, 2) * nv[2] < 0.0)) continue;
+            evaluate(p, t, cur);
+            if (!(cur.dist <= radius)) continue;
+            if (best.tri < 0 || cur.dist < best.dist) best = cur;
+        }
+        return best.tri >= 0;
+    }
     /// For every cell (except skip_cell) with a triangle within the search radius of p, the
     /// nearest one (ties: lower triangle id), in ascending cell order: f(const Hit&).
     template <class F>

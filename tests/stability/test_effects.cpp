@@ -172,16 +172,27 @@ TEST(Effects, ContactPairsAbsentFromASceneCostNothing)
         without = s.module<brownian_ld::BrownianLD>("particles")->state_hash();
     }
     EXPECT_EQ(with, without);
-    // One cell, no particles: no cell-cell pair (nothing to touch), so no triangle bins either: the
-    // cell-wall pair tests each vertex against the analytic wall.
+    // One cell, no particles, its own opposite sheet not asked for (cell_cell.self: false): no
+    // cell-cell pair (nothing to touch), so no triangle bins either: the cell-wall pair tests each
+    // vertex against the analytic wall. With cell_cell.self (the default) the one cell has a pair.
     {
         SceneRun s(deck("domain: {shape: tube, diameter: 12 um, length: 12 um, dx: 0.5 um}\n",
-                        "  contact: {type: contact_morse, membrane: cells}\n"
+                        "  contact: {type: contact_morse, membrane: cells, cell_cell: {self: false}}\n"
                         "  cells: {type: membrane_sl, mesh: {vertices: 162}, cells: {centres: [6, 0, 0]}}\n",
                         2, ", dt: 1e-8 s"),
                    "hemoscale_effects_one_cell");
         auto* c = s.module<contact_morse::ContactMorse>("contact");
         EXPECT_EQ(c->active_pairs(), std::vector<std::string>{"cell-wall"});
         EXPECT_EQ(c->surface(), nullptr);
+    }
+    {
+        SceneRun s(deck("domain: {shape: tube, diameter: 12 um, length: 12 um, dx: 0.5 um}\n",
+                        "  contact: {type: contact_morse, membrane: cells}\n"
+                        "  cells: {type: membrane_sl, mesh: {vertices: 162}, cells: {centres: [6, 0, 0]}}\n",
+                        2, ", dt: 1e-8 s"),
+                   "hemoscale_effects_one_cell_self");
+        auto* c = s.module<contact_morse::ContactMorse>("contact");
+        EXPECT_EQ(c->active_pairs(), (std::vector<std::string>{"cell-self", "cell-wall"}));
+        EXPECT_NE(c->surface(), nullptr);
     }
 }

@@ -310,3 +310,100 @@ TEST(ContactHardCases, TwoCellsPressedTogetherDoNotCrossAndDoWithoutCellCellCont
         EXPECT_GT(inside, 0) << "without cell-cell contact the loads should press the cells into each other";
     }
 }
+
+namespace {
+/// One 613-vertex RBC (the paper's) in a 10 um tube, contact with `self` (cell_cell.self), with its
+/// published vertices moved by `move` (lattice units; z along the disc's axis) and evaluated once.
+struct SelfProbe {
+    long self = 0;              ///< self contacts found
+    double up = 0.0, down = 0.0; ///< smallest F_z over the upper-sheet contacts, largest over the lower
+    double net = 0.0, scale = 0.0; ///< |sum of the vertex forces| and sum of |F|
+    std::vector<double> fz;        ///< F_z on every vertex (lattice units)
+};
+template <class Move>
+SelfProbe self_probe(bool self, Move move)
+{
+    Scene s(tube_deck(std::string("  contact: {type: contact_morse, membrane: cells, cell_cell: {self: ") +
+                      (self ? "true" : "false") + "}}\n  cells: {type: membrane_sl, cells: {centres: [10, 0, 0]}}\n"));
+    auto& mesh = s.cells->mesh();
+    double zc = 0.0;
+    for (long v = 0; v < mesh.nv; ++v) zc += mesh.x(v, 2) / double(mesh.nv);
+    std::vector<int> side(mesh.nv); // +1 upper sheet, -1 lower, 0 the rim (within 0.025 um of the middle)
+    for (long v = 0; v < mesh.nv; ++v) side[v] = mesh.x(v, 2) > zc + 0.05 ? 1 : (mesh.x(v, 2) < zc - 0.05 ? -1 : 0);
+    move(mesh, zc);
+    s.cells->published_positions_changed();
+    s.contact->evaluate();
+    SelfProbe r;
+    r.self = s.contact->stats().cell_self;
+    r.up = 1e300;
+    r.down = -1e300;
+    const auto f = s.contact->vertex_forces().f;
+    double net[3] = {0, 0, 0};
+    for (long v = 0; v < mesh.nv; ++v) {
+        r.fz.push_back(f(v, 2));
+        const double a = std::sqrt(f(v, 0) * f(v, 0) + f(v, 1) * f(v, 1) + f(v, 2) * f(v, 2));
+        r.scale += a;
+        for (int d = 0; d < 3; ++d) net[d] += f(v, d);
+        if (a == 0.0) continue;
+        if (side[v] > 0) r.up = std::min(r.up, f(v, 2));
+        if (side[v] < 0) r.down = std::max(r.down, f(v, 2));
+    }
+    r.net = std::sqrt(net[0] * net[0] + net[1] * net[1] + net[2] * net[2]);
+    return r;
+}
+} // namespace
+
+TEST(ContactHardCases, SqueezedSheetsOfACellArePushedApartAndCrossedOnesBack)
+{
+    // Squeezed between neighbours (stacked parachutes in the 20 um tube at phi = 0.05) the two sheets
+    // of a cell met and passed through each other: no pair acted between them, and the cytoplasm
+    // between sheets closer than dx is not resolved by the fluid. A neighbour's vertex then found
+    // itself "inside" the crossed sheet (signed distance -0.24 um), took the Morse branch at r < 0
+    // and broke a link (docs/contact.md, "A cell's own opposite sheet"). cell_cell.self puts the
+    // cell-cell Morse between a vertex and its own membrane's opposite sheet.
+    // 1. The stress-free RBC (Evans-Fung, thinnest 0.81 um at the dimple, beyond 2 r0 = 0.5 um): no
+    //    self contact (no false positive of the facing test on the rim's curvature).
+    const SelfProbe rest = self_probe(true, [](const SurfaceMesh&, double) {});
+    EXPECT_EQ(rest.self, 0) << "the resting cell's sheets are beyond the range";
+    // 2. Squashed along its axis to 12 % of its thickness (0.1 um at the dimple, 0.29 um at the rim,
+    //    r0 = 0.25 um): contacts between the sheets, every force on a touching upper-sheet vertex up and
+    //    on a lower-sheet one down (the rim's, at mid-height, point outward), and no net force (action and reaction within one cell; bound 1e-12
+    //    of sum |F|, round-off of the barycentric split).
+    auto squash = [](const SurfaceMesh& m, double zc) {
+        for (long v = 0; v < m.nv; ++v) m.x(v, 2) = zc + 0.12 * (m.x(v, 2) - zc);
+    };
+    const SelfProbe sq = self_probe(true, squash);
+    std::printf("[ measured ] squashed cell: %ld self contacts, min F_z on the upper sheet %.3e, max on the lower %.3e, "
+                "|net|/sum|F| %.2e\n", sq.self, sq.up, sq.down, sq.net / sq.scale);
+    EXPECT_GT(sq.self, 100) << "the squashed sheets must meet";
+    EXPECT_GT(sq.up, 0.0) << "the upper sheet must be pushed up";
+    EXPECT_LT(sq.down, 0.0) << "the lower sheet must be pushed down";
+    EXPECT_LT(sq.net, 1e-12 * sq.scale);
+    // Negative control: without the pair the squashed cell feels no force at all.
+    const SelfProbe off = self_probe(false, squash);
+    EXPECT_EQ(off.self, 0);
+    EXPECT_EQ(off.scale, 0.0) << "control: nothing else acts on a lone cell away from the wall";
+    // 3. Crossed: the squashed cell's upper sheet within 1 um of the axis pushed 0.1 dx below the lower
+    //    sheet (whose centre is 0.1 dx under the middle). The separation measured through the cell is
+    //    negative there and the Morse branch pushes them back: the crossed upper-sheet vertices up.
+    std::vector<long> crossed;
+    const SelfProbe cr = self_probe(true, [&](const SurfaceMesh& m, double zc) {
+        squash(m, zc);
+        double xc = 0.0, yc = 0.0;
+        for (long v = 0; v < m.nv; ++v) {
+            xc += m.x(v, 0) / double(m.nv);
+            yc += m.x(v, 1) / double(m.nv);
+        }
+        for (long v = 0; v < m.nv; ++v)
+            if (m.x(v, 2) > zc && std::hypot(m.x(v, 0) - xc, m.x(v, 1) - yc) < 2.0) {
+                m.x(v, 2) = zc - 0.2;
+                crossed.push_back(v);
+            }
+    });
+    double fmin = 1e300;
+    for (long v : crossed) fmin = std::min(fmin, cr.fz[v]);
+    std::printf("[ measured ] crossed sheets: %zu vertices crossed, smallest F_z on them %.3e (upper sheet %.3e)\n",
+                crossed.size(), fmin, cr.up);
+    EXPECT_GE(crossed.size(), 3u) << "the test must cross some vertices";
+    EXPECT_GT(fmin, 0.0) << "crossed upper-sheet vertices must be pushed back up";
+}
