@@ -7,8 +7,6 @@
 #include "core/registry.hpp"
 
 #include <algorithm>
-#include <cstdlib>
-#include <cstdio>
 #include <cmath>
 
 namespace hemoscale {
@@ -736,26 +734,6 @@ bool ContactMorse::evaluate_vertices(const SurfaceQuery& q, long /*step*/, bool 
             rmin(v, 1) = rc;
         });
         Kokkos::fence();
-        if (std::getenv("HEMOSCALE_DEBUG_CC"))
-            for (long v = v0; v < v1; ++v)
-                if (rmin(v, 1) < 0.0) {
-                    const double p[3] = {x(v, 0), x(v, 1), x(v, 2)};
-                    q.for_each_cell(p, vcell(v), [&](const Hit& h) {
-                        std::fprintf(stderr, "DEBUG cc: vertex %ld (cell %d) tri %d (cell %d) feature %d w %.4f %.4f %.4f r %.4e dist %.4e winding %.4f\n",
-                                     v, vcell(v), h.tri, h.cell, int(h.c.feature), h.c.w[0], h.c.w[1], h.c.w[2], h.r, h.dist,
-                                     surface_->winding_number(p, h.cell));
-                        {
-                            Hit best, cur;
-                            int c0 = 0, c1 = 0;
-                            for (int t = 0; t < int(q.tri.extent(0)); ++t) if (q.tri_cell(t) == h.cell) { if (!c0 && t) c0 = t; c1 = t; q.evaluate(p, t, cur); if (best.tri < 0 || cur.dist < best.dist) best = cur; }
-                            std::fprintf(stderr, "   brute force nearest: tri %d feature %d r %.4e dist %.4e (tris %d..%d)\n", best.tri, int(best.c.feature), best.r, best.dist, c0, c1);
-                        }
-                        const int t = h.tri;
-                        for (int j = 0; j < 3; ++j) { const int a = q.tri(t, j); std::fprintf(stderr, "   corner %d: x %.5e %.5e %.5e vn %.3f %.3f %.3f\n", a, q.x(a,0), q.x(a,1), q.x(a,2), q.vn(a,0), q.vn(a,1), q.vn(a,2)); }
-                        std::fprintf(stderr, "   fn %.3f %.3f %.3f nbr fns %.3f %.3f %.3f | %.3f %.3f %.3f | %.3f %.3f %.3f  p %.5e %.5e %.5e\n", q.fn(t,0), q.fn(t,1), q.fn(t,2),
-                            q.fn(q.nbr(t,0),0), q.fn(q.nbr(t,0),1), q.fn(q.nbr(t,0),2), q.fn(q.nbr(t,1),0), q.fn(q.nbr(t,1),1), q.fn(q.nbr(t,1),2), q.fn(q.nbr(t,2),0), q.fn(q.nbr(t,2),1), q.fn(q.nbr(t,2),2), p[0], p[1], p[2]);
-                    });
-                }
         gather_vertex_contacts(v0, v1);
     }
     Kokkos::parallel_for("contact::vertex_start", Kokkos::RangePolicy<>(0, nv), KOKKOS_LAMBDA(const long v) {
