@@ -33,8 +33,8 @@ const char* pair_key[4] = {"particle_wall", "particle_cell", "cell_cell", "cell_
 /// Every contact of one point p (SI): the wall pair when wall_on, and the nearest triangle of each
 /// cell but skip_cell when cell_on (recorded as contact k of point i in L, for the reactions); with
 /// self (a vertex, i its index, skip_cell its cell), also the nearest triangle of its own membrane's
-/// opposite sheet, at the separation measured into the cell (-r: positive while the sheets have not
-/// crossed). Adds the force F (N), stiffness Ks (N/m) and energy E (J); rw, rc: wall and
+/// opposite sheet, at the unsigned distance (the sheets may meet through the cell or through the
+/// outside, and which side a crossed sheet is on is not known locally). Adds the force F (N), stiffness Ks (N/m) and energy E (J); rw, rc: wall and
 /// nearest-other-cell distances.
 template <class List>
 KOKKOS_INLINE_FUNCTION int point_contacts(const double p[3], long i, bool wall_on, const Wall& wall, const Morse& mw,
@@ -77,19 +77,23 @@ KOKKOS_INLINE_FUNCTION int point_contacts(const double p[3], long i, bool wall_o
             ++cnt;
         });
         Hit h;
-        if (self && q.nearest_self(p, int(i), skip_cell, h) && -h.r <= mc.r0) {
-            const MorseValue v = morse(mc, -h.r);
+        if (self && q.nearest_self(p, int(i), skip_cell, h) && h.dist <= mc.r0) {
+            // Unsigned: the sheets may approach through the cytoplasm (squeezed) or through the
+            // outside (a cup closing, a fold); either way the vertex is pushed away from the sheet.
+            const double sg = h.r < 0.0 ? -1.0 : 1.0;
+            const double m[3] = {sg * h.m[0], sg * h.m[1], sg * h.m[2]};
+            const MorseValue v = morse(mc, h.dist);
             E += v.U;
             const double kn = v.k > 0.0 ? v.k : 0.0;
-            for (int d = 0; d < 3; ++d) F[d] -= v.Fn * h.m[d]; // along -m: away from the opposite sheet
-            add_outer(Ks, kn, h.m);
+            for (int d = 0; d < 3; ++d) F[d] += v.Fn * m[d];
+            add_outer(Ks, kn, m);
             if (cnt < C) {
                 L.tri(i, cnt) = h.tri;
                 L.k(i, cnt) = kn;
                 for (int d = 0; d < 3; ++d) {
                     L.w(i, cnt, d) = h.c.w[d];
-                    L.F(i, cnt, d) = -v.Fn * h.m[d];
-                    L.m(i, cnt, d) = -h.m[d];
+                    L.F(i, cnt, d) = v.Fn * m[d];
+                    L.m(i, cnt, d) = m[d];
                 }
             }
             ++cnt;
@@ -148,9 +152,9 @@ ParameterSchema ContactMorse::schema()
     }
     s.boolean("cell_cell.self",
               "Also each vertex against the opposite sheet of its own membrane (the nearest triangle not incident to "
-              "it and facing it), with the cell-cell Morse at the separation measured through the cell: squeezed "
-              "between neighbours or folded, the two sheets of a cell otherwise pass through each other (the "
-              "cytoplasm between them is below the lattice's resolution; docs/contact.md).")
+              "it and facing it), with the cell-cell Morse at the unsigned distance: squeezed between neighbours or "
+              "folded, the two sheets of a cell otherwise pass through each other (the cytoplasm between them is "
+              "below the lattice's resolution; docs/contact.md).")
         .default_value("true");
     s.choice("particle_cell.reaction", {"transmitted", "instantaneous"},
              "What the membrane receives from an overdamped particle's contact: transmitted, the force the "

@@ -312,7 +312,7 @@ TEST(ContactHardCases, TwoCellsPressedTogetherDoNotCrossAndDoWithoutCellCellCont
 }
 
 namespace {
-/// One 613-vertex RBC (the paper's) in a 10 um tube, contact with `self` (cell_cell.self), with its
+/// One 613-vertex RBC (the paper's) in a 20 um tube (its wall out of reach), contact with `self` (cell_cell.self), with its
 /// published vertices moved by `move` (lattice units; z along the disc's axis) and evaluated once.
 struct SelfProbe {
     long self = 0;              ///< self contacts found
@@ -324,7 +324,7 @@ template <class Move>
 SelfProbe self_probe(bool self, Move move)
 {
     Scene s(tube_deck(std::string("  contact: {type: contact_morse, membrane: cells, cell_cell: {self: ") +
-                      (self ? "true" : "false") + "}}\n  cells: {type: membrane_sl, cells: {centres: [10, 0, 0]}}\n"));
+                      (self ? "true" : "false") + "}}\n  cells: {type: membrane_sl, cells: {centres: [10, 0, 0]}}\n", "20 um"));
     auto& mesh = s.cells->mesh();
     double zc = 0.0;
     for (long v = 0; v < mesh.nv; ++v) zc += mesh.x(v, 2) / double(mesh.nv);
@@ -353,14 +353,14 @@ SelfProbe self_probe(bool self, Move move)
 }
 } // namespace
 
-TEST(ContactHardCases, SqueezedSheetsOfACellArePushedApartAndCrossedOnesBack)
+TEST(ContactHardCases, SqueezedOrFoldedSheetsOfACellArePushedApart)
 {
     // Squeezed between neighbours (stacked parachutes in the 20 um tube at phi = 0.05) the two sheets
     // of a cell met and passed through each other: no pair acted between them, and the cytoplasm
     // between sheets closer than dx is not resolved by the fluid. A neighbour's vertex then found
     // itself "inside" the crossed sheet (signed distance -0.24 um), took the Morse branch at r < 0
     // and broke a link (docs/contact.md, "A cell's own opposite sheet"). cell_cell.self puts the
-    // cell-cell Morse between a vertex and its own membrane's opposite sheet.
+    // cell-cell Morse between a vertex and its own membrane's opposite sheet, at the unsigned distance.
     // 1. The stress-free RBC (Evans-Fung, thinnest 0.81 um at the dimple, beyond 2 r0 = 0.5 um): no
     //    self contact (no false positive of the facing test on the rim's curvature).
     const SelfProbe rest = self_probe(true, [](const SurfaceMesh&, double) {});
@@ -383,27 +383,43 @@ TEST(ContactHardCases, SqueezedSheetsOfACellArePushedApartAndCrossedOnesBack)
     const SelfProbe off = self_probe(false, squash);
     EXPECT_EQ(off.self, 0);
     EXPECT_EQ(off.scale, 0.0) << "control: nothing else acts on a lone cell away from the wall";
-    // 3. Crossed: the squashed cell's upper sheet within 1 um of the axis pushed 0.1 dx below the lower
-    //    sheet (whose centre is 0.1 dx under the middle). The separation measured through the cell is
-    //    negative there and the Morse branch pushes them back: the crossed upper-sheet vertices up.
-    std::vector<long> crossed;
-    const SelfProbe cr = self_probe(true, [&](const SurfaceMesh& m, double zc) {
-        squash(m, zc);
-        double xc = 0.0, yc = 0.0;
+    // 3. Through the outside: the resting cell folded shut like a taco, its half x > xc turned 180 deg
+    //    about the y-parallel axis 0.075 um above its highest point, so that the two halves' upper
+    //    sheets face each other across 0.15 um of outside (r0 = 0.25 um) near the rims' crests. Each
+    //    side is pushed away from the other: the lower half's touching upper-sheet vertices down, the
+    //    folded half's up (a separation measured "through the cell" would take the gap for a crossing,
+    //    r < 0, and pull them through each other with ~10 nN: what broke the phi = 0.05 paper case at
+    //    step 15 587 in this pair's first form, which here pushes all 68 touching crest vertices towards
+    //    the other side). Vertices within 1 um of the fold are left out: the
+    //    triangles across it, stretched up to the folded half, make a wall there.
+    std::vector<int> half(1); // per vertex: -1 the lower half, +1 the folded one, 0 near the fold or lower sheet
+    const SelfProbe fold = self_probe(true, [&](const SurfaceMesh& m, double zc) {
+        double xc = 0.0, zmax = -1e300;
         for (long v = 0; v < m.nv; ++v) {
             xc += m.x(v, 0) / double(m.nv);
-            yc += m.x(v, 1) / double(m.nv);
+            zmax = std::max(zmax, m.x(v, 2));
         }
-        for (long v = 0; v < m.nv; ++v)
-            if (m.x(v, 2) > zc && std::hypot(m.x(v, 0) - xc, m.x(v, 1) - yc) < 2.0) {
-                m.x(v, 2) = zc - 0.2;
-                crossed.push_back(v);
+        const double zf = zmax + 0.15; // lattice units: 0.075 um above the crest, a gap of 0.15 um
+        half.assign(m.nv, 0);
+        for (long v = 0; v < m.nv; ++v) {
+            const bool up = m.x(v, 2) > zc + 0.05;
+            if (m.x(v, 0) < xc - 2.0 && up) half[v] = -1;
+            if (m.x(v, 0) > xc + 2.0 && up) half[v] = 1;
+            if (m.x(v, 0) > xc) {
+                m.x(v, 0) = 2.0 * xc - m.x(v, 0);
+                m.x(v, 2) = 2.0 * zf - m.x(v, 2);
             }
+        }
     });
-    double fmin = 1e300;
-    for (long v : crossed) fmin = std::min(fmin, cr.fz[v]);
-    std::printf("[ measured ] crossed sheets: %zu vertices crossed, smallest F_z on them %.3e (upper sheet %.3e)\n",
-                crossed.size(), fmin, cr.up);
-    EXPECT_GE(crossed.size(), 3u) << "the test must cross some vertices";
-    EXPECT_GT(fmin, 0.0) << "crossed upper-sheet vertices must be pushed back up";
+    long below = 0, above = 0, wrong = 0;
+    for (std::size_t v = 0; v < half.size(); ++v) {
+        if (half[v] == 0 || fold.fz[v] == 0.0) continue;
+        (half[v] < 0 ? below : above) += 1;
+        if (half[v] * fold.fz[v] < 0.0) ++wrong;
+    }
+    std::printf("[ measured ] folded cell: %ld self contacts; touching crest vertices %ld below, %ld above, %ld pushed "
+                "towards the other side\n", fold.self, below, above, wrong);
+    EXPECT_GT(below, 5) << "the folded halves must touch (else the test is empty)";
+    EXPECT_GT(above, 5);
+    EXPECT_EQ(wrong, 0) << "each sheet must be pushed away from the other";
 }
