@@ -451,12 +451,15 @@ void LinkSearch::snap(const SurfaceMesh& mesh, const LatticeLayout& L)
     Kokkos::parallel_reduce(
         "fluid_membrane::snap", Kokkos::RangePolicy<ExecSpace>(0, I.ncells),
         KOKKOS_LAMBDA(const long c, long& first) {
-            // each vertex at the minimum image of its parent (placed before it in the order)
+            // each vertex at the minimum image of its parent (placed before it in the order); the
+            // cell's root wrapped into the box, so that a cell's travel along a periodic axis (the
+            // membrane's positions are unwrapped) never leaves the fixed-point range. The shift is a
+            // whole number of periods, exact in the fixed point: the same crossings.
             for (long i = cv(c); i < cv(c + 1); ++i) {
                 const long w = order(i), p = parent(w);
                 for (int d = 0; d < 3; ++d) {
                     double y = x(w, d);
-                    if (p >= 0 && per[d]) y -= ext[d] * std::round((y - u(p, d)) / ext[d]);
+                    if (per[d]) y -= ext[d] * (p >= 0 ? std::round((y - u(p, d)) / ext[d]) : std::floor(y / ext[d]));
                     u(w, d) = y;
                 }
             }
@@ -481,7 +484,7 @@ void LinkSearch::snap(const SurfaceMesh& mesh, const LatticeLayout& L)
             if (std::abs(p) >= kMaxCoord)
                 throw Error("fluid_membrane: vertex " + std::to_string(bad) + " at node coordinate " + std::to_string(p) +
                             " is beyond the link search's fixed-point range (|X| < " + std::to_string(long(kMaxCoord)) +
-                            " node spacings); the lattice is too large for it");
+                            " node spacings, cells wrapped into the box along periodic axes); the lattice is too large for it");
         }
     I.snapped = true;
 }

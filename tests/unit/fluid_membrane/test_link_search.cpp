@@ -341,8 +341,23 @@ TEST(LinkSearch, BadMeshesAreRefused)
     nan.x[0][1] = std::nan("");
     EXPECT_THROW(find_crossings(to_surface(nan), L), Error);
     HostMesh far = octahedron({7, 7, 7}, 2);
-    far.x[0][2] = 3e4; // beyond the fixed-point range (|X| < 2^14)
-    EXPECT_THROW(find_crossings(to_surface(far), L), Error);
+    far.x[0][2] = 3e4; // beyond the fixed-point range (|X| < 2^14) along an axis that is not periodic
+    auto closed_z = L;
+    closed_z.periodic[2] = false;
+    EXPECT_THROW(find_crossings(to_surface(far), closed_z), Error);
+    // Along a periodic axis a cell is wrapped into the box first: a cell that travelled 1e5 periods
+    // (the membrane's positions are unwrapped; a 2 s paper run takes a cell ~8 mm, 16 000 spacings)
+    // gives the crossings of the cell in the box, bitwise.
+    HostMesh moved = octahedron({7, 7, 7}, 2), home = octahedron({7, 7, 7}, 2);
+    for (auto& v : moved.x) v[0] += 14.0 * 1e5;
+    const auto a = find_crossings(to_surface(home), L), b = find_crossings(to_surface(moved), L);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_GT(a.size(), 0u);
+    for (std::size_t k = 0; k < a.size(); ++k) {
+        EXPECT_EQ(a[k].a, b[k].a);
+        EXPECT_EQ(a[k].q, b[k].q);
+        EXPECT_EQ(a[k].t, b[k].t);
+    }
     Kokkos::View<int*> small("small", 5);
     EXPECT_THROW(inside_flags(to_surface(octahedron({7, 7, 7}, 2)), L, small), Error);
 }
