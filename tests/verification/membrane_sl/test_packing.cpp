@@ -207,8 +207,8 @@ TEST(Packing, SeveralSeeds)
 TEST(Packing, StretchGoal45PercentWithSlowerGrowth)
 {
     // 13 cells in the 12 um x 24 um tube; 6000 growth steps pack it. Too fast a growth tears a link
-    // and the pack stage refuses with the fix: 300 steps here (the default 1500 did before cells met
-    // their own opposite sheet, cell_cell.self; with it they pack).
+    // and the pack stage refuses with the fix: 100 steps here (the default 1500 did before cells met
+    // their own opposite sheet, cell_cell.self; with it 1500 and 300 pack).
     std::string slow = deck(0.45, 1, "", "", 24.0);
     slow.replace(slow.find("growth_steps: 1500"), 18, "growth_steps: 6000");
     const Packed p = pack_deck(slow, "pack_45", 24.0);
@@ -216,7 +216,7 @@ TEST(Packing, StretchGoal45PercentWithSlowerGrowth)
     check_packing(p, 0.45);
     try {
         std::string fast = deck(0.45, 1, "", "", 24.0);
-        fast.replace(fast.find("growth_steps: 1500"), 18, "growth_steps: 300");
+        fast.replace(fast.find("growth_steps: 1500"), 18, "growth_steps: 100");
         pack_deck(fast, "pack_45_fast", 24.0);
         ADD_FAILURE() << "expected the fast growth at 45 % to fail";
     } catch (const Error& e) {
