@@ -208,7 +208,8 @@ TEST(Packing, StretchGoal45PercentWithSlowerGrowth)
 {
     // 13 cells in the 12 um x 24 um tube; 6000 growth steps pack it. Too fast a growth tears a link
     // and the pack stage refuses with the fix: 100 steps here (the default 1500 did before cells met
-    // their own opposite sheet, cell_cell.self; with it 1500 and 300 pack).
+    // their own opposite sheet, cell_cell.self; with it 1500 packed in its first, signed form and 300
+    // packs in the present one).
     std::string slow = deck(0.45, 1, "", "", 24.0);
     slow.replace(slow.find("growth_steps: 1500"), 18, "growth_steps: 6000");
     const Packed p = pack_deck(slow, "pack_45", 24.0);
